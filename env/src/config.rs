@@ -1,0 +1,1 @@
+//! EnvConfig: grows with the Episode.

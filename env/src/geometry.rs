@@ -1,0 +1,114 @@
+//! Geometry used by everything else: angle wrapping (E7), planar vectors and rotations,
+//! and the closest point of approach (CPA) — computed here once for the baseline, the
+//! observation and the metrics alike.
+
+use std::f64::consts::{PI, TAU};
+
+/// A planar vector in NED, `[north, east]`.
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// Wraps an angle [rad] to (−π, π] (erratum E7: every angle difference goes through here).
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
+    let w = a - TAU * ((a + PI) / TAU).floor();
+    // `w` is in [−π, π); map −π to π so the interval is (−π, π].
+    if w <= -PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// Unit vector of a NED angle [rad]: `[cos a, sin a]`.
+#[inline]
+pub fn unit(a: f64) -> Vec2 {
+    let (s, c) = a.sin_cos();
+    Vec2::new(c, s)
+}
+
+/// NED angle [rad] of a vector (east over north, erratum E2): `atan2(v.y, v.x)`.
+#[inline]
+pub fn angle_of(v: &Vec2) -> f64 {
+    v.y.atan2(v.x)
+}
+
+/// Rotates a vector given in a frame at angle `a` [rad] into NED: `R(a)·v` (3.2).
+#[inline]
+pub fn rotate(a: f64, v: &Vec2) -> Vec2 {
+    let (s, c) = a.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// Rotates a NED vector into the frame at angle `a` [rad]: `R(a)ᵀ·v` (6.23).
+#[inline]
+pub fn rotate_into(a: f64, v: &Vec2) -> Vec2 {
+    let (s, c) = a.sin_cos();
+    Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
+}
+
+/// Closest point of approach of two constant-velocity points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cpa {
+    /// Time to CPA [s], clamped at 0 for diverging tracks (erratum E1).
+    pub tcpa: f64,
+    /// Distance at CPA [m] (centre to centre).
+    pub dcpa: f64,
+}
+
+/// CPA of an obstacle relative to own ship: eq. (5.29) as corrected by erratum E1,
+/// `t_CPA = −(p_o − p_b)ᵀ(v_o − v_b)/‖v_o − v_b‖²`, clamped at 0; `d_CPA` is the distance
+/// at that time. `rel_pos = p_o − p_b` [m], `rel_vel = v_o − v_b` [m/s]. With no relative
+/// motion the CPA is now.
+#[inline]
+pub fn cpa(rel_pos: &Vec2, rel_vel: &Vec2) -> Cpa {
+    let vv = rel_vel.norm_squared();
+    let tcpa = if vv > 1e-12 {
+        (-rel_pos.dot(rel_vel) / vv).max(0.0)
+    } else {
+        0.0
+    };
+    let dcpa = (rel_pos + rel_vel * tcpa).norm();
+    Cpa { tcpa, dcpa }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_lands_in_half_open_interval_and_keeps_the_angle() {
+        for k in -2000..2000 {
+            let a = k as f64 * 0.0137 - 3.0;
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            assert!(((a - w) / TAU - ((a - w) / TAU).round()).abs() < 1e-9);
+        }
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(3.0 * PI), PI);
+    }
+
+    #[test]
+    fn rotations_are_inverse_and_match_unit() {
+        let v = Vec2::new(3.0, -4.0);
+        let a = 0.7;
+        let back = rotate_into(a, &rotate(a, &v));
+        assert!((back - v).norm() < 1e-12);
+        assert!((rotate(a, &Vec2::new(1.0, 0.0)) - unit(a)).norm() < 1e-15);
+        assert!((angle_of(&unit(a)) - a).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cpa_of_head_on_and_diverging_tracks() {
+        // Obstacle 100 m north, closing at 10 m/s with a 20 m lateral offset.
+        let c = cpa(&Vec2::new(100.0, 20.0), &Vec2::new(-10.0, 0.0));
+        assert!((c.tcpa - 10.0).abs() < 1e-12 && (c.dcpa - 20.0).abs() < 1e-12);
+        // Diverging: CPA is now (E1 clamp), distance is the current one.
+        let c = cpa(&Vec2::new(100.0, 0.0), &Vec2::new(5.0, 0.0));
+        assert_eq!(c.tcpa, 0.0);
+        assert!((c.dcpa - 100.0).abs() < 1e-12);
+    }
+}
