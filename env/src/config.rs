@@ -1,1 +1,401 @@
-//! EnvConfig: grows with the Episode.
+//! `EnvConfig`: every parameter of an episode, with the thesis defaults (SPEC 8), validated
+//! once by [`EnvConfig::validate`]. Scenario files and Python keyword arguments override
+//! fields by name through [`EnvConfig::with_overrides`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_positive, check_range, ConfigError, Result};
+use crate::guidance::nsb::NsbParams;
+use crate::guidance::path::PathParams;
+use crate::model::obstacle::ObstacleParams;
+use crate::plant::UsvParams;
+
+/// Which layer the agent's action replaces (SPEC 7.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionLevel {
+    /// `[course offset, speed factor]` ∈ [−1, 1]²: the barycenter velocity reference that
+    /// enters the NSB path task in place of LOS (6.32). The CAA baseline acts here.
+    #[default]
+    Guidance,
+    /// Per vessel `[surge, heading offset]` ∈ [−1, 1]² → autopilots; NSB bypassed.
+    Vessel,
+    /// Per vessel `[throttle, nozzle]` ∈ [−1, 1]² → water jets; autopilot bypassed.
+    Actuator,
+}
+
+impl ActionLevel {
+    /// Parses `guidance`, `vessel` or `actuator`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "guidance" => Ok(Self::Guidance),
+            "vessel" => Ok(Self::Vessel),
+            "actuator" => Ok(Self::Actuator),
+            other => Err(ConfigError::Invalid {
+                field: "action_level".into(),
+                message: format!("unknown action level {other:?}"),
+                expected: "one of \"guidance\", \"vessel\", \"actuator\"".into(),
+            }),
+        }
+    }
+}
+
+/// Scaling of the actions (SPEC 7.1). Each component is in [−1, 1]; 0 is the nominal
+/// value and ±1 the ends of the range, linearly on each side (so 0 is always nominal even
+/// when the range is not centred on it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActionParams {
+    /// Largest course offset from the nominal LOS course (`guidance`) or heading offset
+    /// from the path angle (`vessel`) [rad]; default π/2.
+    pub max_course_offset: f64,
+    /// Barycenter speed at speed factor −1 (`guidance`) [m/s].
+    pub speed_min: f64,
+    /// Barycenter speed at speed factor +1 (`guidance`) [m/s]; factor 0 is the path's U_d.
+    pub speed_max: f64,
+}
+
+impl Default for ActionParams {
+    fn default() -> Self {
+        Self {
+            max_course_offset: std::f64::consts::FRAC_PI_2,
+            speed_min: 2.0,
+            speed_max: 7.0,
+        }
+    }
+}
+
+/// Weights of the reward terms (SPEC 7.3), all ≥ 0; the sign of each term is fixed.
+/// Per-step terms are averaged over the physics steps of one agent step, so at the nominal
+/// state the progress term gives about +w_progress per agent step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardWeights {
+    /// + w·(v_b·e(γ_p))/U_d: barycenter progress along the path, 1 at nominal speed.
+    pub progress: f64,
+    /// − w·min(|y_pb|/cross_track_scale, 1): cross-track error.
+    pub cross_track: f64,
+    /// Cross-track error at which the cross-track penalty saturates [m].
+    pub cross_track_scale: f64,
+    /// − w·min(‖σ̃_f‖/formation_scale, 1): formation error (two vessels only).
+    pub formation: f64,
+    /// Formation error at which the formation penalty saturates [m].
+    pub formation_scale: f64,
+    /// − w·Σ_j max(0, 1 − d_j/proximity_range)²: closeness of every vessel hull surface (and
+    /// the sweep) to every obstacle surface.
+    pub proximity: f64,
+    /// Surface distance inside which the proximity penalty acts [m].
+    pub proximity_range: f64,
+    /// − w once, on the step a collision ends the episode.
+    pub collision: f64,
+    /// − w while a sweep limit is violated (barycenter turning radius below
+    /// `sweep.min_turn_radius`, or inter-vessel distance outside its band).
+    pub sweep_limit: f64,
+    /// − w while the independent COLREGs classifier sees a give-way or head-on situation
+    /// and the barycenter course turns to port of the nominal path course by more than
+    /// `colregs.port_turn_tolerance`.
+    pub colregs: f64,
+    /// + w once, on reaching the last waypoint without collision.
+    pub goal: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        Self {
+            progress: 1.0,
+            cross_track: 0.5,
+            cross_track_scale: 100.0,
+            formation: 0.3,
+            formation_scale: 10.0,
+            proximity: 1.0,
+            proximity_range: 100.0,
+            collision: 100.0,
+            sweep_limit: 0.5,
+            colregs: 0.5,
+            goal: 10.0,
+        }
+    }
+}
+
+/// Limits the towed mine sweep puts on the formation (metrics and the sweep penalty).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepLimits {
+    /// Smallest allowed turning radius of the barycenter track [m]; 0.9·R_c by default.
+    pub min_turn_radius: f64,
+    /// Smallest allowed inter-vessel distance [m].
+    pub min_distance: f64,
+    /// Largest allowed inter-vessel distance [m].
+    pub max_distance: f64,
+}
+
+impl Default for SweepLimits {
+    fn default() -> Self {
+        Self {
+            min_turn_radius: 112.5,
+            min_distance: 30.0,
+            max_distance: 50.0,
+        }
+    }
+}
+
+/// The independent COLREGs classifier of the metrics (E16), not the policy's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ColregsEvalParams {
+    /// Range at which an encounter's situation is frozen [m].
+    pub range: f64,
+    /// Head-on: reciprocal courses within this angle [rad] (6°).
+    pub head_on_angle: f64,
+    /// Overtaking sector: more than this abaft the beam [rad] (22.5°).
+    pub abaft_beam: f64,
+    /// Obstacles slower than this are static [m/s].
+    pub static_speed: f64,
+    /// Course change to port of the path course that counts as a port turn [rad] (5°).
+    pub port_turn_tolerance: f64,
+}
+
+impl Default for ColregsEvalParams {
+    fn default() -> Self {
+        Self {
+            range: 500.0,
+            head_on_angle: 6f64.to_radians(),
+            abaft_beam: 22.5f64.to_radians(),
+            static_speed: 0.2,
+            port_turn_tolerance: 5f64.to_radians(),
+        }
+    }
+}
+
+/// Every parameter of an episode. Defaults are the thesis values (SPEC 8) where the thesis
+/// gives one, and documented project choices elsewhere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Physics step [s], default 0.1.
+    pub dt: f64,
+    /// Agent step [s], a whole multiple of `dt`; default 1.0 (10 physics steps).
+    pub decision_interval: f64,
+    /// Where the agent's action enters (SPEC 7.1).
+    pub action_level: ActionLevel,
+    /// Number of vessels, 1 or 2, when a scenario does not say.
+    pub num_vessels: usize,
+    /// Hull, jets and autopilot of every vessel.
+    pub usv: UsvParams,
+    /// NSB tasks (6.12)–(6.22).
+    pub nsb: NsbParams,
+    /// Inscribed circles and waypoint switching (6.55)–(6.60).
+    pub path: PathParams,
+    /// Lookahead constant μ of (6.34) [m²]; 10 000 bounds the lookahead below by 100 m.
+    pub mu: f64,
+    /// Gain k_θ of the θ update law (6.29) [m/s].
+    pub k_theta: f64,
+    /// Hull radius of each vessel for collisions and the CAA system radius [m].
+    pub vessel_radius: f64,
+    /// Obstacle motion bounds (Assumptions 3.4–3.5).
+    pub obstacle: ObstacleParams,
+    /// Action scaling.
+    pub action: ActionParams,
+    /// Number K of nearest obstacles in the observation.
+    pub observed_obstacles: usize,
+    /// Reward weights.
+    pub reward: RewardWeights,
+    /// Mine-sweep limits.
+    pub sweep: SweepLimits,
+    /// Independent COLREGs classifier.
+    pub colregs: ColregsEvalParams,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            decision_interval: 1.0,
+            action_level: ActionLevel::Guidance,
+            num_vessels: 2,
+            usv: UsvParams::default(),
+            nsb: NsbParams::default(),
+            path: PathParams::default(),
+            mu: 10_000.0,
+            k_theta: 1.0,
+            vessel_radius: 5.0,
+            obstacle: ObstacleParams::default(),
+            action: ActionParams::default(),
+            observed_obstacles: 4,
+            reward: RewardWeights::default(),
+            sweep: SweepLimits::default(),
+            colregs: ColregsEvalParams::default(),
+        }
+    }
+}
+
+impl EnvConfig {
+    /// Validates every field; the error names the field, its value and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("dt", self.dt, 1.0)?;
+        check_positive("decision_interval", self.decision_interval, 3600.0)?;
+        let ratio = self.decision_interval / self.dt;
+        if (ratio - ratio.round()).abs() > 1e-6 || ratio.round() < 1.0 {
+            return Err(ConfigError::Inconsistent {
+                fields: "decision_interval, dt".into(),
+                reason: format!(
+                    "decision_interval = {} must be a whole multiple of dt = {}",
+                    self.decision_interval, self.dt
+                ),
+            });
+        }
+        if !(1..=2).contains(&self.num_vessels) {
+            return Err(ConfigError::OutOfRange {
+                field: "num_vessels".into(),
+                value: self.num_vessels as f64,
+                expected: "1 or 2".into(),
+            });
+        }
+        self.usv.validate(self.dt)?;
+        self.nsb.validate()?;
+        self.path.validate()?;
+        check_positive("mu", self.mu, 1e8)?;
+        check_positive("k_theta", self.k_theta, 100.0)?;
+        check_positive("vessel_radius", self.vessel_radius, 100.0)?;
+        self.obstacle.validate()?;
+        let a = &self.action;
+        check_positive(
+            "action.max_course_offset",
+            a.max_course_offset,
+            std::f64::consts::PI,
+        )?;
+        check_positive("action.speed_min", a.speed_min, 20.0)?;
+        check_positive("action.speed_max", a.speed_max, 20.0)?;
+        crate::error::check_ordered(
+            "action.speed_min",
+            a.speed_min,
+            "action.speed_max",
+            a.speed_max,
+        )?;
+        if self.observed_obstacles > crate::episode::MAX_OBSTACLES {
+            return Err(ConfigError::OutOfRange {
+                field: "observed_obstacles".into(),
+                value: self.observed_obstacles as f64,
+                expected: format!("0..={}", crate::episode::MAX_OBSTACLES),
+            });
+        }
+        let r = &self.reward;
+        for (f, v) in [
+            ("reward.progress", r.progress),
+            ("reward.cross_track", r.cross_track),
+            ("reward.formation", r.formation),
+            ("reward.proximity", r.proximity),
+            ("reward.collision", r.collision),
+            ("reward.sweep_limit", r.sweep_limit),
+            ("reward.colregs", r.colregs),
+            ("reward.goal", r.goal),
+        ] {
+            check_range(f, v, 0.0, 1e6)?;
+        }
+        check_positive("reward.cross_track_scale", r.cross_track_scale, 1e6)?;
+        check_positive("reward.formation_scale", r.formation_scale, 1e6)?;
+        check_positive("reward.proximity_range", r.proximity_range, 1e6)?;
+        let s = &self.sweep;
+        check_range("sweep.min_turn_radius", s.min_turn_radius, 0.0, 1e5)?;
+        check_range("sweep.min_distance", s.min_distance, 0.0, 1e5)?;
+        check_positive("sweep.max_distance", s.max_distance, 1e5)?;
+        crate::error::check_ordered(
+            "sweep.min_distance",
+            s.min_distance,
+            "sweep.max_distance",
+            s.max_distance,
+        )?;
+        let c = &self.colregs;
+        check_positive("colregs.range", c.range, 1e5)?;
+        check_positive("colregs.head_on_angle", c.head_on_angle, 1.0)?;
+        check_positive("colregs.abaft_beam", c.abaft_beam, 1.5)?;
+        check_range("colregs.static_speed", c.static_speed, 0.0, 10.0)?;
+        check_range(
+            "colregs.port_turn_tolerance",
+            c.port_turn_tolerance,
+            0.0,
+            1.5,
+        )
+    }
+
+    /// Physics steps per agent step, `decision_interval / dt` (validated to be whole).
+    #[inline]
+    pub fn substeps(&self) -> usize {
+        (self.decision_interval / self.dt).round().max(1.0) as usize
+    }
+
+    /// This config with the fields of `overrides` replaced, by name, nested as in the
+    /// struct (`dt = 0.05`, `[usv.autopilot] k_f = 0.4`), then validated. An unknown name
+    /// or a value of the wrong type is an error that names it; `self` is never changed.
+    pub fn with_overrides(&self, overrides: &toml::Table) -> Result<Self> {
+        let mut base = toml::Table::try_from(self).map_err(|e| ConfigError::Invalid {
+            field: "config".into(),
+            message: e.to_string(),
+            expected: "a serialisable config".into(),
+        })?;
+        merge(&mut base, overrides, "");
+        let cfg: EnvConfig =
+            toml::Value::Table(base)
+                .try_into()
+                .map_err(|e: toml::de::Error| ConfigError::Invalid {
+                    field: "config".into(),
+                    message: e.message().to_owned(),
+                    expected: "EnvConfig field names and types (see colav_env::config)".into(),
+                })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The config as a TOML table (every field, by name).
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("EnvConfig serialises")
+    }
+}
+
+/// Deep-merges `over` into `base`: tables merge key by key, anything else replaces. Keys
+/// absent from `base` are inserted so that deserialisation reports them as unknown.
+fn merge(base: &mut toml::Table, over: &toml::Table, prefix: &str) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                merge(b, o, &format!("{prefix}{k}."));
+            }
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_are_the_thesis_values() {
+        let c = EnvConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.substeps(), 10);
+        assert_eq!(c.nsb.d_o, 20.0);
+        assert_eq!(c.path.r_c, 125.0);
+        assert_eq!(c.mu, 10_000.0);
+    }
+
+    #[test]
+    fn overrides_apply_by_name_and_unknown_names_are_errors() {
+        let c = EnvConfig::default();
+        let t: toml::Table = toml::from_str("dt = 0.05\n[usv.autopilot]\nk_f = 0.4\n").unwrap();
+        let o = c.with_overrides(&t).unwrap();
+        assert_eq!(o.dt, 0.05);
+        assert_eq!(o.usv.autopilot.k_f, 0.4);
+        assert_eq!(o.substeps(), 20);
+        let t: toml::Table = toml::from_str("[usv.autopilot]\nk_fff = 0.4\n").unwrap();
+        let e = c.with_overrides(&t).unwrap_err().to_string();
+        assert!(e.contains("k_fff"), "{e}");
+        let t: toml::Table = toml::from_str("dt = nan\n").unwrap();
+        let e = c.with_overrides(&t).unwrap_err().to_string();
+        assert!(e.contains("dt") && e.contains("NaN"), "{e}");
+        let t: toml::Table = toml::from_str("decision_interval = 0.25\n").unwrap();
+        assert!(c.with_overrides(&t).is_err());
+    }
+}

@@ -27,6 +27,16 @@ pub enum ConfigError {
         /// The allowed range, in words.
         expected: String,
     },
+    /// A value that is not a number is wrong (a name, a type, a file).
+    #[error("{field}: {message} (expected {expected})")]
+    Invalid {
+        /// Where: a field path, a file, or both.
+        field: String,
+        /// What was wrong.
+        message: String,
+        /// What is accepted.
+        expected: String,
+    },
     /// Two parameters contradict each other (e.g. a minimum above its maximum).
     #[error("{fields}: {reason}")]
     Inconsistent {
@@ -58,6 +68,22 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// [`check_range`] with the field name built only on error, so validating in a loop that
+/// must not allocate (an episode reset inside the step loop) costs no allocation.
+#[inline]
+pub fn check_range_with(
+    field: impl FnOnce() -> String,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<()> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        check_range(&field(), value, lo, hi)
+    }
 }
 
 /// Checks that `value` is finite and strictly positive (and at most `hi`).

@@ -14,10 +14,38 @@
 
 pub mod config;
 pub mod control;
+pub mod episode;
 pub mod error;
+pub mod evaluation;
 pub mod geometry;
 pub mod guidance;
 pub mod model;
 pub mod plant;
+pub mod scenario;
 
 pub use error::{ConfigError, Result};
+
+/// The random generator every episode owns: portable and seedable, so a seed gives the
+/// same stream on every machine and for any thread count.
+pub type EpisodeRng = rand_chacha::ChaCha8Rng;
+
+/// The RNG of episode number `episode` of environment `env_index` in a run seeded with
+/// `seed` (SPEC 7.6). The three numbers are mixed by SplitMix64 into a 256-bit ChaCha key,
+/// so neighbouring seeds, envs and episodes give unrelated streams.
+pub fn episode_rng(seed: u64, env_index: u64, episode: u64) -> EpisodeRng {
+    use rand::SeedableRng;
+    let mut state = seed ^ 0x6a09_e667_f3bc_c908;
+    let mut next = |x: u64| {
+        state = state.wrapping_add(x).wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    let words = [next(env_index), next(episode), next(0), next(1)];
+    let mut key = [0u8; 32];
+    for (chunk, w) in key.chunks_exact_mut(8).zip(words) {
+        chunk.copy_from_slice(&w.to_le_bytes());
+    }
+    EpisodeRng::from_seed(key)
+}

@@ -8,7 +8,8 @@ use crate::model::vessel::{VesselParams, VesselState};
 use crate::model::waterjet::{JetDemand, WaterjetParams, WaterjetState};
 
 /// Everything that defines how one USV responds: hull, jets, autopilot tuning.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct UsvParams {
     /// Hull coefficients (Appendix A).
     pub vessel: VesselParams,
@@ -223,15 +224,17 @@ mod tests {
 
     #[test]
     fn ninety_degree_heading_step_settles_without_overshoot() {
-        // Bound on the settling time: the critically damped heading reference (ω = 0.25)
-        // is within 2° of a 90° step once (1 + ωt)e^{−ωt} < 2/90, i.e. ωt ≈ 5.5 → 22 s;
-        // the heading loop adds about three of its time constants 1/k_f ≈ 3.3 s → 32 s.
+        // Bound on the settling time: the critically damped heading reference (ω = 0.4)
+        // is within 2° of a 90° step once (1 + ωt)e^{−ωt} < 2/90, i.e. ωt ≈ 5.5 → 14 s;
+        // the heading loop adds about three of its time constants 1/k_f ≈ 3.3 s → 24 s.
         // Bound on the overshoot: the reference has none (ζ = 1) and the loop's phase
-        // margin is ~60°, so the vessel may pass the reference by at most a degree.
+        // margin is ~60°, but the 90° step drives the nozzle to its limit for a moment
+        // (peak ψ̇_d ≈ 16°/s), so the vessel may pass the reference by up to 1.5°.
+        // Measured: 9.9 s, 0.81°.
         for step in [90f64.to_radians(), -90f64.to_radians()] {
             let (t, os) = heading_step(step);
-            assert!(t <= 32.0, "settled after {t} s");
-            assert!(os < 1.0, "overshoot {os}°");
+            assert!(t <= 24.0, "settled after {t} s");
+            assert!(os < 1.5, "overshoot {os}°");
         }
     }
 

@@ -10,7 +10,8 @@
 //! - yaw rate: k_p,r = 1.5 1/s inside a yaw-rate reference filter of ω = 1.5 rad/s, ζ = 1;
 //! - heading: k_f = 0.3 1/s, saturated at r_fp = 0.1 rad/s (≈ 5.7°/s; R = U/r_fp = 50 m
 //!   at 5 m/s, well inside the 125 m inscribed circles), r_fp ≤ k_f·π (4.8);
-//! - heading reference: ω = 0.25 rad/s, ζ = 1 (no overshoot in the reference itself);
+//! - heading reference: ω = 0.4 rad/s, ζ = 1 (no overshoot in the reference itself; its
+//!   ramp lag 2ζ/ω = 5 s keeps the barycenter within ~16 m of a 125 m inscribed circle);
 //! - surge: k_p,u = 0.5 1/s inside a surge reference filter of ω = 0.3 rad/s, ζ = 1;
 //! - integral gains 0 (the thesis uses them only in real experiments).
 //!
@@ -63,7 +64,7 @@ impl Default for AutopilotParams {
             k_f: 0.3,
             r_fp: 0.1,
             heading_ref: SecondOrder {
-                omega: 0.25,
+                omega: 0.4,
                 zeta: 1.0,
             },
             surge_ref: SecondOrder {

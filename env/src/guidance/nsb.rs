@@ -46,7 +46,8 @@ pub const STANDSTILL_SPEED: f64 = 1e-9;
 
 /// Tuning of the NSB tasks. Immutable; validate once with [`NsbParams::validate`].
 /// Defaults are the thesis values (SPEC 8).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct NsbParams {
     /// Inter-vessel activation distance and desired minimum distance `d_o` [m] (6.13):
     /// the collision task is active only while `‖p₁−p₂‖ < d_o` (see `activation`).
@@ -73,7 +74,8 @@ pub struct NsbParams {
 }
 
 /// Activation rule of the inter-vessel collision task.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum InterVesselActivation {
     /// Thesis (6.13): active while `‖p₁−p₂‖ < d_o`. Under perfect tracking the distance
     /// then approaches `d_o` from below only asymptotically (`ḋ = Λ_o(d_o − d)`), and the

@@ -28,7 +28,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_positive, check_range, ConfigError, Result};
+use crate::error::{check_positive, check_range, check_range_with, ConfigError, Result};
 use crate::geometry::{angle_of, rotate_into, unit, wrap_angle, Vec2};
 
 /// Largest |coordinate| of a waypoint [m] that validation accepts (10 000 km); beyond it
@@ -425,28 +425,35 @@ impl WaypointRoute {
     /// ±1e7 m, consecutive waypoints at least 1 mm apart. Errors name the waypoint index
     /// (`waypoints[3].east`, `waypoints[1], waypoints[2]`).
     pub fn validate_waypoints(waypoints: &[Vec2]) -> Result<()> {
-        if waypoints.len() < 2 {
+        Self::validate_waypoints_with(waypoints.len(), |i| waypoints[i])
+    }
+
+    /// [`WaypointRoute::validate_waypoints`] over `n` waypoints given by `waypoint(i)`, so a
+    /// caller holding them in another form validates without allocating.
+    pub fn validate_waypoints_with(n: usize, waypoint: impl Fn(usize) -> Vec2) -> Result<()> {
+        if n < 2 {
             return Err(ConfigError::OutOfRange {
                 field: "waypoints.len".to_owned(),
-                value: waypoints.len() as f64,
+                value: n as f64,
                 expected: "at least 2 waypoints".to_owned(),
             });
         }
-        for (i, w) in waypoints.iter().enumerate() {
-            check_range(
-                &format!("waypoints[{i}].north"),
+        for i in 0..n {
+            let w = waypoint(i);
+            check_range_with(
+                || format!("waypoints[{i}].north"),
                 w.x,
                 -WAYPOINT_LIMIT_M,
                 WAYPOINT_LIMIT_M,
             )?;
-            check_range(
-                &format!("waypoints[{i}].east"),
+            check_range_with(
+                || format!("waypoints[{i}].east"),
                 w.y,
                 -WAYPOINT_LIMIT_M,
                 WAYPOINT_LIMIT_M,
             )?;
             if i > 0 {
-                let d = (w - waypoints[i - 1]).norm();
+                let d = (w - waypoint(i - 1)).norm();
                 if d < MIN_LEG_LENGTH_M {
                     return Err(ConfigError::Inconsistent {
                         fields: format!("waypoints[{}], waypoints[{i}]", i - 1),
@@ -458,6 +465,22 @@ impl WaypointRoute {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Replaces the waypoints (validated as in [`WaypointRoute::validate_waypoints`]) and
+    /// starts over; reuses the allocation, so a reset with no more waypoints than before
+    /// allocates nothing. On error the route is unchanged.
+    pub fn assign(&mut self, waypoints: &[Vec2]) -> Result<()> {
+        self.assign_from(waypoints.len(), |i| waypoints[i])
+    }
+
+    /// [`WaypointRoute::assign`] from `n` waypoints given by `waypoint(i)`.
+    pub fn assign_from(&mut self, n: usize, waypoint: impl Fn(usize) -> Vec2) -> Result<()> {
+        Self::validate_waypoints_with(n, &waypoint)?;
+        self.waypoints.clear();
+        self.waypoints.extend((0..n).map(waypoint));
+        self.reset();
         Ok(())
     }
 

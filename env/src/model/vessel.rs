@@ -7,7 +7,8 @@ use crate::geometry::Vec2;
 /// Hydrodynamic and rigid-body coefficients (Appendix A, duplicated labels resolved as in
 /// SPEC 2.1). Damping coefficients follow Fossen's sign convention: a negative `X_u` is
 /// positive damping.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct VesselParams {
     /// Mass m [kg].
     pub m: f64,

@@ -31,7 +31,8 @@ pub const KNOT: f64 = 1852.0 / 3600.0;
 
 /// Water-jet parameters. All rates are per second; the discrete rate limit of one step is
 /// `rate·dt` (3.12), (3.16) with erratum E3.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct WaterjetParams {
     /// Minimum shaft speed ω_min [RPM] (3.11).
     pub rpm_min: f64,

@@ -1,0 +1,7 @@
+//! Scenarios: the serde types of a hand-written scenario file (`spec`) and the seeded
+//! encounter sampler (`sampler`), SPEC 7.5.
+
+pub mod sampler;
+pub mod spec;
+
+pub use spec::{ObstacleSpec, PathSpec, ScenarioSpec, StartSpec};
