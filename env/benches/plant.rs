@@ -29,5 +29,50 @@ fn vessel_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, vessel_step);
+criterion_group!(benches, vessel_step, agent_step);
 criterion_main!(benches);
+
+/// One agent step (10 physics steps) of a two-vessel formation with 4 moving obstacles,
+/// observation included (issue target: ≤ 8 µs).
+fn agent_step(c: &mut Criterion) {
+    use colav_env::config::EnvConfig;
+    use colav_env::episode::{observation_dim, Episode};
+    use colav_env::model::obstacle::Behaviour;
+    use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
+    let cfg = EnvConfig::default();
+    let mut spec = ScenarioSpec {
+        duration: 1e6,
+        ..ScenarioSpec::default()
+    };
+    spec.path.waypoints = vec![[0.0, 0.0], [1e6, 0.0]];
+    for k in 0..4 {
+        spec.obstacles.push(ObstacleSpec {
+            position: [3000.0 + 500.0 * k as f64, 2000.0 - 1000.0 * k as f64],
+            course_deg: 90.0 * k as f64,
+            speed: 3.0,
+            radius: 5.0,
+            behaviour: if k % 2 == 0 {
+                Behaviour::ConstantVelocity
+            } else {
+                Behaviour::RandomManeuver
+            },
+        });
+    }
+    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let mut obs = vec![0f32; observation_dim(&cfg)];
+    let mut k = 0u32;
+    c.bench_function("agent_step_formation_4_obstacles", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            if ep.is_done() || k % 2000 == 0 {
+                // Keep every timed step a live one (a finished episode returns at once).
+                ep.reset(&cfg, &spec, colav_env::episode_rng(0, 0, k as u64))
+                    .unwrap();
+            }
+            let a = [((k / 30) % 3) as f32 * 0.3 - 0.3, 0.0];
+            ep.step(&cfg, black_box(&a));
+            ep.observe(&cfg, &mut obs);
+            black_box(&obs);
+        })
+    });
+}

@@ -603,8 +603,8 @@ impl Episode {
             along += along_speed(&usv.state.velocity_ned(), pp.gamma);
         }
         along /= self.num_vessels as f64;
-        for i in 0..self.num_vessels {
-            self.usvs[i].step(&cfg.usv, &cmds[i], dt);
+        for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
+            usv.step(&cfg.usv, cmd, dt);
         }
         for o in &mut self.obstacles[..self.num_obstacles] {
             o.step(&cfg.obstacle, &mut self.rng, dt);
@@ -801,9 +801,14 @@ impl Episode {
         let r_sys = self.system_radius(cfg);
         let mut order = [0usize; MAX_OBSTACLES];
         let nearest = self.nearest_obstacles(r_sys, &mut order);
-        for slot in 0..cfg.observed_obstacles {
+        for (slot, &j) in order
+            .iter()
+            .chain(std::iter::repeat(&0))
+            .take(cfg.observed_obstacles)
+            .enumerate()
+        {
             if slot < nearest {
-                let o = &self.obstacles[order[slot]];
+                let o = &self.obstacles[j];
                 let rel_p = o.position() - p_b;
                 let rel_v = o.velocity() - v_b;
                 let rp = rotate_into(gamma, &rel_p);
