@@ -4,4 +4,8 @@
 //!
 //! Built in the baseline issue; this crate exists so the workspace has its final shape.
 
+pub mod bounds;
+pub mod caa;
+pub mod colregs;
+
 pub use colav_env;
