@@ -65,7 +65,8 @@ impl Encounter {
 
 /// Tuning of the COLREGs rules. The thesis publishes no value for any of these. They are
 /// this project's, with defaults from the thesis' chapter 9 where it has one.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct ColregsParams {
     /// Obstacle speeds below this [m/s] count as static (5.3: "zero velocity"), so that
     /// measurement noise does not make a buoy a vessel; default 0.1, typically 0–0.5.

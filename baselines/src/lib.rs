@@ -2,10 +2,16 @@
 //! critical mode and CPA hysteresis, run from the barycenter inside the NSB scheme, as a
 //! reference policy for every colavgym episode; and the chapter-7 bounds.
 //!
-//! Built in the baseline issue; this crate exists so the workspace has its final shape.
+//! Modules: `caa` (vision cones, compensation, merging), `colregs` (classifier and turn
+//! rules), `mode` (the mode machine), `trajectory` (path updates), `policy`
+//! ([`policy::CaaNsbPolicy`]), `bounds` (chapter 7).
 
 pub mod bounds;
 pub mod caa;
 pub mod colregs;
+pub mod mode;
+pub mod policy;
+pub mod reproduction;
+pub mod trajectory;
 
 pub use colav_env;

@@ -283,6 +283,19 @@ pub fn scale_centered(a: f64, lo: f64, mid: f64, hi: f64) -> f64 {
     }
 }
 
+/// The inverse of [`scale_centered`]: the action component in [−1, 1] that gives `x`.
+#[inline]
+pub fn unscale_centered(x: f64, lo: f64, mid: f64, hi: f64) -> f64 {
+    let a = if x >= mid {
+        if hi > mid { (x - mid) / (hi - mid) } else { 0.0 }
+    } else if mid > lo {
+        (x - mid) / (mid - lo)
+    } else {
+        0.0
+    };
+    if a.is_finite() { a.clamp(-1.0, 1.0) } else { 0.0 }
+}
+
 /// Number of action components at a level for `num_vessels` vessels.
 pub fn action_dim(level: ActionLevel, num_vessels: usize) -> usize {
     match level {
@@ -371,6 +384,7 @@ pub struct Episode {
     metrics: EpisodeMetrics,
     view: GuidanceView,
     prev_course: f64,
+    formation_gamma: f64,
 }
 
 impl Episode {
@@ -404,6 +418,7 @@ impl Episode {
                 chi_los: 0.0,
             },
             prev_course: 0.0,
+            formation_gamma: 0.0,
         };
         let rng = ep.rng.clone();
         ep.reset(cfg, spec, rng)?;
@@ -477,6 +492,7 @@ impl Episode {
         }
         self.situations = [Situation::None; MAX_OBSTACLES];
         self.prev_course = self.barycenter_course();
+        self.formation_gamma = gamma0;
         self.refresh_view(cfg);
         self.update_metrics(cfg, 0.0);
         Ok(())
@@ -543,17 +559,19 @@ impl Episode {
         }); MAX_VESSELS];
         match *action {
             Decoded::Guidance { course, speed } => {
-                let chi =
-                    chi_los + scale_centered(course, -1.0, 0.0, 1.0) * cfg.action.max_course_offset;
+                let offset = scale_centered(course, -1.0, 0.0, 1.0) * cfg.action.max_course_offset;
                 let u = scale_centered(speed, cfg.action.speed_min, self.u_d, cfg.action.speed_max);
-                let v_bd = unit(chi) * u;
+                let v_bd = unit(chi_los + offset) * u;
+                // The formation frame turns with the course offset, as the thesis' NSB
+                // takes the path angle of the updated (avoidance) path (6.17).
+                self.formation_gamma = wrap_angle(pp.gamma + offset);
                 let mut v = [nsb_velocity_single(&v_bd); MAX_VESSELS];
                 if self.num_vessels == 2 {
                     let out = nsb_velocities(
                         &cfg.nsb,
                         &self.usvs[0].state.position(),
                         &self.usvs[1].state.position(),
-                        pp.gamma,
+                        self.formation_gamma,
                         &v_bd,
                     );
                     v = [out.v1, out.v2];
@@ -568,6 +586,7 @@ impl Episode {
                 }
             }
             Decoded::Vessel(per) => {
+                self.formation_gamma = pp.gamma;
                 let ap = &cfg.usv.autopilot;
                 for i in 0..self.num_vessels {
                     cmds[i] = UsvCommand::Autopilot {
@@ -586,6 +605,7 @@ impl Episode {
                 }
             }
             Decoded::Actuator(per) => {
+                self.formation_gamma = pp.gamma;
                 let wj = &cfg.usv.waterjet;
                 for i in 0..self.num_vessels {
                     cmds[i] = UsvCommand::Jets(JetDemand {
@@ -646,7 +666,7 @@ impl Episode {
         let mut form = 0.0;
         let mut sweep_violation = false;
         if self.num_vessels == 2 {
-            form = formation_error_p(&cfg.nsb, &p1, &p2, gamma).norm();
+            form = formation_error_p(&cfg.nsb, &p1, &p2, self.formation_gamma).norm();
             let d12 = (p1 - p2).norm();
             m.inter_vessel_min = m.inter_vessel_min.min(d12);
             m.inter_vessel_max = m.inter_vessel_max.max(d12);
@@ -774,7 +794,7 @@ impl Episode {
         put((self.route.next_waypoint() - p_b).norm(), 1000.0, 0.0, 10.0);
         let (p1, p2) = (self.usvs[0].state.position(), self.usvs[1].state.position());
         if self.num_vessels == 2 {
-            let f = formation_error_p(&cfg.nsb, &p1, &p2, gamma);
+            let f = formation_error_p(&cfg.nsb, &p1, &p2, self.formation_gamma);
             put(f.x, 20.0, -5.0, 5.0);
             put(f.y, 20.0, -5.0, 5.0);
             put((p1 - p2).norm(), 40.0, 0.0, 5.0);
@@ -919,6 +939,11 @@ impl Episode {
     pub fn guidance_view(&self) -> &GuidanceView {
         &self.view
     }
+    /// Angle of the frame the formation is held in [rad]: the path angle γ_p, turned by
+    /// the agent's course offset at the guidance level.
+    pub fn formation_angle(&self) -> f64 {
+        self.formation_gamma
+    }
     /// Desired along-path speed U_d [m/s].
     pub fn desired_speed(&self) -> f64 {
         self.u_d
@@ -950,6 +975,10 @@ impl Episode {
     /// Terminated or truncated.
     pub fn is_done(&self) -> bool {
         self.terminated || self.truncated
+    }
+    /// Heap bytes owned by the episode (the route's waypoints).
+    pub fn heap_bytes(&self) -> usize {
+        self.route.heap_bytes()
     }
 }
 

@@ -224,17 +224,19 @@ mod tests {
 
     #[test]
     fn ninety_degree_heading_step_settles_without_overshoot() {
-        // Bound on the settling time: the critically damped heading reference (ω = 0.4)
-        // is within 2° of a 90° step once (1 + ωt)e^{−ωt} < 2/90, i.e. ωt ≈ 5.5 → 14 s;
-        // the heading loop adds about three of its time constants 1/k_f ≈ 3.3 s → 24 s.
-        // Bound on the overshoot: the reference has none (ζ = 1) and the loop's phase
-        // margin is ~60°, but the 90° step drives the nozzle to its limit for a moment
-        // (peak ψ̇_d ≈ 16°/s), so the vessel may pass the reference by up to 1.5°.
-        // Measured: 9.9 s, 0.81°.
+        // Bound on the settling time: the heading reference is rate-limited to
+        // heading_rate_max = 0.038 rad/s, so it needs (π/2)/0.038 ≈ 41.3 s to sweep 90°;
+        // its critically damped tail (ω = 0.4) then enters 2° within
+        // (1 + ωt)e^{−ωt} < 2/90, ωt ≈ 5.5 → 14 s, and the heading loop adds about three
+        // time constants 1/k_f ≈ 3.3 s: 41.3 + 14 + 10 ≈ 65 s. Bound on the overshoot: the
+        // reference has none (ζ = 1, rate-limited) and the loop's phase margin is ~60°, so
+        // the vessel passes the reference by well under a degree.
+        let p = AutopilotParams::default();
+        let bound = std::f64::consts::FRAC_PI_2 / p.heading_rate_max + 5.5 / p.heading_ref.omega + 3.0 / p.k_f;
         for step in [90f64.to_radians(), -90f64.to_radians()] {
             let (t, os) = heading_step(step);
-            assert!(t <= 24.0, "settled after {t} s");
-            assert!(os < 1.5, "overshoot {os}°");
+            assert!(t <= bound, "settled after {t} s (bound {bound} s)");
+            assert!(os < 1.0, "overshoot {os}°");
         }
     }
 

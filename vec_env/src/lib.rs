@@ -1,7 +1,586 @@
 //! colav-vec-env: N colavgym episodes stepped in parallel (rayon) into contiguous,
 //! preallocated batch buffers, with the CAA/NSB reference policy for every episode.
 //!
-//! Built in the vec_env issue; this crate exists so the workspace has its final shape.
+//! # Contract
+//! - **Determinism.** Env `i` of a batch seeded with `s` (or with `seeds[i]`) uses the
+//!   seed `s + i` (Gymnasium's convention), and its `k`-th episode draws everything from
+//!   [`colav_env::episode_rng`]`(s + i, 0, k)`. Episodes never share state, so results are
+//!   bit-identical for any `num_threads` and any chunking, and env `i` equals a single
+//!   [`Episode`] driven with the same seed (the *align* property).
+//! - **No allocation per step.** `step` and `reference_actions` write into buffers made by
+//!   `new`; resets reuse each env's scenario buffer.
+//! - **All or nothing.** A bad action batch (wrong length, NaN, ±∞) is an error naming the
+//!   env index and the component, and nothing is stepped.
+//!
+//! # Autoreset (Gymnasium 1.x)
+//! - [`AutoresetMode::NextStep`] (default): the step after an episode ends resets it,
+//!   ignores its action, and returns the reset observation with reward 0 and both flags
+//!   false.
+//! - [`AutoresetMode::SameStep`]: the ending step returns the reset observation; the final
+//!   observation goes to [`VecEnv::final_observations`] and the final statistics to
+//!   [`VecEnv::stats`], flagged by [`VecEnv::has_final`].
+//! - [`AutoresetMode::Disabled`]: ended episodes stay ended (reward 0, flags repeated)
+//!   until `reset` with a mask selects them.
 
-pub use colav_baselines;
-pub use colav_env;
+use colav_baselines::policy::CaaNsbPolicy;
+use colav_env::config::EnvConfig;
+use colav_env::episode::{action_dim, observation_dim, Episode};
+use colav_env::scenario::sampler::SamplerParams;
+use colav_env::scenario::ScenarioSpec;
+use colav_env::{episode_rng, EpisodeRng};
+use rayon::prelude::*;
+use thiserror::Error;
+
+pub mod stats;
+
+pub use stats::{Stat, STATS_LEN};
+
+/// Errors of the vectorised env. Each names what was wrong, where and what was expected.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum VecEnvError {
+    /// The configuration or a scenario is invalid.
+    #[error(transparent)]
+    Config(#[from] colav_env::ConfigError),
+    /// The action batch has the wrong length.
+    #[error("action batch has {got} values, expected {expected} ({num_envs} envs × {dim} components)")]
+    ActionLength {
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+        /// Number of envs.
+        num_envs: usize,
+        /// Action components per env.
+        dim: usize,
+    },
+    /// An action component is NaN or infinite.
+    #[error("action of env {env} component {component} is {value}, expected a finite number in [-1, 1]")]
+    ActionNotFinite {
+        /// Env index.
+        env: usize,
+        /// Component index.
+        component: usize,
+        /// The value.
+        value: f32,
+    },
+    /// A per-env seed list or reset mask has the wrong length.
+    #[error("{what} has {got} entries, expected {expected} (one per env)")]
+    BatchLength {
+        /// Which argument.
+        what: &'static str,
+        /// Entries given.
+        got: usize,
+        /// Entries expected.
+        expected: usize,
+    },
+    /// A constructor argument is out of range.
+    #[error("{what} = {value} is out of range (expected {expected})")]
+    Argument {
+        /// Which argument.
+        what: &'static str,
+        /// The value.
+        value: usize,
+        /// What is accepted.
+        expected: &'static str,
+    },
+    /// The thread pool could not be built.
+    #[error("could not build a rayon pool of {0} threads")]
+    ThreadPool(usize),
+}
+
+/// Result alias of colav-vec-env.
+pub type Result<T> = std::result::Result<T, VecEnvError>;
+
+/// Gymnasium's autoreset modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AutoresetMode {
+    /// Reset on the step after the end (Gymnasium's default).
+    #[default]
+    NextStep,
+    /// Reset within the ending step; final observation and info kept aside.
+    SameStep,
+    /// No automatic reset.
+    Disabled,
+}
+
+/// Where each episode's scenario comes from.
+#[derive(Debug, Clone)]
+pub enum ScenarioSource {
+    /// A fresh encounter from the seeded sampler every episode.
+    Sampler(SamplerParams),
+    /// One of these scenarios, chosen uniformly by the episode's RNG.
+    Fixed(Vec<ScenarioSpec>),
+}
+
+/// Below this many envs a step runs on the calling thread: the rayon fork/join costs
+/// more than it saves for a handful of episodes.
+pub const SERIAL_BELOW: usize = 16;
+
+/// One environment slot: episode, reference policy and the bookkeeping of its resets.
+#[derive(Debug, Clone)]
+struct Slot {
+    episode: Episode,
+    policy: CaaNsbPolicy,
+    scenario: ScenarioSpec,
+    seed: u64,
+    episode_index: u64,
+    needs_reset: bool,
+}
+
+/// What a batched step shares read-only with every chunk.
+struct Shared<'a> {
+    cfg: &'a EnvConfig,
+    source: &'a ScenarioSource,
+    autoreset: AutoresetMode,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+/// N episodes stepped in parallel into contiguous buffers.
+pub struct VecEnv {
+    cfg: EnvConfig,
+    source: ScenarioSource,
+    autoreset: AutoresetMode,
+    slots: Vec<Slot>,
+    pool: rayon::ThreadPool,
+    obs_dim: usize,
+    act_dim: usize,
+    obs: Vec<f32>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    final_obs: Vec<f32>,
+    has_final: Vec<bool>,
+    stats: Vec<f64>,
+}
+
+impl VecEnv {
+    /// `num_envs` episodes of `cfg` with scenarios from `source`, stepped on a dedicated
+    /// pool of `num_threads` threads (≥ 1). Episodes start seeded with 0; call `reset`.
+    pub fn new(
+        cfg: EnvConfig,
+        source: ScenarioSource,
+        num_envs: usize,
+        num_threads: usize,
+        autoreset: AutoresetMode,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        if num_envs == 0 {
+            return Err(VecEnvError::Argument {
+                what: "num_envs",
+                value: 0,
+                expected: "at least 1",
+            });
+        }
+        if num_threads == 0 {
+            return Err(VecEnvError::Argument {
+                what: "num_threads",
+                value: 0,
+                expected: "at least 1",
+            });
+        }
+        match &source {
+            ScenarioSource::Sampler(p) => p.validate()?,
+            ScenarioSource::Fixed(list) => {
+                if list.is_empty() {
+                    return Err(VecEnvError::Argument {
+                        what: "scenarios",
+                        value: 0,
+                        expected: "at least one scenario",
+                    });
+                }
+                for s in list {
+                    s.validate()?;
+                    if s.num_vessels != cfg.num_vessels {
+                        return Err(colav_env::ConfigError::Inconsistent {
+                            fields: format!("scenario {:?}: num_vessels", s.name),
+                            reason: format!("{} vessels, but the config has {}", s.num_vessels, cfg.num_vessels),
+                        }
+                        .into());
+                    }
+                }
+            }
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(num_threads)
+            .build()
+            .map_err(|_| VecEnvError::ThreadPool(num_threads))?;
+        let obs_dim = observation_dim(&cfg);
+        let act_dim = action_dim(cfg.action_level, cfg.num_vessels);
+        let mut slots = Vec::with_capacity(num_envs);
+        for i in 0..num_envs {
+            let mut scenario = ScenarioSpec::default();
+            let rng = draw_scenario(&cfg, &source, i as u64, 0, &mut scenario);
+            let episode = Episode::new(&cfg, &scenario, rng)?;
+            let policy = CaaNsbPolicy::new(&cfg, &episode);
+            slots.push(Slot {
+                episode,
+                policy,
+                scenario,
+                seed: i as u64,
+                episode_index: 0,
+                needs_reset: false,
+            });
+        }
+        Ok(Self {
+            obs: vec![0.0; num_envs * obs_dim],
+            rewards: vec![0.0; num_envs],
+            terminated: vec![false; num_envs],
+            truncated: vec![false; num_envs],
+            final_obs: vec![0.0; num_envs * obs_dim],
+            has_final: vec![false; num_envs],
+            stats: vec![0.0; num_envs * STATS_LEN],
+            cfg,
+            source,
+            autoreset,
+            slots,
+            pool,
+            obs_dim,
+            act_dim,
+        })
+    }
+
+    /// Resets the envs selected by `mask` (all when `None`). Env `i` gets the seed
+    /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given, else
+    /// it continues its own episode sequence. Writes the observations.
+    pub fn reset(&mut self, seed: Option<u64>, seeds: Option<&[u64]>, mask: Option<&[bool]>) -> Result<()> {
+        let n = self.slots.len();
+        if let Some(s) = seeds {
+            if s.len() != n {
+                return Err(VecEnvError::BatchLength {
+                    what: "seeds",
+                    got: s.len(),
+                    expected: n,
+                });
+            }
+        }
+        if let Some(m) = mask {
+            if m.len() != n {
+                return Err(VecEnvError::BatchLength {
+                    what: "reset_mask",
+                    got: m.len(),
+                    expected: n,
+                });
+            }
+        }
+        let shared = Shared {
+            cfg: &self.cfg,
+            source: &self.source,
+            autoreset: self.autoreset,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+        };
+        let d = self.obs_dim;
+        for (i, (slot, obs)) in self.slots.iter_mut().zip(self.obs.chunks_mut(d)).enumerate() {
+            if mask.is_some_and(|m| !m[i]) {
+                continue;
+            }
+            if let Some(s) = seeds {
+                slot.seed = s[i];
+                slot.episode_index = 0;
+            } else if let Some(s) = seed {
+                slot.seed = s.wrapping_add(i as u64);
+                slot.episode_index = 0;
+            } else {
+                slot.episode_index += 1;
+            }
+            restart(&shared, slot);
+            slot.episode.observe(shared.cfg, obs);
+            self.rewards[i] = 0.0;
+            self.terminated[i] = false;
+            self.truncated[i] = false;
+            self.has_final[i] = false;
+        }
+        Ok(())
+    }
+
+    /// Checks an action batch (`num_envs × action_dim`, row-major) without stepping.
+    pub fn validate_actions(&self, actions: &[f32]) -> Result<()> {
+        let expected = self.slots.len() * self.act_dim;
+        if actions.len() != expected {
+            return Err(VecEnvError::ActionLength {
+                got: actions.len(),
+                expected,
+                num_envs: self.slots.len(),
+                dim: self.act_dim,
+            });
+        }
+        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(VecEnvError::ActionNotFinite {
+                env: k / self.act_dim,
+                component: k % self.act_dim,
+                value: actions[k],
+            });
+        }
+        Ok(())
+    }
+
+    /// One agent step of every env with `actions` (`num_envs × action_dim`, row-major, each
+    /// in [−1, 1]; values outside are clipped). Validates the whole batch first: on error
+    /// nothing is stepped. Results are in the buffers ([`VecEnv::observations`] etc.).
+    pub fn step(&mut self, actions: &[f32]) -> Result<()> {
+        self.validate_actions(actions)?;
+        let shared = Shared {
+            cfg: &self.cfg,
+            source: &self.source,
+            autoreset: self.autoreset,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+        };
+        let n = self.slots.len();
+        let (d, a) = (self.obs_dim, self.act_dim);
+        let chunk = chunk_size(n, self.pool.current_num_threads());
+        let run = |(slots, act, obs, rew, term, trunc, fobs, fin, st): Chunk<'_>| {
+            for (k, slot) in slots.iter_mut().enumerate() {
+                step_one(
+                    &shared,
+                    slot,
+                    &act[k * a..(k + 1) * a],
+                    &mut obs[k * d..(k + 1) * d],
+                    &mut rew[k],
+                    &mut term[k],
+                    &mut trunc[k],
+                    &mut fobs[k * d..(k + 1) * d],
+                    &mut fin[k],
+                    &mut st[k * STATS_LEN..(k + 1) * STATS_LEN],
+                );
+            }
+        };
+        if n < SERIAL_BELOW || self.pool.current_num_threads() == 1 {
+            run((
+                &mut self.slots,
+                actions,
+                &mut self.obs,
+                &mut self.rewards,
+                &mut self.terminated,
+                &mut self.truncated,
+                &mut self.final_obs,
+                &mut self.has_final,
+                &mut self.stats,
+            ));
+        } else {
+            let work = (
+                self.slots.par_chunks_mut(chunk),
+                actions.par_chunks(chunk * a),
+                self.obs.par_chunks_mut(chunk * d),
+                self.rewards.par_chunks_mut(chunk),
+                self.terminated.par_chunks_mut(chunk),
+                self.truncated.par_chunks_mut(chunk),
+                self.final_obs.par_chunks_mut(chunk * d),
+                self.has_final.par_chunks_mut(chunk),
+                self.stats.par_chunks_mut(chunk * STATS_LEN),
+            );
+            self.pool.install(|| work.into_par_iter().for_each(run));
+        }
+        Ok(())
+    }
+
+    /// The reference policy's action for every env's current state, `num_envs ×
+    /// action_dim` into `out`, computed in parallel. Envs waiting for a next-step reset get
+    /// zeros (their action is ignored).
+    pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
+        let expected = self.slots.len() * self.act_dim;
+        if out.len() != expected {
+            return Err(VecEnvError::ActionLength {
+                got: out.len(),
+                expected,
+                num_envs: self.slots.len(),
+                dim: self.act_dim,
+            });
+        }
+        let cfg = &self.cfg;
+        let a = self.act_dim;
+        let n = self.slots.len();
+        let chunk = chunk_size(n, self.pool.current_num_threads());
+        let run = |(slots, out): (&mut [Slot], &mut [f32])| {
+            for (slot, o) in slots.iter_mut().zip(out.chunks_mut(a)) {
+                if slot.needs_reset || slot.episode.is_done() {
+                    o.fill(0.0);
+                } else {
+                    slot.policy.act(cfg, &slot.episode, o);
+                }
+            }
+        };
+        if n < SERIAL_BELOW || self.pool.current_num_threads() == 1 {
+            run((&mut self.slots, out));
+        } else {
+            let work = (self.slots.par_chunks_mut(chunk), out.par_chunks_mut(chunk * a));
+            self.pool.install(|| work.into_par_iter().for_each(run));
+        }
+        Ok(())
+    }
+
+    /// Number of envs.
+    pub fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+    /// Observation entries per env.
+    pub fn observation_dim(&self) -> usize {
+        self.obs_dim
+    }
+    /// Action components per env.
+    pub fn action_dim(&self) -> usize {
+        self.act_dim
+    }
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+    /// The autoreset mode.
+    pub fn autoreset_mode(&self) -> AutoresetMode {
+        self.autoreset
+    }
+    /// Threads of the pool.
+    pub fn num_threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+    /// Observations, `num_envs × observation_dim`.
+    pub fn observations(&self) -> &[f32] {
+        &self.obs
+    }
+    /// Rewards of the last step.
+    pub fn rewards(&self) -> &[f32] {
+        &self.rewards
+    }
+    /// Terminated flags of the last step.
+    pub fn terminated(&self) -> &[bool] {
+        &self.terminated
+    }
+    /// Truncated flags of the last step.
+    pub fn truncated(&self) -> &[bool] {
+        &self.truncated
+    }
+    /// Final observations of episodes that ended in the last step (same-step mode; in
+    /// next-step mode the ending step's observation is itself the final one).
+    pub fn final_observations(&self) -> &[f32] {
+        &self.final_obs
+    }
+    /// True where an episode ended in the last step and its statistics are in `stats`.
+    pub fn has_final(&self) -> &[bool] {
+        &self.has_final
+    }
+    /// Episode statistics, `num_envs × STATS_LEN` (layout [`Stat`]), valid where
+    /// `has_final`.
+    pub fn stats(&self) -> &[f64] {
+        &self.stats
+    }
+    /// The episode of env `i` (read-only: rendering, trajectories, tests).
+    pub fn episode(&self, i: usize) -> &Episode {
+        &self.slots[i].episode
+    }
+    /// The reference policy of env `i`.
+    pub fn policy(&self, i: usize) -> &CaaNsbPolicy {
+        &self.slots[i].policy
+    }
+    /// Seed of env `i`'s current episode sequence.
+    pub fn seed(&self, i: usize) -> u64 {
+        self.slots[i].seed
+    }
+    /// Bytes of state per env: episode, policy and scenario buffer, with their heap parts.
+    pub fn bytes_per_env(&self) -> usize {
+        let s = &self.slots[0];
+        std::mem::size_of::<Slot>()
+            + s.episode.heap_bytes()
+            + s.scenario.path.waypoints.capacity() * std::mem::size_of::<[f64; 2]>()
+            + s.scenario.obstacles.capacity() * std::mem::size_of::<colav_env::scenario::ObstacleSpec>()
+            + s.policy.heap_bytes()
+    }
+}
+
+type Chunk<'a> = (
+    &'a mut [Slot],
+    &'a [f32],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [bool],
+    &'a mut [bool],
+    &'a mut [f32],
+    &'a mut [bool],
+    &'a mut [f64],
+);
+
+/// Envs per rayon task: a few tasks per thread for load balance (episodes end at
+/// different times), never below 8 envs per task.
+fn chunk_size(n: usize, threads: usize) -> usize {
+    (n / (4 * threads.max(1))).max(8).min(n.max(1))
+}
+
+/// Draws the scenario of episode `episode` of the env seeded `seed` into `out` and
+/// returns the RNG the episode continues with.
+fn draw_scenario(cfg: &EnvConfig, source: &ScenarioSource, seed: u64, episode: u64, out: &mut ScenarioSpec) -> EpisodeRng {
+    let mut rng = episode_rng(seed, 0, episode);
+    match source {
+        ScenarioSource::Sampler(p) => {
+            p.sample_into(&mut rng, out);
+            out.num_vessels = cfg.num_vessels;
+        }
+        ScenarioSource::Fixed(list) => {
+            use rand::Rng;
+            let k = if list.len() == 1 { 0 } else { rng.random_range(0..list.len()) };
+            out.clone_from(&list[k]);
+        }
+    }
+    rng
+}
+
+/// Starts the slot's next episode (its seed and episode index already set).
+fn restart(shared: &Shared<'_>, slot: &mut Slot) {
+    let rng = draw_scenario(shared.cfg, shared.source, slot.seed, slot.episode_index, &mut slot.scenario);
+    // The scenario was validated when the source was built (or is sampled valid), so this
+    // cannot fail; should it, the episode keeps its previous scenario rather than panic.
+    let _ = slot.episode.reset(shared.cfg, &slot.scenario, rng);
+    slot.policy.reset(shared.cfg, &slot.episode);
+    slot.needs_reset = false;
+}
+
+/// One env's step with autoreset, writing its rows of the output buffers.
+#[allow(clippy::too_many_arguments)]
+fn step_one(
+    shared: &Shared<'_>,
+    slot: &mut Slot,
+    action: &[f32],
+    obs: &mut [f32],
+    reward: &mut f32,
+    terminated: &mut bool,
+    truncated: &mut bool,
+    final_obs: &mut [f32],
+    has_final: &mut bool,
+    stats: &mut [f64],
+) {
+    debug_assert_eq!(action.len(), shared.act_dim);
+    debug_assert_eq!(obs.len(), shared.obs_dim);
+    *has_final = false;
+    if slot.needs_reset && shared.autoreset == AutoresetMode::NextStep {
+        slot.episode_index += 1;
+        restart(shared, slot);
+        slot.episode.observe(shared.cfg, obs);
+        *reward = 0.0;
+        *terminated = false;
+        *truncated = false;
+        return;
+    }
+    let out = slot.episode.step(shared.cfg, action);
+    if slot.needs_reset {
+        // Disabled autoreset: the episode stays ended.
+        *reward = 0.0;
+        *terminated = out.terminated;
+        *truncated = out.truncated;
+        slot.episode.observe(shared.cfg, obs);
+        return;
+    }
+    *reward = out.reward as f32;
+    *terminated = out.terminated;
+    *truncated = out.truncated;
+    slot.episode.observe(shared.cfg, obs);
+    if out.terminated || out.truncated {
+        stats::write(stats, &slot.episode, &slot.policy);
+        *has_final = true;
+        slot.needs_reset = true;
+        if shared.autoreset == AutoresetMode::SameStep {
+            final_obs.copy_from_slice(obs);
+            slot.episode_index += 1;
+            restart(shared, slot);
+            slot.episode.observe(shared.cfg, obs);
+        }
+    }
+}

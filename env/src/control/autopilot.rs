@@ -8,6 +8,7 @@
 //! faster than the one around it, and the ideal case of thesis §8.1 stays clear of the
 //! actuator limits (the thesis reports throttle below 75 % and nozzle below 5°):
 //! - yaw rate: k_p,r = 1.5 1/s inside a yaw-rate reference filter of ω = 1.5 rad/s, ζ = 1;
+//! - heading reference rate limit 0.038 rad/s (2.2°/s), the sweep's turn-rate limit;
 //! - heading: k_f = 0.3 1/s, saturated at r_fp = 0.1 rad/s (≈ 5.7°/s; R = U/r_fp = 50 m
 //!   at 5 m/s, well inside the 125 m inscribed circles), r_fp ≤ k_f·π (4.8);
 //! - heading reference: ω = 0.4 rad/s, ζ = 1 (no overshoot in the reference itself; its
@@ -44,6 +45,12 @@ pub struct AutopilotParams {
     pub r_fp: f64,
     /// Heading reference model (4.15).
     pub heading_ref: SecondOrder,
+    /// Rate limit of the heading reference ψ̇_d [rad/s] (a saturating reference model,
+    /// Fossen 2011 §12.1.2; not in the thesis). The towed mine sweep limits how sharply
+    /// the formation may turn: 0.038 rad/s (2.2°/s) keeps the barycenter track of the
+    /// thesis scenarios at R ≥ 0.9·R_c = 112.5 m at 5 m/s (measured 114.4 m), where the
+    /// unsaturated loop overshoots the entry of the 125 m circles and turns at 84 m.
+    pub heading_rate_max: f64,
     /// Surge channel of the velocity reference model (4.9)–(4.14).
     pub surge_ref: SecondOrder,
     /// Yaw-rate channel of the velocity reference model (4.9)–(4.14).
@@ -67,6 +74,7 @@ impl Default for AutopilotParams {
                 omega: 0.4,
                 zeta: 1.0,
             },
+            heading_rate_max: 0.038,
             surge_ref: SecondOrder {
                 omega: 0.3,
                 zeta: 1.0,
@@ -92,6 +100,7 @@ impl AutopilotParams {
         check_positive("autopilot.k_f", self.k_f, 1.0 / dt)?;
         check_positive("autopilot.r_fp", self.r_fp, self.k_f * std::f64::consts::PI)?;
         self.heading_ref.validate("autopilot.heading_ref", dt)?;
+        check_positive("autopilot.heading_rate_max", self.heading_rate_max, 10.0)?;
         self.surge_ref.validate("autopilot.surge_ref", dt)?;
         self.yaw_rate_ref.validate("autopilot.yaw_rate_ref", dt)?;
         check_range("autopilot.u_min", self.u_min, 0.0, 20.0)?;
@@ -201,6 +210,8 @@ pub fn autopilot_step(
         st.heading.x
     };
     ap.heading_ref.step_heading(&mut st.heading, psi_ref, dt);
+    // Saturating reference model (Fossen 2011, 12.1.2): the towed sweep bounds the turn rate.
+    st.heading.x_dot = st.heading.x_dot.clamp(-ap.heading_rate_max, ap.heading_rate_max);
     let r_ref = ap.heading_to_yaw_rate(s.psi, st.heading.x, st.heading.x_dot);
     ap.surge_ref.step(&mut st.surge, u_ref, dt);
     ap.yaw_rate_ref.step(&mut st.yaw_rate, r_ref, dt);

@@ -484,6 +484,15 @@ impl WaypointRoute {
         Ok(())
     }
 
+    /// Makes this route a copy of `other` (waypoints and progress), reusing the allocation.
+    pub fn copy_from(&mut self, other: &WaypointRoute) {
+        self.waypoints.clear();
+        self.waypoints.extend_from_slice(&other.waypoints);
+        self.next = other.next;
+        self.leg_start = other.leg_start;
+        self.finished = other.finished;
+    }
+
     /// Starts the route over again from waypoint 0 (the waypoints are kept; no allocation).
     pub fn reset(&mut self) {
         self.next = 1;
@@ -496,6 +505,11 @@ impl WaypointRoute {
     pub fn initial_path(&self) -> ReferencePath {
         let (w0, w1) = (self.waypoints[0], self.waypoints[1]);
         ReferencePath::new_straight(w0, angle_of(&(w1 - w0)), 0.0)
+    }
+
+    /// Heap bytes of the waypoint buffer.
+    pub fn heap_bytes(&self) -> usize {
+        self.waypoints.capacity() * std::mem::size_of::<Vec2>()
     }
 
     /// The waypoints [m], NED.

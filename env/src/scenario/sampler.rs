@@ -729,6 +729,7 @@ impl SamplerParams {
         out.path.waypoints.push([end.x, end.y]);
         out.start = StartSpec::default();
         out.config.clear();
+        out.policy.clear();
         out.obstacles.clear();
         out.obstacles.reserve(self.max_obstacles.max(1));
 

@@ -96,6 +96,9 @@ pub struct ScenarioSpec {
     /// Overrides of `EnvConfig` fields by name.
     #[serde(default)]
     pub config: toml::Table,
+    /// Options of the reference policy (interpreted by colav-baselines, not by the env).
+    #[serde(default)]
+    pub policy: toml::Table,
 }
 
 impl Default for ScenarioSpec {
@@ -113,6 +116,7 @@ impl Default for ScenarioSpec {
             obstacles: Vec::new(),
             start: StartSpec::default(),
             config: toml::Table::new(),
+            policy: toml::Table::new(),
         }
     }
 }

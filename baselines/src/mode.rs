@@ -1,0 +1,417 @@
+//! The collision-avoidance mode machine of thesis 5.2, 5.4.2 and 5.7: entry (5.12),
+//! critical mode (5.26)–(5.27), exit (5.13)–(5.15) with the side condition of E13, and the
+//! CPA-time hysteresis (5.29, corrected E1) plus a configurable margin.
+//!
+//! Each decision step the policy builds a [`Perception`] — the compensated extended vision
+//! cones of the obstacles in range, merged (5.6) — and [`ModeState::update`] applies the
+//! rules:
+//! - **Entry** (5.12): in path following, when the nominal desired course χ_d lies inside a
+//!   merged cone of obstacles within d_ca. The side comes from [`colregs::resolve`] over
+//!   the cone's members (static → shortest way out (5.16), COLREGs classes (5.17)–(5.25),
+//!   our rule for conflicting classes). A cone of vessels that are only overtaking us
+//!   asks for no action, so no entry.
+//! - **Critical** (5.26): whenever the course being steered (χ_d, the avoidance course, or
+//!   the stand-on course) is inside a merged cone of an obstacle within d_critical. The
+//!   side is the shortest way out (5.27) of the cone built with the critical α₀.
+//! - **Exit** (5.13)–(5.15), E13: once the hysteresis t₁ + t_CPA(t₁) + margin has
+//!   elapsed, χ_d is inside no cone, and χ_d has passed the chosen edge of the cone that
+//!   holds the triggering obstacle (j = 1: wrap(χ_d − χ⁽¹⁾) ≤ 0; j = 2: wrap(χ_d − χ⁽²⁾) ≥ 0).
+//!
+//! The chosen side is kept for the whole encounter; the avoidance course follows the
+//! chosen edge continuously (γ_new is updated every decision).
+
+use colav_env::config::EnvConfig;
+use colav_env::episode::{Episode, MAX_OBSTACLES};
+use colav_env::geometry::{cpa, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::caa::{
+    alpha0_dynamic, compensate, default_min_gap, merge_cones, CompensatedCone, CpaReading, MergedCone,
+    MergedCones, Side, VisionCone, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0,
+};
+use crate::colregs::{classify, resolve, Action, Assessment, Blocked, ColregsParams, Rule};
+use colav_env::error::{check_positive, check_range, Result};
+
+/// Where the policy is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Following the waypoint path (mode 0).
+    #[default]
+    PathFollowing,
+    /// Collision-avoidance mode (mode 1).
+    CollisionAvoidance,
+    /// Critical mode (mode 2).
+    Critical,
+}
+
+impl Mode {
+    /// 0 path following, 1 collision avoidance, 2 critical (the CLI's `mode` column).
+    pub fn code(self) -> u8 {
+        match self {
+            Mode::PathFollowing => 0,
+            Mode::CollisionAvoidance => 1,
+            Mode::Critical => 2,
+        }
+    }
+}
+
+/// Which path update is used in collision-avoidance mode (thesis 6.3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Suggestion {
+    /// (6.56): a new line from the barycenter; back to the original path at the grown θ.
+    One,
+    /// (6.57): a new line from the path point; afterwards a new leg to the next waypoint.
+    #[default]
+    Two,
+}
+
+/// Tuning of the CAA baseline. Defaults are the thesis' chapter-8 values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CaaParams {
+    /// Collision-avoidance activation distance d_ca [m] (5.12b), counted from the system
+    /// circle: an obstacle counts when ‖p_o − p_b‖ ≤ d_ca + R_sys (thesis 8: 300 m "in
+    /// addition to" the formation half-width and hull radius).
+    pub d_ca: f64,
+    /// Critical distance d_critical [m] (5.26b), counted like d_ca (thesis: 150 m).
+    pub d_critical: f64,
+    /// Safety angle α₀ [rad] (5.11c) (thesis: π/8).
+    pub alpha0: f64,
+    /// Safety angle of the critical mode [rad] (thesis: 7π/24).
+    pub critical_alpha0: f64,
+    /// Desired minimum distance δ [m] from the obstacle boundary: when set, α₀ comes from
+    /// (5.28)/(5.31) instead of `alpha0`.
+    pub delta: Option<f64>,
+    /// Which distance (5.31) divides δ by (see [`CpaReading`]).
+    pub delta_reading: CpaReading,
+    /// Extra time [s] on top of the CPA-time hysteresis (5.29).
+    pub hysteresis_margin: f64,
+    /// Path update in collision-avoidance mode.
+    pub suggestion: Suggestion,
+    /// Inscribed circles (6.58)–(6.60) on avoidance path updates (radius `cfg.path.r_c`).
+    pub circles: bool,
+    /// Required clear distance between inflated obstacle circles for passing between them
+    /// [m]; `None` is 2·R_sys ([`default_min_gap`]).
+    pub min_gap: Option<f64>,
+    /// COLREGs rules.
+    pub colregs: ColregsParams,
+}
+
+impl Default for CaaParams {
+    fn default() -> Self {
+        Self {
+            d_ca: 300.0,
+            d_critical: 150.0,
+            alpha0: THESIS_ALPHA0,
+            critical_alpha0: THESIS_CRITICAL_ALPHA0,
+            delta: None,
+            delta_reading: CpaReading::AlongTrack,
+            hysteresis_margin: 5.0,
+            suggestion: Suggestion::Two,
+            circles: true,
+            min_gap: None,
+            colregs: ColregsParams::default(),
+        }
+    }
+}
+
+impl CaaParams {
+    /// Validates every field (errors name `policy.<field>`).
+    pub fn validate(&self) -> Result<()> {
+        check_positive("policy.d_ca", self.d_ca, 1e5)?;
+        check_range("policy.d_critical", self.d_critical, 0.0, self.d_ca)?;
+        check_range("policy.alpha0", self.alpha0, 0.0, std::f64::consts::FRAC_PI_2)?;
+        check_range("policy.critical_alpha0", self.critical_alpha0, 0.0, std::f64::consts::FRAC_PI_2)?;
+        if let Some(d) = self.delta {
+            check_positive("policy.delta", d, 1e5)?;
+        }
+        check_range("policy.hysteresis_margin", self.hysteresis_margin, 0.0, 1e5)?;
+        if let Some(g) = self.min_gap {
+            check_range("policy.min_gap", g, 0.0, 1e5)?;
+        }
+        self.colregs.validate()
+    }
+
+    /// Parses the `[policy]` table of a scenario over the defaults; unknown keys are
+    /// errors naming them.
+    pub fn from_table(table: &toml::Table) -> Result<Self> {
+        let p: CaaParams = toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
+            colav_env::ConfigError::Invalid {
+                field: "policy".into(),
+                message: e.message().to_owned(),
+                expected: "CaaParams field names (see colav_baselines::mode)".into(),
+            }
+        })?;
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// The cones of one decision step.
+#[derive(Debug, Clone, Copy)]
+pub struct Perception {
+    /// Merged compensated cones (normal α₀) of the obstacles within d_ca; member bit i is
+    /// obstacle i of the episode.
+    pub merged: MergedCones,
+    /// Merged cones with the critical α₀ of the obstacles within d_critical.
+    pub merged_critical: MergedCones,
+    /// Per obstacle: its assessment (class, critical flag, TCPA, distance).
+    pub assessments: [Assessment; MAX_OBSTACLES],
+    /// Number of obstacles of the episode.
+    pub count: usize,
+    /// Barycenter course χ_b [rad].
+    pub course: f64,
+    /// Barycenter speed U_b [m/s].
+    pub speed: f64,
+    /// True when some cone in range could not be compensated (Assumption 5.1 fails).
+    pub unavoidable: bool,
+}
+
+/// Builds the cones of every obstacle of `ep` from the barycenter (SPEC 6).
+pub fn perceive(params: &CaaParams, cfg: &EnvConfig, ep: &Episode) -> Perception {
+    let p_b = ep.barycenter();
+    let v_b = ep.barycenter_velocity();
+    let speed = v_b.norm().max(0.1);
+    let course = colav_env::geometry::angle_of(&v_b);
+    let r_sys = ep.system_radius(cfg);
+    let min_gap = params.min_gap.unwrap_or_else(|| default_min_gap(r_sys));
+    let none = CompensatedCone {
+        vision: VisionCone::new(&Vec2::zeros(), &Vec2::new(1.0, 0.0), 0.0, 0.0),
+        port: crate::caa::compensate_edge(0.0, &Vec2::zeros(), 1.0),
+        starboard: crate::caa::compensate_edge(0.0, &Vec2::zeros(), 1.0),
+        edges: crate::caa::Cone::from_port(0.0, 0.0),
+    };
+    let mut cones = [none; MAX_OBSTACLES];
+    let mut critical = [none; MAX_OBSTACLES];
+    let blank = Assessment {
+        encounter: crate::colregs::Encounter::Static,
+        critical: false,
+        tcpa: 0.0,
+        distance: f64::INFINITY,
+    };
+    let mut assessments = [blank; MAX_OBSTACLES];
+    let obstacles = ep.obstacles();
+    let mut unavoidable = false;
+    for (j, o) in obstacles.iter().enumerate() {
+        let p_o = o.position();
+        let v_o = o.velocity();
+        let rel_p = p_o - p_b;
+        let rel_v = v_o - v_b;
+        let d = rel_p.norm();
+        let radius = o.radius + r_sys;
+        let alpha0 = match params.delta {
+            Some(delta) => alpha0_dynamic(delta + o.radius, &rel_p, &rel_v, params.delta_reading),
+            None => params.alpha0,
+        };
+        let in_range = d <= params.d_ca + r_sys;
+        let in_critical = d <= params.d_critical + r_sys;
+        // Obstacles out of range get an empty cone (width 0 contains nothing).
+        if in_range {
+            cones[j] = compensate(&VisionCone::new(&p_b, &p_o, radius, alpha0), &v_o, speed);
+            unavoidable |= !cones[j].avoidable();
+        }
+        if in_critical {
+            critical[j] = compensate(
+                &VisionCone::new(&p_b, &p_o, radius, params.critical_alpha0.max(alpha0)),
+                &v_o,
+                speed,
+            );
+        }
+        assessments[j] = Assessment {
+            encounter: classify(&v_b, &v_o, &params.colregs),
+            critical: in_critical,
+            tcpa: cpa(&rel_p, &rel_v).tcpa,
+            distance: d,
+        };
+    }
+    let n = obstacles.len();
+    Perception {
+        merged: merge_cones(&cones[..n], min_gap),
+        merged_critical: merge_cones(&critical[..n], min_gap),
+        assessments,
+        count: n,
+        course,
+        speed,
+        unavoidable,
+    }
+}
+
+/// State of the mode machine of one episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeState {
+    /// Current mode.
+    pub mode: Mode,
+    /// What the baseline does in the current encounter.
+    pub action: Action,
+    /// Obstacles (bit mask) whose cone triggered the current encounter.
+    pub trigger: u8,
+    /// Entry time t₁ [s].
+    pub entered_at: f64,
+    /// Earliest exit time t₁ + t_CPA(t₁) + margin [s] (5.29, E1).
+    pub hold_until: f64,
+    /// Stand-on course χ_b(t₁) [rad] (5.23a).
+    pub keep_course: f64,
+    /// Stand-on speed U_b(t₁) [m/s] (5.23b).
+    pub keep_speed: f64,
+    /// Current avoidance course χ_dca⁽ʲ⁾ [rad] (the chosen edge).
+    pub avoidance_course: f64,
+    /// Rule of [`resolve`] that decided the current encounter.
+    pub rule: Rule,
+    /// Entries into collision avoidance per obstacle (chattering check).
+    pub entries: [u16; MAX_OBSTACLES],
+}
+
+impl Default for ModeState {
+    fn default() -> Self {
+        Self {
+            mode: Mode::PathFollowing,
+            action: Action::NoAction,
+            trigger: 0,
+            entered_at: 0.0,
+            hold_until: 0.0,
+            keep_course: 0.0,
+            keep_speed: 0.0,
+            avoidance_course: 0.0,
+            rule: Rule::NoObstacle,
+            entries: [0; MAX_OBSTACLES],
+        }
+    }
+}
+
+/// What changed in one update.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transition {
+    /// Nothing.
+    Stay,
+    /// Entered collision avoidance (or critical) from path following.
+    Enter,
+    /// Went from collision avoidance to critical.
+    Escalate,
+    /// Back to path following.
+    Exit,
+}
+
+impl ModeState {
+    /// The course the policy is steering now: χ_d in path following, the avoidance edge
+    /// when turning, the held course when standing on.
+    pub fn steered_course(&self, chi_d: f64) -> f64 {
+        match (self.mode, self.action) {
+            (Mode::PathFollowing, _) => chi_d,
+            (_, Action::KeepCourse) => self.keep_course,
+            (_, Action::Turn(_)) => self.avoidance_course,
+            (_, Action::NoAction) => chi_d,
+        }
+    }
+
+    /// One decision of the mode machine at time `t` [s] with nominal desired course `chi_d`
+    /// [rad] (the LOS course of the waypoint path).
+    pub fn update(&mut self, params: &CaaParams, per: &Perception, t: f64, chi_d: f64) -> Transition {
+        let steered = self.steered_course(chi_d);
+        // Critical (5.26): the steered course inside a normal cone of an obstacle within
+        // d_critical.
+        if self.mode != Mode::Critical {
+            if let Some(c) = per.merged.containing(steered) {
+                let close = members(c, per.count).filter(|&j| per.assessments[j].critical).fold(0u8, |m, j| m | 1 << j);
+                if close != 0 {
+                    let was_pf = self.mode == Mode::PathFollowing;
+                    let cc = critical_cone_of(per, close);
+                    let side = crate::colregs::shortest_way_out(&cc.edges, per.course, params.colregs.tie_tolerance);
+                    self.begin(params, per, t, close, Action::Turn(side), Rule::Critical, was_pf);
+                    self.mode = Mode::Critical;
+                    self.avoidance_course = cc.edges.edge(side);
+                    return if was_pf { Transition::Enter } else { Transition::Escalate };
+                }
+            }
+        }
+        match self.mode {
+            Mode::PathFollowing => {
+                let Some(c) = per.merged.containing(chi_d) else {
+                    return Transition::Stay;
+                };
+                let mut list = [per.assessments[0]; MAX_OBSTACLES];
+                let mut idx = [0usize; MAX_OBSTACLES];
+                let mut k = 0;
+                for j in members(c, per.count) {
+                    list[k] = per.assessments[j];
+                    idx[k] = j;
+                    k += 1;
+                }
+                let blocked = Blocked {
+                    port: !c.avoidable(Side::Port),
+                    starboard: !c.avoidable(Side::Starboard),
+                };
+                let decision = resolve(&list[..k], &c.edges, per.course, blocked, &params.colregs);
+                if decision.action == Action::NoAction {
+                    return Transition::Stay;
+                }
+                self.begin(params, per, t, c.members, decision.action, decision.rule, true);
+                self.mode = Mode::CollisionAvoidance;
+                if let Action::Turn(side) = decision.action {
+                    self.avoidance_course = c.edges.edge(side);
+                }
+                Transition::Enter
+            }
+            Mode::CollisionAvoidance | Mode::Critical => {
+                let cones = if self.mode == Mode::Critical { &per.merged_critical } else { &per.merged };
+                // Follow the chosen edge of the cone that holds the triggering obstacles.
+                let holding = cones.as_slice().iter().find(|c| c.members & self.trigger != 0);
+                if let (Action::Turn(side), Some(c)) = (self.action, holding) {
+                    self.avoidance_course = c.edges.edge(side);
+                }
+                let side_cleared = match (self.action, holding) {
+                    (Action::Turn(side), Some(c)) => c.edges.cleared(side, chi_d),
+                    _ => true,
+                };
+                let free = per.merged.containing(chi_d).is_none() && side_cleared;
+                if t >= self.hold_until && free {
+                    self.mode = Mode::PathFollowing;
+                    self.action = Action::NoAction;
+                    self.trigger = 0;
+                    return Transition::Exit;
+                }
+                Transition::Stay
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn begin(&mut self, params: &CaaParams, per: &Perception, t: f64, members_mask: u8, action: Action, rule: Rule, count_entry: bool) {
+        let mut tcpa: f64 = 0.0;
+        for j in 0..per.count {
+            if members_mask & (1 << j) != 0 {
+                tcpa = tcpa.max(per.assessments[j].tcpa);
+                if count_entry {
+                    self.entries[j] = self.entries[j].saturating_add(1);
+                }
+            }
+        }
+        if count_entry {
+            self.entered_at = t;
+            self.keep_course = per.course;
+            self.keep_speed = per.speed;
+        }
+        self.trigger = members_mask;
+        self.action = action;
+        self.rule = rule;
+        self.hold_until = self.hold_until.max(t + tcpa + params.hysteresis_margin);
+        if count_entry {
+            self.hold_until = t + tcpa + params.hysteresis_margin;
+        }
+    }
+}
+
+/// Indices of the obstacles in merged cone `c`.
+fn members(c: &MergedCone, count: usize) -> impl Iterator<Item = usize> + '_ {
+    (0..count).filter(move |&j| c.has_member(j))
+}
+
+/// The critical merged cone holding any of `mask` (falls back to an empty cone).
+fn critical_cone_of(per: &Perception, mask: u8) -> MergedCone {
+    per.merged_critical
+        .as_slice()
+        .iter()
+        .find(|c| c.members & mask != 0)
+        .copied()
+        .unwrap_or(per.merged.as_slice()[0])
+}

@@ -1,0 +1,236 @@
+//! `CaaNsbPolicy`: the thesis' analytic controller as a reference policy — the constant
+//! avoidance angle method with COLREGs, critical mode and CPA hysteresis (`mode`), path
+//! updates with inscribed circles (`trajectory`), run from the barycenter inside the NSB
+//! scheme — one state per episode.
+//!
+//! It reads the episode's privileged state (positions and velocities of every vessel and
+//! obstacle) and never mutates it. At the `guidance` level it outputs exactly the action an
+//! agent would: `[course offset from the nominal LOS course, speed factor]`, which is
+//! `[0, 0]` while it follows the waypoint path. At the `vessel` and `actuator` levels it
+//! runs the NSB (6.9)–(6.11) and, for `actuator`, its own copy of the autopilot, so its
+//! actions there equal what the episode's lower layers would have done. The actuator-level
+//! action is held for a whole decision interval, so that level is faithful only with
+//! `decision_interval = dt`.
+
+use colav_env::config::{ActionLevel, EnvConfig};
+use colav_env::control::autopilot::{autopilot_step, AutopilotState};
+use colav_env::episode::{unscale_centered, Episode, MAX_VESSELS};
+use colav_env::geometry::{unit, wrap_angle};
+use colav_env::guidance::nsb::{nsb_velocities, nsb_velocity_single, surge_heading};
+
+use crate::colregs::Action;
+use crate::mode::{perceive, CaaParams, Mode, ModeState, Transition};
+use crate::trajectory::{CaTrajectory, Phase};
+
+/// The barycenter velocity reference the policy decided on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidanceCommand {
+    /// Desired barycenter course χ_b,d [rad].
+    pub course: f64,
+    /// Desired barycenter speed U_b,d [m/s].
+    pub speed: f64,
+}
+
+/// The CAA/COLREGs/NSB reference policy of one episode.
+#[derive(Debug, Clone)]
+pub struct CaaNsbPolicy {
+    params: CaaParams,
+    mode: ModeState,
+    trajectory: CaTrajectory,
+    last_time: f64,
+    time_in_ca: f64,
+    unavoidable: bool,
+    autopilots: [AutopilotState; MAX_VESSELS],
+}
+
+impl CaaNsbPolicy {
+    /// A policy with the thesis' default tuning for episode `ep`.
+    pub fn new(cfg: &EnvConfig, ep: &Episode) -> Self {
+        Self::with_params(CaaParams::default(), cfg, ep)
+    }
+
+    /// A policy with `params` (validate them with [`CaaParams::validate`]).
+    pub fn with_params(params: CaaParams, cfg: &EnvConfig, ep: &Episode) -> Self {
+        let mut p = Self {
+            params,
+            mode: ModeState::default(),
+            trajectory: CaTrajectory::new(ep),
+            last_time: 0.0,
+            time_in_ca: 0.0,
+            unavoidable: false,
+            autopilots: [AutopilotState::default(); MAX_VESSELS],
+        };
+        p.reset(cfg, ep);
+        p
+    }
+
+    /// The tuning.
+    pub fn params(&self) -> &CaaParams {
+        &self.params
+    }
+
+    /// Replaces the tuning (takes effect at the next decision).
+    pub fn set_params(&mut self, params: CaaParams) {
+        self.params = params;
+    }
+
+    /// Starts over for the (just reset) episode `ep`. Allocates nothing.
+    pub fn reset(&mut self, _cfg: &EnvConfig, ep: &Episode) {
+        self.mode = ModeState::default();
+        self.trajectory.reset(ep);
+        self.last_time = ep.time();
+        self.time_in_ca = 0.0;
+        self.unavoidable = false;
+        for (ap, usv) in self.autopilots.iter_mut().zip(ep.usvs()) {
+            *ap = usv.autopilot;
+        }
+    }
+
+    /// The mode (0/1/2 by [`Mode::code`]).
+    pub fn mode(&self) -> Mode {
+        self.mode.mode
+    }
+
+    /// The mode machine's state (side, trigger, hysteresis, entries).
+    pub fn mode_state(&self) -> &ModeState {
+        &self.mode
+    }
+
+    /// The avoidance trajectory (its own path and θ).
+    pub fn trajectory(&self) -> &CaTrajectory {
+        &self.trajectory
+    }
+
+    /// Time spent in collision-avoidance or critical mode so far [s].
+    pub fn time_in_ca_mode(&self) -> f64 {
+        self.time_in_ca
+    }
+
+    /// True once an encounter was met where Assumption 5.1 fails (E6: not avoidable by CAA).
+    pub fn saw_unavoidable(&self) -> bool {
+        self.unavoidable
+    }
+
+    /// Heap bytes owned by the policy.
+    pub fn heap_bytes(&self) -> usize {
+        self.trajectory.heap_bytes()
+    }
+
+    /// One decision: updates the mode machine and the avoidance trajectory for the current
+    /// state of `ep` and returns the barycenter velocity reference. Calling it twice at the
+    /// same episode time gives the same command.
+    pub fn decide(&mut self, cfg: &EnvConfig, ep: &Episode) -> GuidanceCommand {
+        let t = ep.time();
+        let dt = (t - self.last_time).max(0.0);
+        self.last_time = t;
+        if self.mode.mode != Mode::PathFollowing {
+            self.time_in_ca += dt;
+        }
+        let pparams = CaTrajectory::path_params(cfg, self.params.circles);
+        self.trajectory.advance(cfg, ep, dt, &pparams);
+        let chi_d = ep.guidance_view().chi_los;
+        let per = perceive(&self.params, cfg, ep);
+        self.unavoidable |= per.unavoidable;
+        let transition = self.mode.update(&self.params, &per, t, chi_d);
+        let turning = matches!(self.mode.action, Action::Turn(_)) && self.mode.mode != Mode::PathFollowing;
+        match transition {
+            Transition::Exit => {
+                if self.trajectory.phase() == Phase::Avoiding {
+                    self.trajectory.end(ep, self.params.suggestion, &pparams);
+                }
+            }
+            _ if turning => {
+                if self.trajectory.phase() == Phase::Avoiding {
+                    self.trajectory.steer(self.mode.avoidance_course, &pparams);
+                } else {
+                    self.trajectory.begin(ep, self.params.suggestion, self.mode.avoidance_course, &pparams);
+                }
+            }
+            _ => {}
+        }
+        let u_d = ep.desired_speed();
+        let p_b = ep.barycenter();
+        match (self.mode.mode, self.mode.action) {
+            (Mode::PathFollowing, _) | (_, Action::NoAction) => {
+                if self.trajectory.phase() == Phase::Rejoining {
+                    GuidanceCommand {
+                        course: self.trajectory.course(cfg, &p_b).0,
+                        speed: u_d,
+                    }
+                } else {
+                    GuidanceCommand { course: chi_d, speed: u_d }
+                }
+            }
+            (_, Action::KeepCourse) => GuidanceCommand {
+                course: self.mode.keep_course,
+                speed: self.mode.keep_speed,
+            },
+            (_, Action::Turn(_)) => GuidanceCommand {
+                course: self.trajectory.course(cfg, &p_b).0,
+                speed: u_d,
+            },
+        }
+    }
+
+    /// The policy's action for the current state of `ep` at `cfg.action_level`, written
+    /// into `out` (length `action_dim`; components in [−1, 1]).
+    pub fn act(&mut self, cfg: &EnvConfig, ep: &Episode, out: &mut [f32]) {
+        let cmd = self.decide(cfg, ep);
+        let view = ep.guidance_view();
+        let a = &cfg.action;
+        let u_d = ep.desired_speed();
+        match cfg.action_level {
+            ActionLevel::Guidance => {
+                let offset = wrap_angle(cmd.course - view.chi_los) / a.max_course_offset;
+                write(out, 0, offset.clamp(-1.0, 1.0));
+                write(out, 1, unscale_centered(cmd.speed, a.speed_min, u_d, a.speed_max));
+            }
+            ActionLevel::Vessel | ActionLevel::Actuator => {
+                let v_bd = unit(cmd.course) * cmd.speed;
+                let usvs = ep.usvs();
+                let mut v = [nsb_velocity_single(&v_bd); MAX_VESSELS];
+                if usvs.len() == 2 {
+                    let o = nsb_velocities(
+                        &cfg.nsb,
+                        &usvs[0].state.position(),
+                        &usvs[1].state.position(),
+                        wrap_angle(view.point.gamma + cmd.course - view.chi_los),
+                        &v_bd,
+                    );
+                    v = [o.v1, o.v2];
+                }
+                let ap = &cfg.usv.autopilot;
+                let wj = &cfg.usv.waterjet;
+                for (i, usv) in usvs.iter().enumerate() {
+                    let s = &usv.state;
+                    let sh = surge_heading(&cfg.nsb, &v[i], s.course(), s.v);
+                    if cfg.action_level == ActionLevel::Vessel {
+                        let mid = u_d.clamp(ap.u_min, ap.u_max);
+                        write(out, 2 * i, unscale_centered(sh.surge, ap.u_min, mid, ap.u_max));
+                        let h = wrap_angle(sh.heading - view.point.gamma) / a.max_course_offset;
+                        write(out, 2 * i + 1, h.clamp(-1.0, 1.0));
+                    } else {
+                        // The policy's own autopilot copy, run over the decision interval
+                        // against the current vessel state; the last demand is the action.
+                        let st = &mut self.autopilots[i];
+                        let mut demand = None;
+                        for _ in 0..cfg.substeps() {
+                            demand = Some(autopilot_step(&cfg.usv, st, s, sh.surge, sh.heading, cfg.dt));
+                        }
+                        if let Some(d) = demand {
+                            write(out, 2 * i, 2.0 * wj.throttle_from_rpm(d.rpm) - 1.0);
+                            write(out, 2 * i + 1, (d.nozzle / wj.nozzle_max).clamp(-1.0, 1.0));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[inline]
+fn write(out: &mut [f32], i: usize, v: f64) {
+    if let Some(o) = out.get_mut(i) {
+        *o = if v.is_finite() { v as f32 } else { 0.0 };
+    }
+}

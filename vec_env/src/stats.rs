@@ -1,0 +1,136 @@
+//! The fixed layout of per-episode statistics: one row of [`STATS_LEN`] `f64` per env,
+//! written when an episode ends, so the Python layer hands out arrays and never builds a
+//! per-episode object. Distances without an obstacle are +∞; "not reached" is −1.
+
+use colav_baselines::policy::CaaNsbPolicy;
+use colav_env::episode::Episode;
+
+/// Column of the statistics row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(usize)]
+pub enum Stat {
+    /// Sum of rewards.
+    Return,
+    /// Agent steps.
+    Length,
+    /// 1 if the last waypoint was reached without collision.
+    Success,
+    /// 0 none, 1 hull, 2 sweep, 3 inter-vessel.
+    Collision,
+    /// Minimum barycenter–obstacle centre distance [m].
+    MinBarycenterObstacle,
+    /// Minimum hull-surface to obstacle-surface distance [m].
+    MinVesselObstacle,
+    /// Minimum sweep-span to obstacle-surface distance [m].
+    MinSweepObstacle,
+    /// Independent COLREGs situation of the first encounter (`Situation::code`).
+    Situation,
+    /// RMS cross-track error [m].
+    CrossTrackRms,
+    /// Max |cross-track error| [m].
+    CrossTrackMax,
+    /// RMS formation error [m].
+    FormationRms,
+    /// Max formation error [m].
+    FormationMax,
+    /// Minimum turning radius of the barycenter track [m].
+    MinTurnRadius,
+    /// Max |yaw rate| [rad/s].
+    MaxYawRate,
+    /// Minimum inter-vessel distance [m].
+    InterVesselMin,
+    /// Maximum inter-vessel distance [m].
+    InterVesselMax,
+    /// Time to goal [s], −1 if not reached.
+    TimeToGoal,
+    /// Episode time [s].
+    Time,
+    /// Route progress in [0, 1].
+    Progress,
+    /// Time with a sweep limit violated [s].
+    SweepViolationTime,
+    /// Time turning to port in give-way/head-on [s].
+    ColregsViolationTime,
+    /// Mean barycenter speed [m/s].
+    SpeedMean,
+    /// Std of the barycenter speed [m/s].
+    SpeedStd,
+    /// Time the reference policy spent in collision-avoidance or critical mode [s]
+    /// (counted while its actions are computed).
+    TimeInCaMode,
+}
+
+/// Number of columns.
+pub const STATS_LEN: usize = 24;
+
+/// Column names, in order (for Python and CSV headers).
+pub const STAT_NAMES: [&str; STATS_LEN] = [
+    "return",
+    "length",
+    "success",
+    "collision",
+    "min_barycenter_obstacle",
+    "min_vessel_obstacle",
+    "min_sweep_obstacle",
+    "situation",
+    "cross_track_rms",
+    "cross_track_max",
+    "formation_rms",
+    "formation_max",
+    "min_turn_radius",
+    "max_yaw_rate",
+    "inter_vessel_min",
+    "inter_vessel_max",
+    "time_to_goal",
+    "time",
+    "progress",
+    "sweep_violation_time",
+    "colregs_violation_time",
+    "speed_mean",
+    "speed_std",
+    "time_in_ca_mode",
+];
+
+/// Writes the statistics of `episode` (and its policy) into `row`.
+pub fn write(row: &mut [f64], episode: &Episode, policy: &CaaNsbPolicy) {
+    let m = episode.metrics();
+    let v = [
+        m.episode_return,
+        m.agent_steps as f64,
+        m.success() as u8 as f64,
+        m.collision.code() as f64,
+        m.min_barycenter_obstacle,
+        m.min_vessel_obstacle,
+        m.min_sweep_obstacle,
+        m.first_situation.code() as f64,
+        m.cross_track_rms(),
+        m.cross_track_max,
+        m.formation_rms(),
+        m.formation_max,
+        m.min_turn_radius,
+        m.max_yaw_rate,
+        if episode.num_vessels() == 2 { m.inter_vessel_min } else { 0.0 },
+        m.inter_vessel_max,
+        m.time_to_goal.unwrap_or(-1.0),
+        m.time,
+        m.progress,
+        m.sweep_violation_time,
+        m.colregs_violation_time,
+        m.speed_mean(),
+        m.speed_std(),
+        policy.time_in_ca_mode(),
+    ];
+    row.copy_from_slice(&v);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_match_the_enum() {
+        assert_eq!(Stat::TimeInCaMode as usize + 1, STATS_LEN);
+        assert_eq!(STAT_NAMES[Stat::Situation as usize], "situation");
+        assert_eq!(STAT_NAMES[Stat::TimeToGoal as usize], "time_to_goal");
+    }
+}
