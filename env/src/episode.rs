@@ -502,6 +502,12 @@ impl Episode {
     /// [`action_dim`]; missing components count as 0, extra ones are ignored). Returns the
     /// reward and the end flags. A finished episode returns a zero outcome with its flags.
     pub fn step(&mut self, cfg: &EnvConfig, action: &[f32]) -> StepOutcome {
+        self.step_observed(cfg, action, |_| {})
+    }
+
+    /// [`Episode::step`], calling `each(&self)` after every physics step (trajectory
+    /// recording for the CLI and figures; `step` passes a no-op, which compiles away).
+    pub fn step_observed(&mut self, cfg: &EnvConfig, action: &[f32], mut each: impl FnMut(&Episode)) -> StepOutcome {
         if self.is_done() {
             return StepOutcome {
                 reward: 0.0,
@@ -522,6 +528,7 @@ impl Episode {
         let mut reward = 0.0;
         for _ in 0..n {
             reward += self.physics_step(cfg, &decoded) / n as f64;
+            each(self);
             if self.terminated {
                 break;
             }
