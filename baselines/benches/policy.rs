@@ -16,16 +16,25 @@ fn decision(c: &mut Criterion) {
         ..ScenarioSpec::default()
     };
     // Four obstacles within d_ca: one ahead on the path, three around it.
-    for (k, (n, e, course)) in [(250.0, 0.0, 180.0), (200.0, 150.0, -90.0), (280.0, -120.0, 90.0), (150.0, 250.0, 0.0)]
-        .into_iter()
-        .enumerate()
+    for (k, (n, e, course)) in [
+        (250.0, 0.0, 180.0),
+        (200.0, 150.0, -90.0),
+        (280.0, -120.0, 90.0),
+        (150.0, 250.0, 0.0),
+    ]
+    .into_iter()
+    .enumerate()
     {
         spec.obstacles.push(ObstacleSpec {
             position: [n, e],
             course_deg: course,
             speed: if k == 3 { 0.0 } else { 3.0 },
             radius: 5.0,
-            behaviour: if k == 3 { Behaviour::Static } else { Behaviour::ConstantVelocity },
+            behaviour: if k == 3 {
+                Behaviour::Static
+            } else {
+                Behaviour::ConstantVelocity
+            },
         });
     }
     let ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();

@@ -87,8 +87,7 @@ pub fn alpha0_from_min_distance(delta: f64, reference_distance: f64) -> f64 {
 /// distance *to* the closest point of approach", but (5.31) prints d_CPA, which (5.30)
 /// defines as the distance *at* the CPA. The two differ completely on a collision course
 /// (d_CPA ≈ 0 gives α₀ ≈ π/2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CpaReading {
     /// As printed: d_CPA of (5.30), the centre distance at the CPA, from

@@ -26,8 +26,8 @@ use colav_env::geometry::{cpa, Vec2};
 use serde::{Deserialize, Serialize};
 
 use crate::caa::{
-    alpha0_dynamic, compensate, default_min_gap, merge_cones, CompensatedCone, CpaReading, MergedCone,
-    MergedCones, Side, VisionCone, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0,
+    alpha0_dynamic, compensate, default_min_gap, merge_cones, CompensatedCone, CpaReading,
+    MergedCone, MergedCones, Side, VisionCone, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0,
 };
 use crate::colregs::{classify, resolve, Action, Assessment, Blocked, ColregsParams, Rule};
 use colav_env::error::{check_positive, check_range, Result};
@@ -87,6 +87,11 @@ pub struct CaaParams {
     pub delta_reading: CpaReading,
     /// Extra time [s] on top of the CPA-time hysteresis (5.29).
     pub hysteresis_margin: f64,
+    /// Angular hysteresis of the exit [rad] (not in the thesis): χ_d must clear every cone,
+    /// and pass the chosen edge, by this much. Without it a cone edge that swings back
+    /// over χ_d as the geometry changes re-enters the mode seconds after the exit (seen in
+    /// the chapter-9 overtaking experiment). Default 5°.
+    pub exit_angle_margin: f64,
     /// Path update in collision-avoidance mode.
     pub suggestion: Suggestion,
     /// Inscribed circles (6.58)–(6.60) on avoidance path updates (radius `cfg.path.r_c`).
@@ -108,6 +113,7 @@ impl Default for CaaParams {
             delta: None,
             delta_reading: CpaReading::AlongTrack,
             hysteresis_margin: 5.0,
+            exit_angle_margin: 5f64.to_radians(),
             suggestion: Suggestion::Two,
             circles: true,
             min_gap: None,
@@ -121,12 +127,23 @@ impl CaaParams {
     pub fn validate(&self) -> Result<()> {
         check_positive("policy.d_ca", self.d_ca, 1e5)?;
         check_range("policy.d_critical", self.d_critical, 0.0, self.d_ca)?;
-        check_range("policy.alpha0", self.alpha0, 0.0, std::f64::consts::FRAC_PI_2)?;
-        check_range("policy.critical_alpha0", self.critical_alpha0, 0.0, std::f64::consts::FRAC_PI_2)?;
+        check_range(
+            "policy.alpha0",
+            self.alpha0,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+        )?;
+        check_range(
+            "policy.critical_alpha0",
+            self.critical_alpha0,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+        )?;
         if let Some(d) = self.delta {
             check_positive("policy.delta", d, 1e5)?;
         }
         check_range("policy.hysteresis_margin", self.hysteresis_margin, 0.0, 1e5)?;
+        check_range("policy.exit_angle_margin", self.exit_angle_margin, 0.0, 0.5)?;
         if let Some(g) = self.min_gap {
             check_range("policy.min_gap", g, 0.0, 1e5)?;
         }
@@ -136,13 +153,14 @@ impl CaaParams {
     /// Parses the `[policy]` table of a scenario over the defaults; unknown keys are
     /// errors naming them.
     pub fn from_table(table: &toml::Table) -> Result<Self> {
-        let p: CaaParams = toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
-            colav_env::ConfigError::Invalid {
-                field: "policy".into(),
-                message: e.message().to_owned(),
-                expected: "CaaParams field names (see colav_baselines::mode)".into(),
-            }
-        })?;
+        let p: CaaParams =
+            toml::Value::Table(table.clone())
+                .try_into()
+                .map_err(|e: toml::de::Error| colav_env::ConfigError::Invalid {
+                    field: "policy".into(),
+                    message: e.message().to_owned(),
+                    expected: "CaaParams field names (see colav_baselines::mode)".into(),
+                })?;
         p.validate()?;
         Ok(p)
     }
@@ -169,7 +187,17 @@ pub struct Perception {
 }
 
 /// Builds the cones of every obstacle of `ep` from the barycenter (SPEC 6).
-pub fn perceive(params: &CaaParams, cfg: &EnvConfig, ep: &Episode) -> Perception {
+///
+/// With a minimum distance δ, α₀ of (5.28)/(5.31) is computed once per encounter, when the
+/// obstacle first comes within d_ca (the thesis' construction: a circle of radius d_ca
+/// around the position at entry), and kept in `alpha0_memory` until it leaves that range.
+/// Recomputing it every step would widen the cone without bound as the distance shrinks.
+pub fn perceive(
+    params: &CaaParams,
+    cfg: &EnvConfig,
+    ep: &Episode,
+    alpha0_memory: &mut [Option<f64>; MAX_OBSTACLES],
+) -> Perception {
     let p_b = ep.barycenter();
     let v_b = ep.barycenter_velocity();
     let speed = v_b.norm().max(0.1);
@@ -200,11 +228,17 @@ pub fn perceive(params: &CaaParams, cfg: &EnvConfig, ep: &Episode) -> Perception
         let rel_v = v_o - v_b;
         let d = rel_p.norm();
         let radius = o.radius + r_sys;
+        let in_range = d <= params.d_ca + r_sys;
         let alpha0 = match params.delta {
-            Some(delta) => alpha0_dynamic(delta + o.radius, &rel_p, &rel_v, params.delta_reading),
+            Some(delta) if in_range => *alpha0_memory[j].get_or_insert_with(|| {
+                alpha0_dynamic(delta + o.radius, &rel_p, &rel_v, params.delta_reading)
+            }),
+            Some(_) => {
+                alpha0_memory[j] = None;
+                params.alpha0
+            }
             None => params.alpha0,
         };
-        let in_range = d <= params.d_ca + r_sys;
         let in_critical = d <= params.d_critical + r_sys;
         // Obstacles out of range get an empty cone (width 0 contains nothing).
         if in_range {
@@ -306,21 +340,63 @@ impl ModeState {
 
     /// One decision of the mode machine at time `t` [s] with nominal desired course `chi_d`
     /// [rad] (the LOS course of the waypoint path).
-    pub fn update(&mut self, params: &CaaParams, per: &Perception, t: f64, chi_d: f64) -> Transition {
+    pub fn update(
+        &mut self,
+        params: &CaaParams,
+        per: &Perception,
+        t: f64,
+        chi_d: f64,
+    ) -> Transition {
+        // Follow the chosen edge of the cone that holds the triggering obstacles first, so
+        // the critical test below sees the course actually being steered now.
+        if self.mode != Mode::PathFollowing {
+            let cones = if self.mode == Mode::Critical {
+                &per.merged_critical
+            } else {
+                &per.merged
+            };
+            let holding = cones
+                .as_slice()
+                .iter()
+                .find(|c| c.members & self.trigger != 0);
+            if let (Action::Turn(side), Some(c)) = (self.action, holding) {
+                self.avoidance_course = c.edges.edge(side);
+            }
+        }
         let steered = self.steered_course(chi_d);
         // Critical (5.26): the steered course inside a normal cone of an obstacle within
-        // d_critical.
-        if self.mode != Mode::Critical {
+        // d_critical. While turning, the steered course is the cone's own edge (outside by
+        // definition), so only path following and standing on can escalate.
+        let may_escalate = self.mode == Mode::PathFollowing || self.action == Action::KeepCourse;
+        if self.mode != Mode::Critical && may_escalate {
             if let Some(c) = per.merged.containing(steered) {
-                let close = members(c, per.count).filter(|&j| per.assessments[j].critical).fold(0u8, |m, j| m | 1 << j);
+                let close = members(c, per.count)
+                    .filter(|&j| per.assessments[j].critical)
+                    .fold(0u8, |m, j| m | 1 << j);
                 if close != 0 {
                     let was_pf = self.mode == Mode::PathFollowing;
                     let cc = critical_cone_of(per, close);
-                    let side = crate::colregs::shortest_way_out(&cc.edges, per.course, params.colregs.tie_tolerance);
-                    self.begin(params, per, t, close, Action::Turn(side), Rule::Critical, was_pf);
+                    let side = crate::colregs::shortest_way_out(
+                        &cc.edges,
+                        per.course,
+                        params.colregs.tie_tolerance,
+                    );
+                    self.begin(
+                        params,
+                        per,
+                        t,
+                        close,
+                        Action::Turn(side),
+                        Rule::Critical,
+                        was_pf,
+                    );
                     self.mode = Mode::Critical;
                     self.avoidance_course = cc.edges.edge(side);
-                    return if was_pf { Transition::Enter } else { Transition::Escalate };
+                    return if was_pf {
+                        Transition::Enter
+                    } else {
+                        Transition::Escalate
+                    };
                 }
             }
         }
@@ -345,7 +421,15 @@ impl ModeState {
                 if decision.action == Action::NoAction {
                     return Transition::Stay;
                 }
-                self.begin(params, per, t, c.members, decision.action, decision.rule, true);
+                self.begin(
+                    params,
+                    per,
+                    t,
+                    c.members,
+                    decision.action,
+                    decision.rule,
+                    true,
+                );
                 self.mode = Mode::CollisionAvoidance;
                 if let Action::Turn(side) = decision.action {
                     self.avoidance_course = c.edges.edge(side);
@@ -353,17 +437,26 @@ impl ModeState {
                 Transition::Enter
             }
             Mode::CollisionAvoidance | Mode::Critical => {
-                let cones = if self.mode == Mode::Critical { &per.merged_critical } else { &per.merged };
-                // Follow the chosen edge of the cone that holds the triggering obstacles.
-                let holding = cones.as_slice().iter().find(|c| c.members & self.trigger != 0);
-                if let (Action::Turn(side), Some(c)) = (self.action, holding) {
-                    self.avoidance_course = c.edges.edge(side);
-                }
+                let cones = if self.mode == Mode::Critical {
+                    &per.merged_critical
+                } else {
+                    &per.merged
+                };
+                let holding = cones
+                    .as_slice()
+                    .iter()
+                    .find(|c| c.members & self.trigger != 0);
+                let m = params.exit_angle_margin;
                 let side_cleared = match (self.action, holding) {
-                    (Action::Turn(side), Some(c)) => c.edges.cleared(side, chi_d),
+                    (Action::Turn(Side::Starboard), Some(c)) => {
+                        c.edges.cleared(Side::Starboard, chi_d - m)
+                    }
+                    (Action::Turn(Side::Port), Some(c)) => c.edges.cleared(Side::Port, chi_d + m),
                     _ => true,
                 };
-                let free = per.merged.containing(chi_d).is_none() && side_cleared;
+                let clear_of = |a: f64| per.merged.containing(a).is_none();
+                let free =
+                    clear_of(chi_d) && clear_of(chi_d - m) && clear_of(chi_d + m) && side_cleared;
                 if t >= self.hold_until && free {
                     self.mode = Mode::PathFollowing;
                     self.action = Action::NoAction;
@@ -376,7 +469,16 @@ impl ModeState {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn begin(&mut self, params: &CaaParams, per: &Perception, t: f64, members_mask: u8, action: Action, rule: Rule, count_entry: bool) {
+    fn begin(
+        &mut self,
+        params: &CaaParams,
+        per: &Perception,
+        t: f64,
+        members_mask: u8,
+        action: Action,
+        rule: Rule,
+        count_entry: bool,
+    ) {
         let mut tcpa: f64 = 0.0;
         for j in 0..per.count {
             if members_mask & (1 << j) != 0 {

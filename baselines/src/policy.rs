@@ -14,7 +14,7 @@
 
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::control::autopilot::{autopilot_step, AutopilotState};
-use colav_env::episode::{unscale_centered, Episode, MAX_VESSELS};
+use colav_env::episode::{unscale_centered, Episode, MAX_OBSTACLES, MAX_VESSELS};
 use colav_env::geometry::{unit, wrap_angle};
 use colav_env::guidance::nsb::{nsb_velocities, nsb_velocity_single, surge_heading};
 
@@ -41,6 +41,7 @@ pub struct CaaNsbPolicy {
     time_in_ca: f64,
     unavoidable: bool,
     autopilots: [AutopilotState; MAX_VESSELS],
+    alpha0_memory: [Option<f64>; MAX_OBSTACLES],
 }
 
 impl CaaNsbPolicy {
@@ -59,6 +60,7 @@ impl CaaNsbPolicy {
             time_in_ca: 0.0,
             unavoidable: false,
             autopilots: [AutopilotState::default(); MAX_VESSELS],
+            alpha0_memory: [None; MAX_OBSTACLES],
         };
         p.reset(cfg, ep);
         p
@@ -81,6 +83,7 @@ impl CaaNsbPolicy {
         self.last_time = ep.time();
         self.time_in_ca = 0.0;
         self.unavoidable = false;
+        self.alpha0_memory = [None; MAX_OBSTACLES];
         for (ap, usv) in self.autopilots.iter_mut().zip(ep.usvs()) {
             *ap = usv.autopilot;
         }
@@ -129,22 +132,27 @@ impl CaaNsbPolicy {
         let pparams = CaTrajectory::path_params(cfg, self.params.circles);
         self.trajectory.advance(cfg, ep, dt, &pparams);
         let chi_d = ep.guidance_view().chi_los;
-        let per = perceive(&self.params, cfg, ep);
+        let per = perceive(&self.params, cfg, ep, &mut self.alpha0_memory);
         self.unavoidable |= per.unavoidable;
         let transition = self.mode.update(&self.params, &per, t, chi_d);
-        let turning = matches!(self.mode.action, Action::Turn(_)) && self.mode.mode != Mode::PathFollowing;
+        let turning =
+            matches!(self.mode.action, Action::Turn(_)) && self.mode.mode != Mode::PathFollowing;
+        let avoiding = self.trajectory.phase() == Phase::Avoiding;
         match transition {
-            Transition::Exit => {
-                if self.trajectory.phase() == Phase::Avoiding {
-                    self.trajectory.end(ep, self.params.suggestion, &pparams);
-                }
+            Transition::Exit if avoiding => {
+                self.trajectory.end(ep, self.params.suggestion, &pparams);
+            }
+            Transition::Exit => {}
+            _ if turning && avoiding => {
+                self.trajectory.steer(self.mode.avoidance_course, &pparams);
             }
             _ if turning => {
-                if self.trajectory.phase() == Phase::Avoiding {
-                    self.trajectory.steer(self.mode.avoidance_course, &pparams);
-                } else {
-                    self.trajectory.begin(ep, self.params.suggestion, self.mode.avoidance_course, &pparams);
-                }
+                self.trajectory.begin(
+                    ep,
+                    self.params.suggestion,
+                    self.mode.avoidance_course,
+                    &pparams,
+                );
             }
             _ => {}
         }
@@ -158,7 +166,10 @@ impl CaaNsbPolicy {
                         speed: u_d,
                     }
                 } else {
-                    GuidanceCommand { course: chi_d, speed: u_d }
+                    GuidanceCommand {
+                        course: chi_d,
+                        speed: u_d,
+                    }
                 }
             }
             (_, Action::KeepCourse) => GuidanceCommand {
@@ -183,7 +194,11 @@ impl CaaNsbPolicy {
             ActionLevel::Guidance => {
                 let offset = wrap_angle(cmd.course - view.chi_los) / a.max_course_offset;
                 write(out, 0, offset.clamp(-1.0, 1.0));
-                write(out, 1, unscale_centered(cmd.speed, a.speed_min, u_d, a.speed_max));
+                write(
+                    out,
+                    1,
+                    unscale_centered(cmd.speed, a.speed_min, u_d, a.speed_max),
+                );
             }
             ActionLevel::Vessel | ActionLevel::Actuator => {
                 let v_bd = unit(cmd.course) * cmd.speed;
@@ -206,7 +221,11 @@ impl CaaNsbPolicy {
                     let sh = surge_heading(&cfg.nsb, &v[i], s.course(), s.v);
                     if cfg.action_level == ActionLevel::Vessel {
                         let mid = u_d.clamp(ap.u_min, ap.u_max);
-                        write(out, 2 * i, unscale_centered(sh.surge, ap.u_min, mid, ap.u_max));
+                        write(
+                            out,
+                            2 * i,
+                            unscale_centered(sh.surge, ap.u_min, mid, ap.u_max),
+                        );
                         let h = wrap_angle(sh.heading - view.point.gamma) / a.max_course_offset;
                         write(out, 2 * i + 1, h.clamp(-1.0, 1.0));
                     } else {
@@ -215,7 +234,9 @@ impl CaaNsbPolicy {
                         let st = &mut self.autopilots[i];
                         let mut demand = None;
                         for _ in 0..cfg.substeps() {
-                            demand = Some(autopilot_step(&cfg.usv, st, s, sh.surge, sh.heading, cfg.dt));
+                            demand = Some(autopilot_step(
+                                &cfg.usv, st, s, sh.surge, sh.heading, cfg.dt,
+                            ));
                         }
                         if let Some(d) = demand {
                             write(out, 2 * i, 2.0 * wj.throttle_from_rpm(d.rpm) - 1.0);

@@ -73,12 +73,22 @@ impl CaTrajectory {
     /// barycenter (on its current course, turning through a circle when enabled);
     /// suggestion 2 (6.57) turns off the nominal path at its current point. θ continues
     /// from the episode's.
-    pub fn begin(&mut self, ep: &Episode, suggestion: Suggestion, gamma_ca: f64, params: &PathParams) {
+    pub fn begin(
+        &mut self,
+        ep: &Episode,
+        suggestion: Suggestion,
+        gamma_ca: f64,
+        params: &PathParams,
+    ) {
         self.theta = ep.theta();
         self.route.copy_from(ep.route());
         match suggestion {
             Suggestion::One => {
-                self.path = ReferencePath::new_straight(ep.barycenter(), ep.barycenter_course(), self.theta);
+                self.path = ReferencePath::new_straight(
+                    ep.barycenter(),
+                    ep.barycenter_course(),
+                    self.theta,
+                );
             }
             Suggestion::Two => self.path = *ep.path(),
         }
@@ -127,7 +137,9 @@ impl CaTrajectory {
         let err = path_errors(&pp, &p_b);
         let along = along_speed(&ep.barycenter_velocity(), pp.gamma);
         self.theta += dt * theta_dot(along, err.x, cfg.k_theta);
-        if self.phase == Phase::Rejoining && (ep.route().next_index() != self.rejoin_next || ep.route().finished()) {
+        if self.phase == Phase::Rejoining
+            && (ep.route().next_index() != self.rejoin_next || ep.route().finished())
+        {
             self.phase = Phase::Idle;
         }
     }

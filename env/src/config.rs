@@ -47,7 +47,9 @@ impl ActionLevel {
 #[serde(deny_unknown_fields, default)]
 pub struct ActionParams {
     /// Largest course offset from the nominal LOS course (`guidance`) or heading offset
-    /// from the path angle (`vessel`) [rad]; default π/2.
+    /// from the path angle (`vessel`) [rad]; default π, so every course is reachable — the
+    /// reference policy needs offsets beyond 90° when it avoids with a large α₀ or turns
+    /// back to the path behind an obstacle.
     pub max_course_offset: f64,
     /// Barycenter speed at speed factor −1 (`guidance`) [m/s].
     pub speed_min: f64,
@@ -58,7 +60,7 @@ pub struct ActionParams {
 impl Default for ActionParams {
     fn default() -> Self {
         Self {
-            max_course_offset: std::f64::consts::FRAC_PI_2,
+            max_course_offset: std::f64::consts::PI,
             speed_min: 2.0,
             speed_max: 7.0,
         }

@@ -287,13 +287,21 @@ pub fn scale_centered(a: f64, lo: f64, mid: f64, hi: f64) -> f64 {
 #[inline]
 pub fn unscale_centered(x: f64, lo: f64, mid: f64, hi: f64) -> f64 {
     let a = if x >= mid {
-        if hi > mid { (x - mid) / (hi - mid) } else { 0.0 }
+        if hi > mid {
+            (x - mid) / (hi - mid)
+        } else {
+            0.0
+        }
     } else if mid > lo {
         (x - mid) / (mid - lo)
     } else {
         0.0
     };
-    if a.is_finite() { a.clamp(-1.0, 1.0) } else { 0.0 }
+    if a.is_finite() {
+        a.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    }
 }
 
 /// Number of action components at a level for `num_vessels` vessels.
@@ -507,7 +515,12 @@ impl Episode {
 
     /// [`Episode::step`], calling `each(&self)` after every physics step (trajectory
     /// recording for the CLI and figures; `step` passes a no-op, which compiles away).
-    pub fn step_observed(&mut self, cfg: &EnvConfig, action: &[f32], mut each: impl FnMut(&Episode)) -> StepOutcome {
+    pub fn step_observed(
+        &mut self,
+        cfg: &EnvConfig,
+        action: &[f32],
+        mut each: impl FnMut(&Episode),
+    ) -> StepOutcome {
         if self.is_done() {
             return StepOutcome {
                 reward: 0.0,

@@ -1,7 +1,7 @@
 //! Regenerates the table of `docs/reproduction.md` from the thesis scenario files:
 //! `cargo run --release -p colav-baselines --bin reproduce [-- OUT.md]`.
 
-use colav_baselines::reproduction::{markdown, run, thesis_scenarios};
+use colav_baselines::reproduction::{document, run, thesis_scenarios};
 use colav_env::config::EnvConfig;
 
 fn main() {
@@ -24,7 +24,7 @@ fn main() {
             }
         }
     }
-    let table = markdown(&results);
+    let table = document(&results);
     match out {
         Some(path) => {
             if let Err(e) = std::fs::write(&path, &table) {

@@ -1,0 +1,127 @@
+//! The thesis reproduction set (SPEC 8) and the policy's COLREGs behaviour, run end to end
+//! through the Episode with the reference policy at the guidance level.
+
+use colav_baselines::caa::Side;
+use colav_baselines::colregs::{Action, Rule};
+use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::reproduction::{run, thesis_scenarios, ReproResult};
+use colav_env::config::EnvConfig;
+use colav_env::episode::Collision;
+
+fn results() -> Vec<(ReproResult, bool, f64)> {
+    let base = EnvConfig::default();
+    thesis_scenarios()
+        .unwrap()
+        .into_iter()
+        .map(|(_, spec)| {
+            let cfg = spec.config(&base).unwrap();
+            let params = CaaParams::from_table(&spec.policy).unwrap();
+            let circles = params.circles && cfg.path.r_c > 0.0;
+            (run(&base, &spec).unwrap(), circles, cfg.path.r_c)
+        })
+        .collect()
+}
+
+fn by_name<'a>(all: &'a [(ReproResult, bool, f64)], name: &str) -> &'a ReproResult {
+    &all.iter()
+        .find(|(r, _, _)| r.name == name)
+        .unwrap_or_else(|| panic!("no scenario {name}"))
+        .0
+}
+
+#[test]
+fn every_reproduction_scenario_is_safe_returns_to_the_path_and_respects_the_circles() {
+    let all = results();
+    assert_eq!(all.len(), 10, "the ten scenarios of SPEC 8");
+    for (r, circles, r_c) in &all {
+        assert_eq!(r.collision, Collision::None, "{}: collision", r.name);
+        assert!(
+            r.cross_track_final < 5.0,
+            "{}: final cross-track {} m",
+            r.name,
+            r.cross_track_final
+        );
+        if *circles {
+            assert!(
+                r.min_turn_radius >= 0.9 * r_c,
+                "{}: min turning radius {} m < 0.9·{r_c}",
+                r.name,
+                r.min_turn_radius
+            );
+        }
+        // No chattering: the mode machine enters at most once per obstacle per encounter.
+        assert!(r.max_entries <= 1, "{}: {} entries", r.name, r.max_entries);
+        assert!(r.min_distance.is_finite() && r.time > 0.0);
+    }
+}
+
+#[test]
+fn each_thesis_colregs_class_turns_the_prescribed_way() {
+    let all = results();
+    let give_way = by_name(&all, "give_way");
+    assert_eq!(
+        (give_way.rule, give_way.action),
+        (Rule::StarboardObligation, Action::Turn(Side::Starboard))
+    );
+    let head_on = by_name(&all, "head_on");
+    assert_eq!(
+        (head_on.rule, head_on.action),
+        (Rule::StarboardObligation, Action::Turn(Side::Starboard))
+    );
+    // Overtaking with ε_overtake = 0: port (5.25).
+    let overtaking = by_name(&all, "overtaking");
+    assert_eq!(
+        (overtaking.rule, overtaking.action),
+        (Rule::Overtaking, Action::Turn(Side::Port))
+    );
+    // Stand-on: course and speed kept until the critical mode takes over.
+    let stand_on = by_name(&all, "stand_on_critical");
+    assert_eq!(
+        (stand_on.rule, stand_on.action),
+        (Rule::StandOn, Action::KeepCourse)
+    );
+    assert_eq!(stand_on.max_mode, Mode::Critical);
+    let first_critical = stand_on.samples.iter().position(|s| s.mode == 2).unwrap();
+    let first_ca = stand_on.samples.iter().position(|s| s.mode == 1).unwrap();
+    let held: Vec<f64> = stand_on.samples[first_ca..first_critical]
+        .windows(2)
+        .map(|w| {
+            let d = [
+                w[1].barycenter[0] - w[0].barycenter[0],
+                w[1].barycenter[1] - w[0].barycenter[1],
+            ];
+            d[1].atan2(d[0])
+        })
+        .collect();
+    let spread = held.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - held.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        spread < 2f64.to_radians(),
+        "stand-on course varied by {} deg",
+        spread.to_degrees()
+    );
+    // Static obstacles dead ahead: the tie rule of 8.2.1 picks starboard.
+    for name in ["ideal_static", "ros_static"] {
+        let r = by_name(&all, name);
+        assert_eq!(
+            (r.rule, r.action),
+            (Rule::StaticOnly, Action::Turn(Side::Starboard)),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn the_chapter_9_overtaking_experiment_passes_at_a_safe_distance() {
+    // It failed in the thesis because of the sign error of (5.7) (E6). Safe: the closest
+    // barycenter–obstacle distance exceeds the activation distance's cone margin
+    // d_ca·sin(α₀) = 240·sin(π/8) ≈ 92 m.
+    let all = results();
+    let r = by_name(&all, "experiment_overtaking");
+    assert_eq!(r.collision, Collision::None);
+    assert!(
+        r.min_distance > 240.0 * (std::f64::consts::PI / 8.0).sin(),
+        "{} m",
+        r.min_distance
+    );
+}
