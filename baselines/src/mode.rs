@@ -350,16 +350,7 @@ impl ModeState {
         // Follow the chosen edge of the cone that holds the triggering obstacles first, so
         // the critical test below sees the course actually being steered now.
         if self.mode != Mode::PathFollowing {
-            let cones = if self.mode == Mode::Critical {
-                &per.merged_critical
-            } else {
-                &per.merged
-            };
-            let holding = cones
-                .as_slice()
-                .iter()
-                .find(|c| c.members & self.trigger != 0);
-            if let (Action::Turn(side), Some(c)) = (self.action, holding) {
+            if let (Action::Turn(side), Some(c)) = (self.action, self.holding_cone(per)) {
                 self.avoidance_course = c.edges.edge(side);
             }
         }
@@ -375,7 +366,7 @@ impl ModeState {
                     .fold(0u8, |m, j| m | 1 << j);
                 if close != 0 {
                     let was_pf = self.mode == Mode::PathFollowing;
-                    let cc = critical_cone_of(per, close);
+                    let cc = critical_cone_of(per, close, c);
                     let side = crate::colregs::shortest_way_out(
                         &cc.edges,
                         per.course,
@@ -437,15 +428,7 @@ impl ModeState {
                 Transition::Enter
             }
             Mode::CollisionAvoidance | Mode::Critical => {
-                let cones = if self.mode == Mode::Critical {
-                    &per.merged_critical
-                } else {
-                    &per.merged
-                };
-                let holding = cones
-                    .as_slice()
-                    .iter()
-                    .find(|c| c.members & self.trigger != 0);
+                let holding = self.holding_cone(per);
                 let m = params.exit_angle_margin;
                 let side_cleared = match (self.action, holding) {
                     (Action::Turn(Side::Starboard), Some(c)) => {
@@ -466,6 +449,20 @@ impl ModeState {
                 Transition::Stay
             }
         }
+    }
+
+    /// The merged cone (critical cones in critical mode) that holds the obstacles which
+    /// triggered the current encounter.
+    fn holding_cone<'a>(&self, per: &'a Perception) -> Option<&'a MergedCone> {
+        let cones = if self.mode == Mode::Critical {
+            &per.merged_critical
+        } else {
+            &per.merged
+        };
+        cones
+            .as_slice()
+            .iter()
+            .find(|c| c.members & self.trigger != 0)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -508,12 +505,12 @@ fn members(c: &MergedCone, count: usize) -> impl Iterator<Item = usize> + '_ {
     (0..count).filter(move |&j| c.has_member(j))
 }
 
-/// The critical merged cone holding any of `mask` (falls back to an empty cone).
-fn critical_cone_of(per: &Perception, mask: u8) -> MergedCone {
+/// The critical merged cone holding any of `mask`, else `fallback` (the normal cone).
+fn critical_cone_of(per: &Perception, mask: u8, fallback: &MergedCone) -> MergedCone {
     per.merged_critical
         .as_slice()
         .iter()
         .find(|c| c.members & mask != 0)
         .copied()
-        .unwrap_or(per.merged.as_slice()[0])
+        .unwrap_or(*fallback)
 }
