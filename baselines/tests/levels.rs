@@ -87,3 +87,32 @@ fn a_single_usv_uses_the_same_policy() {
         assert!(d > 50.0, "{name}: {d} m");
     }
 }
+
+#[test]
+fn the_independent_evaluator_finds_the_baseline_compliant_in_give_way_and_head_on() {
+    for name in ["give_way", "head_on"] {
+        let spec = scenario(name);
+        let cfg = spec.config(&EnvConfig::default()).unwrap();
+        let mut ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+        let mut policy =
+            CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
+        let mut a = [0f32; 2];
+        while !ep.is_done() {
+            policy.act(&cfg, &ep, &mut a);
+            ep.step(&cfg, &a);
+        }
+        let verdict = ep
+            .verdicts(&cfg)
+            .next()
+            .flatten()
+            .expect("the encounter was evaluated");
+        assert!(!verdict.violation, "{name}: {verdict:?}");
+        assert!(
+            verdict.manoeuvre_apparent,
+            "{name}: a readily apparent starboard turn"
+        );
+        let (score, n, bad) = ep.colregs_summary(&cfg);
+        assert_eq!((n, bad), (1, 0), "{name}");
+        assert!(score > 0.5, "{name}: score {score}");
+    }
+}

@@ -206,6 +206,8 @@ pub struct EnvConfig {
     pub sweep: SweepLimits,
     /// Independent COLREGs classifier.
     pub colregs: ColregsEvalParams,
+    /// Independent COLREGs evaluator (per-encounter verdicts and scores).
+    pub evaluator: crate::evaluation::EvaluatorParams,
 }
 
 impl Default for EnvConfig {
@@ -227,6 +229,7 @@ impl Default for EnvConfig {
             reward: RewardWeights::default(),
             sweep: SweepLimits::default(),
             colregs: ColregsEvalParams::default(),
+            evaluator: Default::default(),
         }
     }
 }

@@ -67,7 +67,7 @@ use rand::Rng;
 
 use crate::config::{ActionLevel, EnvConfig};
 use crate::error::{ConfigError, Result};
-use crate::evaluation::{classify, Situation};
+use crate::evaluation::{classify, EncounterEvaluator, Situation, Verdict};
 use crate::geometry::{angle_of, cpa, rotate, rotate_into, unit, wrap_angle, Vec2};
 use crate::guidance::nsb::{formation_error_p, nsb_velocities, nsb_velocity_single, surge_heading};
 use crate::guidance::path::{
@@ -84,6 +84,10 @@ use crate::EpisodeRng;
 pub const MAX_VESSELS: usize = 2;
 /// Most obstacles in an episode; fixed so the episode state has a fixed size.
 pub const MAX_OBSTACLES: usize = 8;
+/// Encounters scored by the COLREGs evaluator per episode: the first this many obstacles
+/// to come within the evaluation range (the evaluator is 344 B; all eight would break the
+/// 4 KiB state budget per episode).
+pub const MAX_EVALUATED: usize = 4;
 /// Observation entries before the per-obstacle block.
 pub const OBS_HEADER: usize = 19;
 /// Observation entries per observed obstacle.
@@ -379,6 +383,9 @@ pub struct Episode {
     obstacles: [ObstacleState; MAX_OBSTACLES],
     num_obstacles: usize,
     situations: [Situation; MAX_OBSTACLES],
+    evaluators: [EncounterEvaluator; MAX_EVALUATED],
+    /// Evaluator slot of each obstacle (`u8::MAX`: not evaluated).
+    evaluator_of: [u8; MAX_OBSTACLES],
     route: WaypointRoute,
     route_length: f64,
     path: ReferencePath,
@@ -409,6 +416,8 @@ impl Episode {
             obstacles: [blank; MAX_OBSTACLES],
             num_obstacles: 0,
             situations: [Situation::None; MAX_OBSTACLES],
+            evaluators: [EncounterEvaluator::IDLE; MAX_EVALUATED],
+            evaluator_of: [u8::MAX; MAX_OBSTACLES],
             route,
             route_length: 0.0,
             path,
@@ -499,6 +508,8 @@ impl Episode {
             slot.next_maneuver = self.rng.random::<f64>() * cfg.obstacle.maneuver_period;
         }
         self.situations = [Situation::None; MAX_OBSTACLES];
+        self.evaluators = [EncounterEvaluator::IDLE; MAX_EVALUATED];
+        self.evaluator_of = [u8::MAX; MAX_OBSTACLES];
         self.prev_course = self.barycenter_course();
         self.formation_gamma = gamma0;
         self.refresh_view(cfg);
@@ -739,6 +750,29 @@ impl Episode {
                 if m.first_situation == Situation::None {
                     m.first_situation = self.situations[j];
                 }
+                // The independent evaluator of this encounter, from the barycenter, with
+                // the system circle as own ship (collision range R_o + R_sys).
+                let slot = self.evaluator_of.iter().filter(|&&k| k != u8::MAX).count();
+                if slot < MAX_EVALUATED {
+                    let r_sys = if self.num_vessels == 2 {
+                        0.5 * (p1 - p2).norm()
+                    } else {
+                        0.0
+                    } + cfg.vessel_radius;
+                    self.evaluator_of[j] = slot as u8;
+                    self.evaluators[slot] = EncounterEvaluator::start_as(
+                        &cfg.evaluator,
+                        self.situations[j],
+                        self.t,
+                        &p_b,
+                        &v_b,
+                        &p_o,
+                        &v_o,
+                    )
+                    .with_collision_range(o.radius + r_sys);
+                }
+            } else if let Some(e) = self.evaluators.get_mut(self.evaluator_of[j] as usize) {
+                e.update(&cfg.evaluator, self.t, &p_b, &v_b, &p_o, &v_o);
             }
             if self.situations[j].requires_starboard()
                 && d_b <= cfg.colregs.range
@@ -979,6 +1013,31 @@ impl Episode {
     /// Metrics so far (final once the episode is done).
     pub fn metrics(&self) -> &EpisodeMetrics {
         &self.metrics
+    }
+    /// The independent COLREGs verdict of every obstacle's encounter so far (issue 7):
+    /// `None` for obstacles that never came within the evaluation range (or beyond the
+    /// first [`MAX_EVALUATED`] that did).
+    pub fn verdicts(&self, cfg: &EnvConfig) -> impl Iterator<Item = Option<Verdict>> + '_ {
+        let params = cfg.evaluator;
+        self.evaluator_of[..self.num_obstacles]
+            .iter()
+            .map(move |&k| {
+                self.evaluators
+                    .get(k as usize)
+                    .filter(|e| e.is_started())
+                    .map(|e| e.verdict(&params))
+            })
+    }
+    /// Aggregate of [`Episode::verdicts`]: (mean score, number of encounters evaluated,
+    /// number with a violation); a score of 1 when nothing was evaluated.
+    pub fn colregs_summary(&self, cfg: &EnvConfig) -> (f64, usize, usize) {
+        let (mut sum, mut n, mut bad) = (0.0, 0, 0);
+        for v in self.verdicts(cfg).flatten() {
+            sum += v.score;
+            n += 1;
+            bad += v.violation as usize;
+        }
+        (if n == 0 { 1.0 } else { sum / n as f64 }, n, bad)
     }
     /// The situation the independent classifier froze for each obstacle (E16).
     pub fn situations(&self) -> &[Situation] {

@@ -1,20 +1,109 @@
-//! The COLREGs situation as an independent observer judges it (SPEC 7.4, erratum E16): by
-//! relative bearing and aspect, not by the course difference the CAA baseline uses, so the
-//! metrics do not grade a policy with its own classifier.
+//! COLREGs evaluation of the metrics, independent of any policy (SPEC 7.4, erratum E16).
 //!
-//! Rules 13–15 as usually operationalised (e.g. Woerner et al.; Minne, in NTNU's
-//! colav-simulator): own ship is *overtaking* when it comes up from more than 22.5° abaft
-//! the other vessel's beam (Rule 13), *being overtaken* when the other comes up from more
-//! than 22.5° abaft own beam; *head-on* when the courses are reciprocal within ±6° and the
-//! other is ahead (Rule 14); otherwise *crossing* (Rule 15), give-way when the other is on
-//! own starboard side, stand-on when it is on the port side.
+//! # Situation
+//! [`classify`] judges an encounter by relative bearing and aspect, not by the course
+//! difference the CAA baseline uses, so the metrics do not grade a policy with its own
+//! classifier. Rules 13–15 as usually operationalised (e.g. Woerner et al.; Minne, in
+//! NTNU's colav-simulator): own ship is *overtaking* when it comes up from more than 22.5°
+//! abaft the other vessel's beam (Rule 13), *being overtaken* when the other comes up from
+//! more than 22.5° abaft own beam; *head-on* when the courses are reciprocal within ±6° and
+//! the other is ahead (Rule 14); otherwise *crossing* (Rule 15), give-way when the other
+//! is on own starboard side, stand-on when it is on the port side.
+//!
+//! # Verdict of one encounter
+//! An [`EncounterEvaluator`] is started when the obstacle first comes within
+//! `colregs.range` (the situation is frozen then, with own course χ₀ and speed U₀ and the
+//! other's), updated every physics step, and asked for a [`Verdict`] at any time (final
+//! once the CPA has passed). It follows the scoring of
+//!
+//! - **[W]** K. Woerner, M. R. Benjamin, M. Novitzky, J. J. Leonard, "Quantifying
+//!   protocol evaluation for autonomous collision avoidance", *Autonomous Robots* 43,
+//!   2019 — a safety score on the CPA range and per-rule penalties (delay, non-apparent
+//!   manoeuvre, passing ahead, non-starboard manoeuvre, starboard-to-starboard passing,
+//!   stand-on course and speed changes), and
+//! - **[M]** P. K. E. Minne, master's thesis, NTNU, 2017 — the stricter quadratic
+//!   non-apparent-manoeuvre penalty, the range-based delay penalty and the penalty
+//!   weights, as carried by the evaluation code NTNU's colav-simulator uses,
+//!
+//! scaled from ships (Woerner's r_min/r_nm/r_col = 1000/800/200 m) to 5 m/s USVs in a
+//! 40 m formation (thesis d_ca = 300 m, d_critical = 150 m). Own ship is whatever point the
+//! caller passes — the formation barycenter in the episode. Angles are NED: a course
+//! change Δχ = wrap(χ − χ₀) > 0 is to starboard, a bearing β > 0 is on the starboard side.
+//!
+//! **Safety** ([W], safety with respect to range; the pose term is left out): with
+//! r = r_min the closest centre distance,
+//! S_safety = 1 for r ≥ r_safe; 1 − γ_nm·(r_safe − r)/(r_safe − r_nm) on [r_nm, r_safe);
+//! 1 − γ_nm − γ_col·(r_nm − r)/(r_nm − r_col) on [r_col, r_nm); 0 below r_col — continuous,
+//! monotone and piecewise linear (γ_nm + γ_col = 1 makes it reach 0 exactly at r_col).
+//!
+//! **Risk and manoeuvre.** The rules apply only where there is risk of collision (Rule 7):
+//! the constant-velocity CPA predicted at the start is closer than `r_safe` (`risk`). A
+//! give-way manoeuvre is *required* when there is risk and the range falls below
+//! `action_range`. The manoeuvre is an *excursion*: a stretch of time over which own ship's
+//! course is to starboard of χ₀ by at least `detectable_course_change` or its speed below U₀
+//! by at least `detectable_speed_change` (Minne's minimum detectable changes); its size is
+//! m = max(Δχ⁺/Δχ_app, ΔU⁻/ΔU_app) and it is *readily apparent* when m ≥ 1 (Rule 8(b)).
+//! The excursion judged is the first apparent one before the CPA, or failing that the
+//! largest; it is *made* at its onset (Woerner's manoeuvre detection point), and *in time*
+//! when the range at the onset is at least `action_range`. Head-on counts course only
+//! (Rule 14 asks for a course alteration); overtaking counts a course change to either side
+//! unless `overtake_either_side` is false (Rule 13 names no side).
+//!
+//! **Penalties** (each in [0, 1]; the give-way ones are zero where no manoeuvre is required,
+//! the stand-on ones where there is no risk; only P_clear applies regardless of risk):
+//! - P_delay = clamp((action_range − r_onset)/(action_range − r_min), 0, 1), 1 when there
+//!   is no excursion at all — Minne's (r_detect − r_manoeuvre)/(r_detect − r_cpa) with
+//!   r_detect replaced by `action_range`, so an onset anywhere before the action range
+//!   costs nothing (simplified: Minne charges any onset after detection);
+//! - P_na = R_na·(1 − min(m_max, 1)²) — Minne's quadratic non-apparent course-change
+//!   penalty, applied to the larger of the course and speed measures (simplified: Woerner
+//!   and Minne treat the two separately and combine them with thresholds);
+//! - P_nsb = min(1, (Δχ_port/Δχ_app)⁴), Δχ_port the largest port course change before the
+//!   first apparent manoeuvre — Woerner's quartic non-starboard penalty;
+//! - P_ahead ∈ {0, 1}: own ship crossed the other's bow line (the sign of the aspect α, the
+//!   bearing of own ship from the other, flipped while |α| < 90°) within
+//!   `crossing_ahead_range` — binary as in [W], detected at the crossing rather than from
+//!   the aspect at CPA;
+//! - P_sts ∈ {0, 1}: the other is on own starboard side at the CPA (β_cpa > 0). Woerner
+//!   grades the passing side with squared-sine factors ((1 ∓ sin β_cpa)/2)² of the bearings
+//!   at CPA; those also charge a compliant port-to-port passing whose bearings at CPA are
+//!   off the beam because own ship has turned (after a 40° starboard turn β ≈ −110°,
+//!   α ≈ −70°, costing 0.12), so only the sign is kept (simplified);
+//! - stand-on: P_χ = clamp((Δχ_so − tol_χ)/(Δχ_app − tol_χ), 0, 1) and likewise P_U, with
+//!   Δχ_so, ΔU_so the largest |course| and |speed| changes while the range is at least
+//!   `critical_range` and before the CPA — Woerner's linear stand-on penalties, ramping from
+//!   the tolerance (instead of the minimum detectable change) to the apparent change, and
+//!   reaching 1 (instead of R_max = 0.5);
+//! - overtaking: P_clear = clamp((r_oc − r_min)/(r_oc − r_nm), 0, 1), r_oc =
+//!   `overtake_clearance` (own choice; [W] leaves clearance to the safety score).
+//!
+//! **Rule scores** R (own choice of combination where marked):
+//! - head-on, [W] Rule 14: R = clamp(1 − γ_nsb·P_nsb − γ_delay·P_delay − γ_ptp·P_sts, 0, 1)
+//!   ·(1 − P_na);
+//! - crossing give-way, [W]/[M] Rules 15–16: R = (1 − P_delay)(1 − P_na)(1 − γ_ahead,15·
+//!   P_ahead)(1 − γ_nsb·P_nsb) — Woerner's S₁₅ = S₁₆ − γ·P_ahead made a product so that R
+//!   stays in [0, 1];
+//! - overtaking, [W] Rules 13, 16: R = (1 − P_delay)(1 − P_na)(1 − γ_ahead,13·P_ahead)
+//!   (1 − P_clear), times (1 − γ_nsb·P_nsb) when `overtake_either_side` is false;
+//! - crossing stand-on and being overtaken, [W] Rule 17: R = (1 − P_χ)(1 − P_U); after the
+//!   range falls below `critical_range` any action is allowed (Rule 17(a)(ii), (b));
+//! - static: R = 1 (safety only).
+//!
+//! The score is S = S_safety·R, as Woerner's S₁₆ = S_safety·(1 − P_delay)(1 − P_na).
+//! **Violation** is the crisp counterpart: a required manoeuvre that is not readily
+//! apparent or not made in time, a port turn of Δχ_app or more before it (give-way,
+//! head-on), crossing ahead (give-way, overtaking), a starboard-to-starboard passing
+//! (head-on), a stand-on course or speed change beyond tolerance outside the critical
+//! range, or an overtaking pass closer than `overtake_clearance`. Near-miss and collision
+//! are safety flags, not COLREGs violations.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use serde::{Deserialize, Serialize};
 
 use crate::config::ColregsEvalParams;
-use crate::geometry::{angle_of, wrap_angle, Vec2};
+use crate::error::{check_ordered, check_positive, check_range, ConfigError, Result};
+use crate::geometry::{angle_of, cpa, wrap_angle, Vec2};
 
 /// The situation of one encounter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -71,6 +160,15 @@ impl Situation {
     pub fn requires_starboard(self) -> bool {
         matches!(self, Situation::HeadOn | Situation::CrossingGiveWay)
     }
+
+    /// True where own ship must keep out of the way (head-on, crossing give-way,
+    /// overtaking), so a manoeuvre is judged.
+    pub fn gives_way(self) -> bool {
+        matches!(
+            self,
+            Situation::HeadOn | Situation::CrossingGiveWay | Situation::Overtaking
+        )
+    }
 }
 
 /// Classifies an encounter from own position/velocity (`p`, `v`) and the other's
@@ -103,6 +201,817 @@ pub fn classify(
         Situation::CrossingGiveWay
     } else {
         Situation::CrossingStandOn
+    }
+}
+
+/// Parameters of the per-encounter verdict ([`EncounterEvaluator`]), scaled to 5 m/s
+/// vessels in a 40 m formation. Angles in radians (defaults quoted in degrees); ranges are
+/// centre-to-centre distances from own ship (the barycenter in the episode) [m].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluatorParams {
+    /// r_col: closest distance that counts as a collision [m]; default 10 = hull radius
+    /// 5 m + obstacle radius R_o = 5 m. Callers that know the radii override it per
+    /// encounter ([`EncounterEvaluator::with_collision_range`]); for the barycenter of a
+    /// 40 m formation, half the formation width plus the radii (30 m) is the conservative
+    /// choice. Woerner: 200 m for ships.
+    pub r_collision: f64,
+    /// r_nm: near-miss distance [m]; default 50 (Woerner: 800 m for ships), so a near miss
+    /// leaves about 30 m between the nearer hull and the obstacle centre.
+    pub r_near_miss: f64,
+    /// r_safe: minimum acceptable passing distance, full safety score above it [m];
+    /// default 150 = the thesis d_critical (Woerner's r_min: 1000 m for ships). Also the
+    /// predicted-DCPA threshold of risk of collision (Rule 7).
+    pub r_safe: f64,
+    /// γ_nm: safety lost between r_safe and r_nm; default 0.4 (Woerner).
+    pub gamma_near_miss: f64,
+    /// γ_col: safety lost between r_nm and r_col; default 0.6 (Woerner); γ_nm + γ_col ≤ 1.
+    pub gamma_collision: f64,
+    /// Range by which a give-way or head-on manoeuvre must have begun [m]; default 250:
+    /// the thesis activates avoidance at d_ca = 300 m from the system circle (≈ 325 m
+    /// centre to centre for the formation) and a towed formation needs 5–10 s to make its
+    /// turn show, so 250 m — still ≥ 30 s before a collision at 8 m/s closing — is the
+    /// latest onset that counts as early action (Rule 16) at these speeds.
+    pub action_range: f64,
+    /// Range below which a stand-on vessel may act (Rule 17(a)(ii), (b)) [m]; default 150
+    /// = the thesis d_critical.
+    pub critical_range: f64,
+    /// Range within which crossing the other's bow line counts as crossing ahead [m];
+    /// default 300 (= `action_range`): farther ahead it is not a close-quarters crossing.
+    pub crossing_ahead_range: f64,
+    /// Δχ_app: course change readily apparent to the other (Rule 8(b)) [rad]; default 15°
+    /// (Woerner and Minne use 30° for ships; halved for small, agile USVs, which make it in
+    /// about 6 s at the 112.5 m sweep-limit turning radius — own choice).
+    pub apparent_course_change: f64,
+    /// ΔU_app: speed reduction readily apparent to the other [m/s]; default 2.5 = half of
+    /// 5 m/s, Minne's apparent speed reduction of 50 %.
+    pub apparent_speed_change: f64,
+    /// Course change that opens a manoeuvre excursion [rad]; default 3° (Minne's minimum
+    /// detectable heading change is 2°; a little above it so course-keeping noise of the
+    /// barycenter does not open excursions).
+    pub detectable_course_change: f64,
+    /// Speed reduction that opens a manoeuvre excursion [m/s]; default 0.2 (Minne).
+    pub detectable_speed_change: f64,
+    /// tol_χ: course change a stand-on vessel may make outside the critical range [rad];
+    /// default 10° (own choice, below `apparent_course_change` so a tolerated change is
+    /// not one the give-way vessel would read as a manoeuvre).
+    pub stand_on_course_tolerance: f64,
+    /// tol_U: speed change (either sign) a stand-on vessel may make outside the critical
+    /// range [m/s]; default 1.0 = 20 % of 5 m/s (own choice, below
+    /// `apparent_speed_change`).
+    pub stand_on_speed_tolerance: f64,
+    /// r_oc: closest distance an overtaking own ship may come to the overtaken vessel [m];
+    /// default 100 (own choice: 80 m from the nearer hull of a 40 m formation).
+    pub overtake_clearance: f64,
+    /// Whether an overtaking own ship may alter course to either side (Rule 13 names no
+    /// side); default true. False judges overtaking like a crossing give-way: starboard
+    /// course change or speed reduction, and the non-starboard penalty.
+    pub overtake_either_side: bool,
+    /// R_na: largest non-apparent-manoeuvre penalty; default 0.5 (Minne's R_max).
+    pub not_apparent_penalty: f64,
+    /// γ_ahead,15: weight of crossing ahead in a crossing; default 0.5 (Woerner).
+    pub gamma_ahead_crossing: f64,
+    /// γ_ahead,13: weight of crossing ahead when overtaking; default 0.3 (Woerner).
+    pub gamma_ahead_overtaking: f64,
+    /// γ_nsb: weight of a non-starboard manoeuvre; default 0.6 (Woerner, Rule 14; also
+    /// used for crossing give-way).
+    pub gamma_non_starboard: f64,
+    /// γ_delay: weight of the delay penalty in head-on; default 0.2 (Woerner, Rule 14).
+    pub gamma_delay_head_on: f64,
+    /// γ_ptp: weight of a starboard-to-starboard passing in head-on; default 1.0
+    /// (Woerner's γ on the passing side at CPA).
+    pub gamma_port_to_port: f64,
+}
+
+impl Default for EvaluatorParams {
+    fn default() -> Self {
+        Self {
+            r_collision: 10.0,
+            r_near_miss: 50.0,
+            r_safe: 150.0,
+            gamma_near_miss: 0.4,
+            gamma_collision: 0.6,
+            action_range: 250.0,
+            critical_range: 150.0,
+            crossing_ahead_range: 300.0,
+            apparent_course_change: 15f64.to_radians(),
+            apparent_speed_change: 2.5,
+            detectable_course_change: 3f64.to_radians(),
+            detectable_speed_change: 0.2,
+            stand_on_course_tolerance: 10f64.to_radians(),
+            stand_on_speed_tolerance: 1.0,
+            overtake_clearance: 100.0,
+            overtake_either_side: true,
+            not_apparent_penalty: 0.5,
+            gamma_ahead_crossing: 0.5,
+            gamma_ahead_overtaking: 0.3,
+            gamma_non_starboard: 0.6,
+            gamma_delay_head_on: 0.2,
+            gamma_port_to_port: 1.0,
+        }
+    }
+}
+
+impl EvaluatorParams {
+    /// Validates every field; errors name `evaluator.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        self.validate_at("evaluator")
+    }
+
+    /// Validates every field; errors name `<prefix>.<field>`, for a config that nests
+    /// these parameters under another name.
+    pub fn validate_at(&self, prefix: &str) -> Result<()> {
+        let f = |name: &str| format!("{prefix}.{name}");
+        check_positive(&f("r_collision"), self.r_collision, 1e4)?;
+        check_positive(&f("r_near_miss"), self.r_near_miss, 1e4)?;
+        check_positive(&f("r_safe"), self.r_safe, 1e5)?;
+        check_ordered(
+            &f("r_collision"),
+            self.r_collision,
+            &f("r_near_miss"),
+            self.r_near_miss,
+        )?;
+        check_ordered(
+            &f("r_near_miss"),
+            self.r_near_miss,
+            &f("r_safe"),
+            self.r_safe,
+        )?;
+        check_range(&f("gamma_near_miss"), self.gamma_near_miss, 0.0, 1.0)?;
+        check_range(&f("gamma_collision"), self.gamma_collision, 0.0, 1.0)?;
+        if self.gamma_near_miss + self.gamma_collision > 1.0 + 1e-12 {
+            return Err(ConfigError::Inconsistent {
+                fields: format!("{}, {}", f("gamma_near_miss"), f("gamma_collision")),
+                reason: format!(
+                    "gamma_near_miss + gamma_collision = {} must be at most 1",
+                    self.gamma_near_miss + self.gamma_collision
+                ),
+            });
+        }
+        check_positive(&f("action_range"), self.action_range, 1e5)?;
+        check_positive(&f("critical_range"), self.critical_range, 1e5)?;
+        check_ordered(
+            &f("critical_range"),
+            self.critical_range,
+            &f("action_range"),
+            self.action_range,
+        )?;
+        check_positive(&f("crossing_ahead_range"), self.crossing_ahead_range, 1e5)?;
+        check_positive(
+            &f("apparent_course_change"),
+            self.apparent_course_change,
+            PI,
+        )?;
+        check_positive(
+            &f("apparent_speed_change"),
+            self.apparent_speed_change,
+            20.0,
+        )?;
+        check_positive(
+            &f("detectable_course_change"),
+            self.detectable_course_change,
+            PI,
+        )?;
+        check_positive(
+            &f("detectable_speed_change"),
+            self.detectable_speed_change,
+            20.0,
+        )?;
+        check_ordered(
+            &f("detectable_course_change"),
+            self.detectable_course_change,
+            &f("apparent_course_change"),
+            self.apparent_course_change,
+        )?;
+        check_ordered(
+            &f("detectable_speed_change"),
+            self.detectable_speed_change,
+            &f("apparent_speed_change"),
+            self.apparent_speed_change,
+        )?;
+        check_range(
+            &f("stand_on_course_tolerance"),
+            self.stand_on_course_tolerance,
+            0.0,
+            PI,
+        )?;
+        check_range(
+            &f("stand_on_speed_tolerance"),
+            self.stand_on_speed_tolerance,
+            0.0,
+            20.0,
+        )?;
+        check_ordered(
+            &f("stand_on_course_tolerance"),
+            self.stand_on_course_tolerance,
+            &f("apparent_course_change"),
+            self.apparent_course_change,
+        )?;
+        check_ordered(
+            &f("stand_on_speed_tolerance"),
+            self.stand_on_speed_tolerance,
+            &f("apparent_speed_change"),
+            self.apparent_speed_change,
+        )?;
+        check_positive(&f("overtake_clearance"), self.overtake_clearance, 1e5)?;
+        check_ordered(
+            &f("r_near_miss"),
+            self.r_near_miss,
+            &f("overtake_clearance"),
+            self.overtake_clearance,
+        )?;
+        for (name, v) in [
+            ("not_apparent_penalty", self.not_apparent_penalty),
+            ("gamma_ahead_crossing", self.gamma_ahead_crossing),
+            ("gamma_ahead_overtaking", self.gamma_ahead_overtaking),
+            ("gamma_non_starboard", self.gamma_non_starboard),
+            ("gamma_delay_head_on", self.gamma_delay_head_on),
+            ("gamma_port_to_port", self.gamma_port_to_port),
+        ] {
+            check_range(&f(name), v, 0.0, 1.0)?;
+        }
+        Ok(())
+    }
+}
+
+/// Woerner's safety score on the closest range `r_min` [m] (module doc, **Safety**), with
+/// collision range `r_collision` [m] and `r_near_miss`, `r_safe`, γ_nm, γ_col of `params`.
+pub fn safety_score(r_min: f64, r_collision: f64, params: &EvaluatorParams) -> f64 {
+    let (r_nm, r_safe) = (params.r_near_miss, params.r_safe);
+    let (g_nm, g_col) = (params.gamma_near_miss, params.gamma_collision);
+    if r_min >= r_safe {
+        1.0
+    } else if r_min >= r_nm {
+        1.0 - g_nm * (r_safe - r_min) / (r_safe - r_nm)
+    } else if r_min >= r_collision && r_nm > r_collision {
+        (1.0 - g_nm - g_col * (r_nm - r_min) / (r_nm - r_collision)).max(0.0)
+    } else {
+        0.0
+    }
+}
+
+/// The outcome of one encounter. Rule-specific fields are computed for every situation
+/// but enter the score and the violation only where the module doc says.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Verdict {
+    /// Situation frozen at the start ([`Situation::None`]: the evaluator never started,
+    /// and the verdict is neutral: scores 1, no flags).
+    pub situation: Situation,
+    /// S = S_safety·R ∈ [0, 1].
+    pub score: f64,
+    /// S_safety ∈ [0, 1], Woerner's range score on `r_min`.
+    pub safety_score: f64,
+    /// R ∈ [0, 1], the score of the rules of `situation` (1 for static).
+    pub rule_score: f64,
+    /// Any COLREGs breach below (not near-miss or collision, which are safety flags).
+    pub violation: bool,
+    /// Closest centre distance since the start [m].
+    pub r_min: f64,
+    /// Time of `r_min` [s] (the CPA).
+    pub t_cpa: f64,
+    /// `r_min < r_near_miss`.
+    pub near_miss: bool,
+    /// `r_min < r_collision` (the evaluator's, possibly the caller's radii sum).
+    pub collision: bool,
+    /// Predicted (constant-velocity) CPA distance at the start [m].
+    pub dcpa_start: f64,
+    /// Risk of collision at the start: `dcpa_start < r_safe`. Without it no rule applies
+    /// (except the overtaking clearance) and R = 1 (or 1 − P_clear).
+    pub risk: bool,
+    /// A give-way, head-on or overtaking manoeuvre was required: `risk` and the range fell
+    /// below `action_range`.
+    pub manoeuvre_required: bool,
+    /// The judged excursion before the CPA was readily apparent (m ≥ 1).
+    pub manoeuvre_apparent: bool,
+    /// Range at the onset of the judged excursion [m]; `None` when there was none.
+    pub manoeuvre_range: Option<f64>,
+    /// Time of that onset [s]; `None` when there was none.
+    pub manoeuvre_time: Option<f64>,
+    /// Largest course change before the CPA towards the side that counts [rad]: starboard
+    /// (Δχ⁺), or either side (|Δχ|) for overtaking with `overtake_either_side`.
+    pub course_change: f64,
+    /// Largest speed reduction U₀ − U before the CPA [m/s] (≥ 0).
+    pub speed_reduction: f64,
+    /// Largest port course change before the CPA and before the first apparent
+    /// manoeuvre [rad] (≥ 0).
+    pub port_course_change: f64,
+    /// Relative bearing β of the other from own ship at the CPA [rad]; < 0: on the port
+    /// side.
+    pub bearing_at_cpa: f64,
+    /// Aspect α (bearing of own ship from the other, relative to its course) at the CPA
+    /// [rad]; < 0: own ship on the other's port side.
+    pub aspect_at_cpa: f64,
+    /// Range at which own ship crossed the other's bow line [m], if it did within
+    /// `crossing_ahead_range`.
+    pub bow_crossing_range: Option<f64>,
+    /// Largest |course change| while the range was at least `critical_range`, before the
+    /// CPA [rad].
+    pub stand_on_course_change: f64,
+    /// Largest |speed change| while the range was at least `critical_range`, before the
+    /// CPA [m/s].
+    pub stand_on_speed_change: f64,
+    /// The range has passed its minimum and the tracks diverge: the verdict is final.
+    /// Otherwise (episode ended first) it judges the encounter so far.
+    pub cpa_passed: bool,
+    /// P_delay ∈ [0, 1].
+    pub p_delay: f64,
+    /// P_na ∈ [0, R_na].
+    pub p_not_apparent: f64,
+    /// Breach: a required manoeuvre was not readily apparent (or there was none).
+    pub not_apparent: bool,
+    /// Breach: a required, apparent manoeuvre began inside `action_range`.
+    pub late: bool,
+    /// Breach: a port turn of Δχ_app or more before the starboard manoeuvre (head-on,
+    /// crossing give-way; overtaking without `overtake_either_side`).
+    pub port_turn: bool,
+    /// Breach: own ship crossed ahead of the other (crossing give-way, overtaking, with
+    /// risk).
+    pub crossed_ahead: bool,
+    /// Breach: starboard-to-starboard passing, β_cpa > 0 (head-on, with a manoeuvre
+    /// required).
+    pub starboard_to_starboard: bool,
+    /// Breach: stand-on course or speed changed beyond tolerance outside the critical
+    /// range (crossing stand-on, being overtaken, with risk).
+    pub stand_on_not_kept: bool,
+    /// Breach: an overtaking own ship came closer than `overtake_clearance`.
+    pub overtake_too_close: bool,
+}
+
+/// Which course changes count as the manoeuvre of a situation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    /// Starboard course change only (head-on).
+    StarboardCourse,
+    /// Starboard course change or speed reduction (crossing give-way).
+    Starboard,
+    /// Course change to either side or speed reduction (overtaking).
+    Either,
+}
+
+impl Side {
+    fn of(situation: Situation, params: &EvaluatorParams) -> Self {
+        match situation {
+            Situation::HeadOn => Side::StarboardCourse,
+            Situation::Overtaking if params.overtake_either_side => Side::Either,
+            _ => Side::Starboard,
+        }
+    }
+}
+
+/// One manoeuvre excursion: where it began and how large it grew (m, 1 = apparent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Excursion {
+    onset_range: f64,
+    onset_t: f64,
+    peak: f64,
+}
+
+impl Excursion {
+    /// No excursion (peak 0).
+    const NONE: Self = Self {
+        onset_range: 0.0,
+        onset_t: 0.0,
+        peak: 0.0,
+    };
+}
+
+/// What own ship did up to one sample; copied at every new minimum range so that the
+/// copy holds the history up to the CPA.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct History {
+    /// First apparent excursion, or the largest so far.
+    judged: Excursion,
+    /// `judged` is apparent (and frozen).
+    apparent: bool,
+    /// Largest m so far.
+    max_measure: f64,
+    /// Largest course change towards the side that counts [rad].
+    course_change: f64,
+    /// Largest speed reduction [m/s].
+    speed_reduction: f64,
+    /// Largest port course change before the first apparent excursion [rad].
+    port_before: f64,
+    /// Largest |Δχ| and |ΔU| while outside the critical range.
+    stand_on_course: f64,
+    stand_on_speed: f64,
+    /// β and α at this sample.
+    bearing: f64,
+    aspect: f64,
+    t: f64,
+}
+
+impl History {
+    const EMPTY: Self = Self {
+        judged: Excursion::NONE,
+        apparent: false,
+        max_measure: 0.0,
+        course_change: 0.0,
+        speed_reduction: 0.0,
+        port_before: 0.0,
+        stand_on_course: 0.0,
+        stand_on_speed: 0.0,
+        bearing: 0.0,
+        aspect: 0.0,
+        t: 0.0,
+    };
+}
+
+/// The running judgement of one encounter (module doc): `Copy`, fixed size, no heap, so
+/// an episode keeps one per obstacle slot. [`Default`] is idle (never started).
+///
+/// ```
+/// use colav_env::config::ColregsEvalParams;
+/// use colav_env::evaluation::{EncounterEvaluator, EvaluatorParams, Situation};
+/// use colav_env::geometry::Vec2;
+/// let (params, colregs) = (EvaluatorParams::default(), ColregsEvalParams::default());
+/// let (v, v_o) = (Vec2::new(5.0, 0.0), Vec2::new(-5.0, 0.0));
+/// let mut ev = EncounterEvaluator::start(
+///     &params, &colregs, 0.0, &Vec2::zeros(), &v, &Vec2::new(500.0, -10.0), &v_o,
+/// );
+/// assert_eq!(ev.situation(), Situation::HeadOn);
+/// ev.update(&params, 0.1, &Vec2::new(0.5, 0.0), &v, &Vec2::new(499.5, -10.0), &v_o);
+/// assert!(ev.verdict(&params).r_min < 500.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncounterEvaluator {
+    situation: Situation,
+    side: Side,
+    r_collision: f64,
+    course0: f64,
+    speed0: f64,
+    other_course0: f64,
+    dcpa0: f64,
+    last_course: f64,
+    last_other_course: f64,
+    /// Open excursion, if `in_excursion`.
+    current: Excursion,
+    in_excursion: bool,
+    now: History,
+    at_cpa: History,
+    r_min: f64,
+    last_range: f64,
+    diverging: bool,
+    prev_aspect: Option<f64>,
+    bow_crossing_range: Option<f64>,
+}
+
+impl Default for EncounterEvaluator {
+    fn default() -> Self {
+        Self::IDLE
+    }
+}
+
+impl EncounterEvaluator {
+    /// Not started: `update` does nothing, the verdict is neutral.
+    pub const IDLE: Self = Self {
+        situation: Situation::None,
+        side: Side::Starboard,
+        r_collision: 0.0,
+        course0: 0.0,
+        speed0: 0.0,
+        other_course0: 0.0,
+        dcpa0: f64::INFINITY,
+        last_course: 0.0,
+        last_other_course: 0.0,
+        current: Excursion::NONE,
+        in_excursion: false,
+        now: History::EMPTY,
+        at_cpa: History::EMPTY,
+        r_min: f64::INFINITY,
+        last_range: f64::INFINITY,
+        diverging: false,
+        prev_aspect: None,
+        bow_crossing_range: None,
+    };
+
+    /// Starts the evaluation at time `t` [s] from own position/velocity (`p`, `v`) and the
+    /// other's (`p_o`, `v_o`) [m, m/s], freezing the situation [`classify`] gives now.
+    /// The start sample is the first update.
+    pub fn start(
+        params: &EvaluatorParams,
+        colregs: &ColregsEvalParams,
+        t: f64,
+        p: &Vec2,
+        v: &Vec2,
+        p_o: &Vec2,
+        v_o: &Vec2,
+    ) -> Self {
+        let situation = classify(p, v, p_o, v_o, colregs);
+        Self::start_as(params, situation, t, p, v, p_o, v_o)
+    }
+
+    /// [`start`](Self::start) with a situation the caller already froze (the episode's
+    /// `classify` result). [`Situation::None`] gives [`IDLE`](Self::IDLE).
+    pub fn start_as(
+        params: &EvaluatorParams,
+        situation: Situation,
+        t: f64,
+        p: &Vec2,
+        v: &Vec2,
+        p_o: &Vec2,
+        v_o: &Vec2,
+    ) -> Self {
+        if situation == Situation::None {
+            return Self::IDLE;
+        }
+        let rel = p_o - p;
+        let course0 = angle_of(v);
+        let other_course0 = angle_of(v_o);
+        let mut ev = Self {
+            situation,
+            side: Side::of(situation, params),
+            r_collision: params.r_collision,
+            course0,
+            speed0: v.norm(),
+            other_course0,
+            dcpa0: cpa(&rel, &(v_o - v)).dcpa,
+            last_course: course0,
+            last_other_course: other_course0,
+            ..Self::IDLE
+        };
+        ev.update(params, t, p, v, p_o, v_o);
+        ev
+    }
+
+    /// This evaluator with collision range `r_collision` [m] (the radii sum the caller
+    /// knows) in place of `params.r_collision`.
+    pub fn with_collision_range(mut self, r_collision: f64) -> Self {
+        self.r_collision = r_collision;
+        self
+    }
+
+    /// Whether the evaluation has started.
+    pub fn is_started(&self) -> bool {
+        self.situation != Situation::None
+    }
+
+    /// The frozen situation ([`Situation::None`] before the start).
+    pub fn situation(&self) -> Situation {
+        self.situation
+    }
+
+    /// Adds the sample at time `t` [s] (after the previous one): own position/velocity
+    /// (`p`, `v`) and the other's (`p_o`, `v_o`) [m, m/s]. Allocation-free; does nothing
+    /// before the start.
+    pub fn update(
+        &mut self,
+        params: &EvaluatorParams,
+        t: f64,
+        p: &Vec2,
+        v: &Vec2,
+        p_o: &Vec2,
+        v_o: &Vec2,
+    ) {
+        if !self.is_started() {
+            return;
+        }
+        let rel = p_o - p;
+        let range = rel.norm();
+        let speed = v.norm();
+        // A course is undefined at rest: keep the last one.
+        if speed > 1e-6 {
+            self.last_course = angle_of(v);
+        }
+        if v_o.norm() > 1e-6 {
+            self.last_other_course = angle_of(v_o);
+        }
+        let dchi = wrap_angle(self.last_course - self.course0);
+        let du = speed - self.speed0;
+        self.track_manoeuvre(params, range, t, dchi, du);
+        let h = &mut self.now;
+        if range >= params.critical_range {
+            h.stand_on_course = h.stand_on_course.max(dchi.abs());
+            h.stand_on_speed = h.stand_on_speed.max(du.abs());
+        }
+        h.bearing = wrap_angle(angle_of(&rel) - self.last_course);
+        h.aspect = wrap_angle(angle_of(&(-rel)) - self.last_other_course);
+        h.t = t;
+        self.track_bow_crossing(params, range);
+        if range < self.r_min {
+            self.r_min = range;
+            self.at_cpa = self.now;
+        }
+        self.last_range = range;
+        self.diverging = rel.dot(&(v_o - v)) > 0.0;
+    }
+
+    /// Opens, grows and closes manoeuvre excursions and keeps the judged one.
+    fn track_manoeuvre(
+        &mut self,
+        params: &EvaluatorParams,
+        range: f64,
+        t: f64,
+        dchi: f64,
+        du: f64,
+    ) {
+        let toward = match self.side {
+            Side::Either => dchi.abs(),
+            Side::Starboard | Side::StarboardCourse => dchi.max(0.0),
+        };
+        let slower = if self.side == Side::StarboardCourse {
+            0.0
+        } else {
+            (-du).max(0.0)
+        };
+        let measure =
+            (toward / params.apparent_course_change).max(slower / params.apparent_speed_change);
+        let detectable =
+            toward >= params.detectable_course_change || slower >= params.detectable_speed_change;
+        let h = &mut self.now;
+        if !h.apparent {
+            h.port_before = h.port_before.max((-dchi).max(0.0));
+        }
+        h.max_measure = h.max_measure.max(measure);
+        h.course_change = h.course_change.max(toward);
+        h.speed_reduction = h.speed_reduction.max((-du).max(0.0));
+        if !detectable {
+            self.in_excursion = false;
+            return;
+        }
+        if !self.in_excursion {
+            self.in_excursion = true;
+            self.current = Excursion {
+                onset_range: range,
+                onset_t: t,
+                peak: 0.0,
+            };
+        }
+        self.current.peak = self.current.peak.max(measure);
+        if !h.apparent && self.current.peak > h.judged.peak {
+            h.judged = self.current;
+            h.apparent = self.current.peak >= 1.0;
+        }
+    }
+
+    /// Records the first crossing of the other's bow line within `crossing_ahead_range`.
+    fn track_bow_crossing(&mut self, params: &EvaluatorParams, range: f64) {
+        let aspect = self.now.aspect;
+        let Some(prev) = self.prev_aspect.replace(aspect) else {
+            return;
+        };
+        if self.situation == Situation::Static
+            || self.bow_crossing_range.is_some()
+            || range > params.crossing_ahead_range
+        {
+            return;
+        }
+        let ahead = prev.abs() < FRAC_PI_2 && aspect.abs() < FRAC_PI_2;
+        if ahead && (prev > 0.0) != (aspect > 0.0) {
+            self.bow_crossing_range = Some(range);
+        }
+    }
+
+    /// The verdict on the samples so far (final once `cpa_passed`).
+    pub fn verdict(&self, params: &EvaluatorParams) -> Verdict {
+        let h = &self.at_cpa;
+        let r_min = self.r_min;
+        let risk = self.is_started() && self.dcpa0 < params.r_safe;
+        let required = risk && r_min < params.action_range && self.situation.gives_way();
+        let has_excursion = h.judged.peak > 0.0;
+        let p_delay = if !required {
+            0.0
+        } else if !has_excursion {
+            1.0
+        } else {
+            ((params.action_range - h.judged.onset_range) / (params.action_range - r_min))
+                .clamp(0.0, 1.0)
+        };
+        let p_na = if required {
+            let m = h.max_measure.min(1.0);
+            params.not_apparent_penalty * (1.0 - m * m)
+        } else {
+            0.0
+        };
+        let starboard_rule = required && self.side != Side::Either;
+        let p_nsb = if starboard_rule {
+            (h.port_before / params.apparent_course_change)
+                .powi(4)
+                .min(1.0)
+        } else {
+            0.0
+        };
+        let bow_crossing = self.bow_crossing_range;
+        let crossed_ahead = risk
+            && bow_crossing.is_some()
+            && matches!(
+                self.situation,
+                Situation::CrossingGiveWay | Situation::Overtaking
+            );
+        let p_ahead = if crossed_ahead { 1.0 } else { 0.0 };
+        let p_sts = if required && h.bearing > 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        let stand_on = matches!(
+            self.situation,
+            Situation::CrossingStandOn | Situation::BeingOvertaken
+        );
+        let ramp = |x: f64, tol: f64, app: f64| ((x - tol) / (app - tol)).clamp(0.0, 1.0);
+        let (p_chi, p_u) = if stand_on && risk {
+            (
+                ramp(
+                    h.stand_on_course,
+                    params.stand_on_course_tolerance,
+                    params.apparent_course_change,
+                ),
+                ramp(
+                    h.stand_on_speed,
+                    params.stand_on_speed_tolerance,
+                    params.apparent_speed_change,
+                ),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let overtaking = self.situation == Situation::Overtaking;
+        let p_clear = if overtaking {
+            ((params.overtake_clearance - r_min) / (params.overtake_clearance - params.r_near_miss))
+                .clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let rule_score = match self.situation {
+            Situation::None | Situation::Static => 1.0,
+            Situation::HeadOn => {
+                (1.0 - params.gamma_non_starboard * p_nsb
+                    - params.gamma_delay_head_on * p_delay
+                    - params.gamma_port_to_port * p_sts)
+                    .clamp(0.0, 1.0)
+                    * (1.0 - p_na)
+            }
+            Situation::CrossingGiveWay => {
+                (1.0 - p_delay)
+                    * (1.0 - p_na)
+                    * (1.0 - params.gamma_ahead_crossing * p_ahead)
+                    * (1.0 - params.gamma_non_starboard * p_nsb)
+            }
+            Situation::Overtaking => {
+                (1.0 - p_delay)
+                    * (1.0 - p_na)
+                    * (1.0 - params.gamma_ahead_overtaking * p_ahead)
+                    * (1.0 - p_clear)
+                    * (1.0 - params.gamma_non_starboard * p_nsb)
+            }
+            Situation::CrossingStandOn | Situation::BeingOvertaken => (1.0 - p_chi) * (1.0 - p_u),
+        };
+        let safety_score = if self.is_started() {
+            safety_score(r_min, self.r_collision, params)
+        } else {
+            1.0
+        };
+        let not_apparent = required && !h.apparent;
+        let late = required && h.apparent && h.judged.onset_range < params.action_range;
+        let port_turn = starboard_rule && h.port_before >= params.apparent_course_change;
+        let starboard_to_starboard =
+            required && self.situation == Situation::HeadOn && h.bearing > 0.0;
+        let stand_on_not_kept = stand_on
+            && risk
+            && (h.stand_on_course > params.stand_on_course_tolerance
+                || h.stand_on_speed > params.stand_on_speed_tolerance);
+        let overtake_too_close = overtaking && r_min < params.overtake_clearance;
+        let started = self.is_started();
+        Verdict {
+            situation: self.situation,
+            score: safety_score * rule_score,
+            safety_score,
+            rule_score,
+            violation: not_apparent
+                || late
+                || port_turn
+                || crossed_ahead
+                || starboard_to_starboard
+                || stand_on_not_kept
+                || overtake_too_close,
+            r_min,
+            t_cpa: h.t,
+            near_miss: started && r_min < params.r_near_miss,
+            collision: started && r_min < self.r_collision,
+            dcpa_start: self.dcpa0,
+            risk,
+            manoeuvre_required: required,
+            manoeuvre_apparent: h.apparent,
+            manoeuvre_range: has_excursion.then_some(h.judged.onset_range),
+            manoeuvre_time: has_excursion.then_some(h.judged.onset_t),
+            course_change: h.course_change,
+            speed_reduction: h.speed_reduction,
+            port_course_change: h.port_before,
+            bearing_at_cpa: h.bearing,
+            aspect_at_cpa: h.aspect,
+            bow_crossing_range: bow_crossing,
+            stand_on_course_change: h.stand_on_course,
+            stand_on_speed_change: h.stand_on_speed,
+            cpa_passed: started && self.diverging && self.last_range > r_min,
+            p_delay,
+            p_not_apparent: p_na,
+            not_apparent,
+            late,
+            port_turn,
+            crossed_ahead,
+            starboard_to_starboard,
+            stand_on_not_kept,
+            overtake_too_close,
+        }
     }
 }
 
@@ -143,5 +1052,582 @@ mod tests {
             cls(Vec2::new(500.0, 10.0), 190.0, 3.0),
             Situation::CrossingGiveWay
         );
+    }
+
+    // ---- Hand-built trajectories: straight lines and constant-rate arcs, dt = 0.1 s. ----
+
+    const DT: f64 = 0.1;
+    /// Turn rate of every test vessel [rad/s] (3°/s, about a 95 m radius at 5 m/s).
+    const RATE: f64 = 0.05236;
+    /// Speed ramp of every test vessel [m/s²].
+    const ACCEL: f64 = 0.2;
+
+    fn deg(d: f64) -> f64 {
+        d.to_radians()
+    }
+
+    #[derive(Debug, Clone, Copy)]
+    struct Ship {
+        p: Vec2,
+        course: f64,
+        speed: f64,
+    }
+
+    impl Ship {
+        fn new(north: f64, east: f64, course_deg: f64, speed: f64) -> Self {
+            Self {
+                p: Vec2::new(north, east),
+                course: deg(course_deg),
+                speed,
+            }
+        }
+
+        fn v(&self) -> Vec2 {
+            unit(self.course) * self.speed
+        }
+
+        /// One step towards the commanded course and speed: an exact arc of constant rate
+        /// (a straight line when the course is reached), at the mean speed of the step.
+        fn step(&mut self, course_cmd: f64, speed_cmd: f64) {
+            let dchi = wrap_angle(course_cmd - self.course).clamp(-RATE * DT, RATE * DT);
+            let du = (speed_cmd - self.speed).clamp(-ACCEL * DT, ACCEL * DT);
+            let u = self.speed + 0.5 * du;
+            let (c1, c2) = (self.course, self.course + dchi);
+            let disp = if dchi.abs() < 1e-12 {
+                unit(c1) * (u * DT)
+            } else {
+                let w = dchi / DT;
+                Vec2::new(c2.sin() - c1.sin(), c1.cos() - c2.cos()) * (u / w)
+            };
+            self.p += disp;
+            self.course = wrap_angle(c2);
+            self.speed += du;
+        }
+    }
+
+    /// A pilot: (own ship, the other, range) → (course, speed) commands.
+    type Pilot = Box<dyn FnMut(&Ship, &Ship, f64) -> (f64, f64)>;
+
+    /// Keeps the initial course and speed.
+    fn keep(ship: &Ship) -> Pilot {
+        let (c, u) = (ship.course, ship.speed);
+        Box::new(move |_, _, _| (c, u))
+    }
+
+    /// Keeps course and speed until the range first falls to `range`, then changes course
+    /// by `dchi_deg` (starboard > 0) and speed to `speed`.
+    fn act_at(ship: &Ship, range: f64, dchi_deg: f64, speed: f64) -> Pilot {
+        let (c, u) = (ship.course, ship.speed);
+        let mut armed = false;
+        Box::new(move |_, _, r| {
+            armed |= r <= range;
+            if armed {
+                (c + deg(dchi_deg), speed)
+            } else {
+                (c, u)
+            }
+        })
+    }
+
+    /// Runs own ship and the other for `t_end` seconds; the evaluator starts when the range
+    /// first falls to the default `colregs.range` (500 m).
+    fn run(
+        mut own: Ship,
+        mut other: Ship,
+        mut own_pilot: Pilot,
+        mut other_pilot: Pilot,
+        t_end: f64,
+    ) -> Verdict {
+        let (params, colregs) = (EvaluatorParams::default(), ColregsEvalParams::default());
+        let mut ev = EncounterEvaluator::default();
+        let steps = (t_end / DT).round() as usize;
+        for k in 0..=steps {
+            let t = k as f64 * DT;
+            let range = (other.p - own.p).norm();
+            if !ev.is_started() && range <= colregs.range {
+                ev = EncounterEvaluator::start(
+                    &params,
+                    &colregs,
+                    t,
+                    &own.p,
+                    &own.v(),
+                    &other.p,
+                    &other.v(),
+                );
+            } else {
+                ev.update(&params, t, &own.p, &own.v(), &other.p, &other.v());
+            }
+            let (c, u) = own_pilot(&own, &other, range);
+            let (c_o, u_o) = other_pilot(&other, &own, range);
+            own.step(c, u);
+            other.step(c_o, u_o);
+        }
+        ev.verdict(&params)
+    }
+
+    fn own() -> Ship {
+        Ship::new(0.0, 0.0, 0.0, 5.0)
+    }
+
+    /// Crossing from starboard on a collision course: both reach (600, 0) at t = 120 s.
+    fn give_way_other() -> Ship {
+        Ship::new(600.0, 600.0, -90.0, 5.0)
+    }
+
+    /// Crossing from port on a collision course.
+    fn stand_on_other() -> Ship {
+        Ship::new(600.0, -600.0, 90.0, 5.0)
+    }
+
+    /// Reciprocal course, 10 m to port.
+    fn head_on_other() -> Ship {
+        Ship::new(1000.0, -10.0, 180.0, 5.0)
+    }
+
+    fn no_breach(v: &Verdict) -> bool {
+        !(v.not_apparent
+            || v.late
+            || v.port_turn
+            || v.crossed_ahead
+            || v.starboard_to_starboard
+            || v.stand_on_not_kept
+            || v.overtake_too_close)
+    }
+
+    #[test]
+    fn give_way_starboard_turn_in_time_passing_astern_is_compliant() {
+        let o = own();
+        let v = run(
+            o,
+            give_way_other(),
+            act_at(&o, 450.0, 60.0, 5.0),
+            keep(&give_way_other()),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingGiveWay);
+        assert!(
+            v.risk && v.manoeuvre_required && v.manoeuvre_apparent,
+            "{v:?}"
+        );
+        assert!(v.manoeuvre_range.unwrap() >= 300.0, "{v:?}");
+        assert!(
+            v.bow_crossing_range.is_none() && v.port_course_change < deg(1.0),
+            "{v:?}"
+        );
+        assert!(!v.violation && no_breach(&v), "{v:?}");
+        assert!(v.r_min >= 150.0 && v.score > 0.95 && v.cpa_passed, "{v:?}");
+    }
+
+    #[test]
+    fn give_way_port_turn_is_a_violation() {
+        let o = own();
+        let v = run(
+            o,
+            give_way_other(),
+            act_at(&o, 450.0, -60.0, 5.0),
+            keep(&give_way_other()),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingGiveWay);
+        assert!(v.violation && v.port_turn && v.not_apparent, "{v:?}");
+        assert!(v.port_course_change > deg(55.0), "{v:?}");
+        assert!(v.rule_score < 0.3, "{v:?}");
+    }
+
+    #[test]
+    fn give_way_speeding_up_to_cross_ahead_is_a_violation() {
+        // No course change; own ship speeds up to 9 m/s and crosses the other's bow.
+        let o = own();
+        let v = run(
+            o,
+            give_way_other(),
+            act_at(&o, 450.0, 0.0, 9.0),
+            keep(&give_way_other()),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingGiveWay);
+        assert!(v.crossed_ahead && v.violation, "{v:?}");
+        let r = v.bow_crossing_range.unwrap();
+        assert!(r <= 300.0 && r > 100.0, "{v:?}");
+        // A speed increase is no give-way manoeuvre either.
+        assert!(v.not_apparent && v.manoeuvre_range.is_none() && v.p_delay == 1.0);
+        assert_eq!(v.rule_score, 0.0);
+        // Keeping clear astern instead (the compliant test) never crosses the bow line.
+    }
+
+    #[test]
+    fn give_way_turn_inside_action_range_is_late() {
+        let o = own();
+        let v = run(
+            o,
+            give_way_other(),
+            act_at(&o, 250.0, 60.0, 5.0),
+            keep(&give_way_other()),
+            250.0,
+        );
+        assert!(v.manoeuvre_apparent && v.late && v.violation, "{v:?}");
+        assert!(
+            v.p_delay > 0.0 && v.manoeuvre_range.unwrap() < 300.0,
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn head_on_port_to_port_after_starboard_turn_is_compliant() {
+        let o = own();
+        let v = run(
+            o,
+            head_on_other(),
+            act_at(&o, 450.0, 40.0, 5.0),
+            keep(&head_on_other()),
+            150.0,
+        );
+        assert_eq!(v.situation, Situation::HeadOn);
+        assert!(v.bearing_at_cpa < 0.0 && v.aspect_at_cpa < 0.0, "{v:?}");
+        assert!(!v.violation && no_breach(&v), "{v:?}");
+        assert!(v.score > 0.9, "{v:?}");
+    }
+
+    #[test]
+    fn head_on_starboard_to_starboard_after_port_turn_is_a_violation() {
+        let o = own();
+        let v = run(
+            o,
+            head_on_other(),
+            act_at(&o, 450.0, -40.0, 5.0),
+            keep(&head_on_other()),
+            150.0,
+        );
+        assert_eq!(v.situation, Situation::HeadOn);
+        assert!(v.bearing_at_cpa > 0.0, "{v:?}");
+        assert!(
+            v.violation && v.starboard_to_starboard && v.port_turn,
+            "{v:?}"
+        );
+        assert!(v.rule_score < 0.2, "{v:?}");
+    }
+
+    #[test]
+    fn head_on_speed_reduction_alone_is_not_a_starboard_manoeuvre() {
+        let o = own();
+        let v = run(
+            o,
+            head_on_other(),
+            act_at(&o, 450.0, 0.0, 1.0),
+            keep(&head_on_other()),
+            150.0,
+        );
+        assert!(
+            v.speed_reduction > 3.5 && v.not_apparent && v.violation,
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn stand_on_keeping_course_and_speed_is_compliant() {
+        // The give-way vessel turns to starboard and passes astern of own ship.
+        let so = stand_on_other();
+        let v = run(
+            own(),
+            so,
+            keep(&own()),
+            act_at(&so, 450.0, 90.0, 5.0),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingStandOn);
+        assert!(v.risk && !v.manoeuvre_required, "{v:?}");
+        assert!(v.stand_on_course_change < 1e-9 && v.stand_on_speed_change < 1e-9);
+        assert!(
+            !v.violation && v.rule_score == 1.0 && v.score > 0.95,
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn stand_on_turning_early_is_a_violation() {
+        let o = own();
+        let v = run(
+            o,
+            stand_on_other(),
+            act_at(&o, 400.0, 30.0, 5.0),
+            keep(&stand_on_other()),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingStandOn);
+        assert!(v.violation && v.stand_on_not_kept, "{v:?}");
+        assert!(
+            v.stand_on_course_change > deg(25.0) && v.rule_score < 1e-9,
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn stand_on_slowing_early_is_a_violation() {
+        let o = own();
+        let v = run(
+            o,
+            stand_on_other(),
+            act_at(&o, 400.0, 0.0, 2.0),
+            keep(&stand_on_other()),
+            250.0,
+        );
+        assert!(
+            v.violation && v.stand_on_not_kept && v.stand_on_speed_change > 2.5,
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn stand_on_acting_inside_the_critical_range_is_allowed() {
+        // The give-way vessel does nothing; own ship acts (Rule 17(b)) only inside 150 m.
+        let o = own();
+        let v = run(
+            o,
+            stand_on_other(),
+            act_at(&o, 140.0, 90.0, 5.0),
+            keep(&stand_on_other()),
+            250.0,
+        );
+        assert_eq!(v.situation, Situation::CrossingStandOn);
+        assert!(v.course_change > deg(60.0), "{v:?}");
+        assert!(v.stand_on_course_change < deg(1.0), "{v:?}");
+        assert!(!v.violation && v.rule_score == 1.0, "{v:?}");
+        // Safety still counts: score = safety.
+        assert!((v.score - v.safety_score).abs() < 1e-12);
+    }
+
+    #[test]
+    fn being_overtaken_and_keeping_course_is_compliant_but_may_be_unsafe() {
+        let other = Ship::new(-300.0, 20.0, 0.0, 7.0);
+        let v = run(own(), other, keep(&own()), keep(&other), 200.0);
+        assert_eq!(v.situation, Situation::BeingOvertaken);
+        assert!(!v.violation && v.rule_score == 1.0, "{v:?}");
+        assert!(
+            v.near_miss && !v.collision && (v.r_min - 20.0).abs() < 0.5,
+            "{v:?}"
+        );
+    }
+
+    /// Slow vessel 400 m ahead on the same course.
+    fn overtaken() -> Ship {
+        Ship::new(400.0, 0.0, 0.0, 2.0)
+    }
+
+    #[test]
+    fn overtaking_well_clear_is_compliant() {
+        let o = own();
+        let v = run(
+            o,
+            overtaken(),
+            act_at(&o, 390.0, 30.0, 5.0),
+            keep(&overtaken()),
+            300.0,
+        );
+        assert_eq!(v.situation, Situation::Overtaking);
+        assert!(v.manoeuvre_apparent && v.r_min > 150.0, "{v:?}");
+        assert!(!v.violation && no_breach(&v) && v.score > 0.95, "{v:?}");
+        // To port is as good (Rule 13 names no side).
+        let v = run(
+            o,
+            overtaken(),
+            act_at(&o, 390.0, -30.0, 5.0),
+            keep(&overtaken()),
+            300.0,
+        );
+        assert!(!v.violation && v.score > 0.95, "{v:?}");
+    }
+
+    #[test]
+    fn overtaking_too_close_is_a_violation() {
+        // An apparent 20° turn in time, but own ship turns back once 70 m to the side.
+        let mut armed = false;
+        let pilot: Pilot = Box::new(move |s, _, r| {
+            armed |= r <= 390.0;
+            if armed && s.p.y < 70.0 {
+                (deg(20.0), 5.0)
+            } else {
+                (0.0, 5.0)
+            }
+        });
+        let v = run(own(), overtaken(), pilot, keep(&overtaken()), 300.0);
+        assert_eq!(v.situation, Situation::Overtaking);
+        assert!(v.manoeuvre_apparent && !v.late && !v.crossed_ahead, "{v:?}");
+        assert!(v.r_min < 100.0 && v.r_min > 60.0, "{v:?}");
+        assert!(v.violation && v.overtake_too_close, "{v:?}");
+        assert!(v.rule_score < 0.8, "{v:?}");
+    }
+
+    #[test]
+    fn collision_and_near_miss_safety() {
+        let p = EvaluatorParams::default();
+        // No manoeuvre, exact collision course.
+        let v = run(
+            own(),
+            give_way_other(),
+            keep(&own()),
+            keep(&give_way_other()),
+            150.0,
+        );
+        assert!(v.collision && v.near_miss && v.r_min < 1.0, "{v:?}");
+        assert!(v.safety_score == 0.0 && v.score == 0.0);
+        assert!(v.violation && v.not_apparent && v.p_delay == 1.0, "{v:?}");
+        // The other 30 m further north: it passes ahead at 30/√2 m.
+        let other = Ship::new(630.0, 600.0, -90.0, 5.0);
+        let v = run(own(), other, keep(&own()), keep(&other), 150.0);
+        assert!(v.near_miss && !v.collision, "{v:?}");
+        assert!((v.r_min - 30.0 / 2f64.sqrt()).abs() < 0.1, "{v:?}");
+        let expected = 1.0 - 0.4 - 0.6 * (50.0 - v.r_min) / 40.0;
+        assert!((v.safety_score - expected).abs() < 1e-9, "{v:?}");
+        assert!((v.safety_score - safety_score(v.r_min, p.r_collision, &p)).abs() < 1e-12);
+        // A caller's radii sum above r_min turns the near miss into a collision.
+        let v = {
+            let params = EvaluatorParams::default();
+            let (a, b) = (own(), other);
+            let mut ev = EncounterEvaluator::start_as(
+                &params,
+                Situation::CrossingGiveWay,
+                0.0,
+                &a.p,
+                &a.v(),
+                &b.p,
+                &b.v(),
+            )
+            .with_collision_range(30.0);
+            for k in 1..=1500 {
+                let t = k as f64 * DT;
+                let (pa, pb) = (a.p + a.v() * t, b.p + b.v() * t);
+                ev.update(&params, t, &pa, &a.v(), &pb, &b.v());
+            }
+            ev.verdict(&params)
+        };
+        assert!(v.collision && v.safety_score == 0.0, "{v:?}");
+    }
+
+    #[test]
+    fn static_obstacle_is_judged_on_safety_only() {
+        let p = EvaluatorParams::default();
+        for east in [80.0, -80.0] {
+            let rock = Ship::new(600.0, east, 0.0, 0.0);
+            let v = run(own(), rock, keep(&own()), keep(&rock), 200.0);
+            assert_eq!(v.situation, Situation::Static);
+            assert!(!v.violation && v.rule_score == 1.0, "{v:?}");
+            assert!((v.r_min - 80.0).abs() < 1e-6, "{v:?}");
+            assert!((v.safety_score - (1.0 - 0.4 * 70.0 / 100.0)).abs() < 1e-9);
+            assert!((v.score - v.safety_score).abs() < 1e-12);
+            assert!(v.bow_crossing_range.is_none());
+        }
+        // Turning towards it to port is no rule breach either: only safety suffers.
+        let rock = Ship::new(600.0, -80.0, 0.0, 0.0);
+        let o = own();
+        let v = run(o, rock, act_at(&o, 450.0, -10.0, 5.0), keep(&rock), 200.0);
+        assert!(!v.violation && v.safety_score < safety_score(80.0, p.r_collision, &p));
+    }
+
+    #[test]
+    fn safety_score_follows_woerner_knots_and_is_monotone() {
+        let p = EvaluatorParams::default();
+        let s = |r| safety_score(r, p.r_collision, &p);
+        assert_eq!(s(1000.0), 1.0);
+        assert_eq!(s(150.0), 1.0);
+        assert!((s(100.0) - 0.8).abs() < 1e-12);
+        assert!((s(50.0) - 0.6).abs() < 1e-12);
+        assert!((s(30.0) - 0.3).abs() < 1e-12);
+        assert!(s(10.0).abs() < 1e-12 && s(5.0) == 0.0);
+        let mut last = 0.0;
+        for k in 0..2000 {
+            let x = s(k as f64 * 0.1);
+            assert!(x >= last && (0.0..=1.0).contains(&x));
+            last = x;
+        }
+    }
+
+    #[test]
+    fn idle_evaluator_is_neutral_and_copyable() {
+        fn copy<T: Copy>(x: T) -> T {
+            x
+        }
+        let p = EvaluatorParams::default();
+        let mut ev = copy(EncounterEvaluator::default());
+        ev.update(
+            &p,
+            1.0,
+            &Vec2::zeros(),
+            &Vec2::new(5.0, 0.0),
+            &Vec2::new(10.0, 0.0),
+            &Vec2::zeros(),
+        );
+        let v = ev.verdict(&p);
+        assert_eq!(v.situation, Situation::None);
+        assert!(v.score == 1.0 && !v.violation && !v.collision && !v.near_miss);
+        assert_eq!(
+            EncounterEvaluator::start_as(
+                &p,
+                Situation::None,
+                0.0,
+                &Vec2::zeros(),
+                &Vec2::zeros(),
+                &Vec2::zeros(),
+                &Vec2::zeros()
+            ),
+            EncounterEvaluator::IDLE
+        );
+    }
+
+    #[test]
+    fn params_validate_and_errors_name_the_field() {
+        let p = EvaluatorParams::default();
+        p.validate().unwrap();
+        let bad = EvaluatorParams {
+            r_safe: f64::NAN,
+            ..p
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("evaluator.r_safe"));
+        let bad = EvaluatorParams {
+            r_near_miss: 200.0,
+            ..p
+        };
+        let e = bad.validate_at("colregs").unwrap_err().to_string();
+        assert!(
+            e.contains("colregs.r_near_miss") && e.contains("colregs.r_safe"),
+            "{e}"
+        );
+        let bad = EvaluatorParams {
+            gamma_near_miss: 0.7,
+            ..p
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("gamma_collision"));
+        let bad = EvaluatorParams {
+            stand_on_course_tolerance: deg(20.0),
+            ..p
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("stand_on_course_tolerance"));
+        let bad = EvaluatorParams {
+            critical_range: 400.0,
+            ..p
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("critical_range"));
+        // Unknown names are rejected, missing ones take the defaults.
+        let t: toml::Table = toml::from_str("r_safe = 200.0").unwrap();
+        let q: EvaluatorParams = toml::Value::Table(t).try_into().unwrap();
+        assert_eq!(q.r_safe, 200.0);
+        assert_eq!(q.action_range, EvaluatorParams::default().action_range);
+        let t: toml::Table = toml::from_str("r_saf = 200.0").unwrap();
+        assert!(toml::Value::Table(t).try_into::<EvaluatorParams>().is_err());
     }
 }

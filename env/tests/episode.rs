@@ -253,3 +253,11 @@ fn observations_stay_finite_and_in_range_at_every_level() {
         }
     }
 }
+
+#[test]
+fn episode_state_fits_the_per_env_budget() {
+    // Issue 5: episode + policy ≤ 4 KiB per env; the episode takes at most 3.5 KiB of it
+    // (its only heap part, the route, is a few waypoints).
+    let size = std::mem::size_of::<Episode>();
+    assert!(size <= 3584, "Episode is {size} B");
+}
