@@ -437,6 +437,49 @@ pub fn compensate(vision: &VisionCone, v_o: &Vec2, u_b: f64) -> CompensatedCone 
     }
 }
 
+/// The own courses (at speed `u_b` [m/s]) on collision course with an obstacle of velocity
+/// `v_o` [m/s], found by scanning the circle in 1° steps: the fallback of the baseline when
+/// Assumption 5.1 fails (‖v_o‖ > U_b, E6), where (5.10) has no solution. The result is the
+/// arc of collision courses that contains `course` [rad] if `course` is one, else the widest
+/// arc; an empty arc (width 0) when no course collides. For a faster vessel coming up from
+/// astern the arc is centred on its track, and its edges lead across it.
+pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64) -> Cone {
+    const STEPS: usize = 360;
+    let step = TAU / STEPS as f64;
+    let hit = |k: usize| vision.course_on_collision_course(course + k as f64 * step, u_b, v_o);
+    // Start the scan at a free course so that every run of collision courses is whole.
+    let Some(free) = (0..STEPS).find(|&k| !hit(k)) else {
+        return Cone::from_port(0.0, TAU);
+    };
+    let (mut best, mut best_len, mut run_start, mut run_len) = (None, 0usize, 0usize, 0usize);
+    let mut own: Option<(usize, usize)> = None;
+    for i in 1..=STEPS {
+        let k = free + i;
+        if i < STEPS && hit(k % STEPS) {
+            if run_len == 0 {
+                run_start = k;
+            }
+            run_len += 1;
+        } else if run_len > 0 {
+            // A run holds `course` (k ≡ 0) when it wraps past index STEPS.
+            if run_start <= STEPS && run_start + run_len > STEPS {
+                own = Some((run_start, run_len));
+            }
+            if run_len > best_len {
+                best = Some((run_start, run_len));
+                best_len = run_len;
+            }
+            run_len = 0;
+        }
+    }
+    match own.or(best) {
+        Some((start, len)) => {
+            Cone::from_port(course + (start as f64 - 0.5) * step, len as f64 * step)
+        }
+        None => Cone::from_port(course, 0.0),
+    }
+}
+
 /// Whether the passage between two obstacles is too narrow for the formation (5.6): the
 /// clear distance between their *inflated* circles, ‖p_a − p_b‖ − R_a − R_b [m], is below
 /// `min_gap` [m].
@@ -1012,5 +1055,29 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn collision_courses_of_a_faster_vessel_from_astern_lead_across_its_track() {
+        // Own ship north at 5 m/s; a 7 m/s vessel 300 m astern on the same course.
+        let vision = VisionCone::new(&Vec2::zeros(), &Vec2::new(-300.0, 0.0), 30.0, THESIS_ALPHA0);
+        let v_o = Vec2::new(7.0, 0.0);
+        let arc = collision_courses(&vision, &v_o, 5.0, 0.0);
+        assert!(arc.contains(0.0), "holding course is a collision course");
+        for side in [Side::Port, Side::Starboard] {
+            let edge = arc.edge(side);
+            let out = edge + if side == Side::Port { -0.03 } else { 0.03 };
+            assert!(
+                !vision.course_on_collision_course(out, 5.0, &v_o),
+                "{side:?} edge leads out"
+            );
+            assert!(vision.course_on_collision_course(edge - (out - edge), 5.0, &v_o));
+        }
+        // A vessel that is not closing gives no collision course at all.
+        let far = VisionCone::new(&Vec2::zeros(), &Vec2::new(-300.0, 0.0), 30.0, THESIS_ALPHA0);
+        assert_eq!(
+            collision_courses(&far, &Vec2::new(-7.0, 0.0), 5.0, 0.0).width(),
+            0.0
+        );
     }
 }

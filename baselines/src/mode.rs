@@ -26,8 +26,8 @@ use colav_env::geometry::{cpa, Vec2};
 use serde::{Deserialize, Serialize};
 
 use crate::caa::{
-    alpha0_dynamic, compensate, default_min_gap, merge_cones, CompensatedCone, CpaReading,
-    MergedCone, MergedCones, Side, VisionCone, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0,
+    alpha0_dynamic, collision_courses, compensate, default_min_gap, merge_cones, CompensatedCone,
+    CpaReading, MergedCone, MergedCones, Side, VisionCone, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0,
 };
 use crate::colregs::{classify, resolve, Action, Assessment, Blocked, ColregsParams, Rule};
 use colav_env::error::{check_positive, check_range, Result};
@@ -241,16 +241,26 @@ pub fn perceive(
         };
         let in_critical = d <= params.d_critical + r_sys;
         // Obstacles out of range get an empty cone (width 0 contains nothing).
+        // Where Assumption 5.1 fails (the obstacle is too fast for U_b, E6) the compensated
+        // cone is meaningless — it can cover every course — so its arc is replaced by the
+        // scanned set of collision courses (`collision_courses`), whose edges lead across
+        // the faster vessel's track. The encounter is flagged as not avoidable by CAA.
+        let cone = |alpha0: f64| {
+            let vision = VisionCone::new(&p_b, &p_o, radius, alpha0);
+            let mut c = compensate(&vision, &v_o, speed);
+            let ok = c.avoidable();
+            if !ok {
+                c.edges = collision_courses(&vision, &v_o, speed, course);
+            }
+            (c, ok)
+        };
         if in_range {
-            cones[j] = compensate(&VisionCone::new(&p_b, &p_o, radius, alpha0), &v_o, speed);
-            unavoidable |= !cones[j].avoidable();
+            let (c, ok) = cone(alpha0);
+            cones[j] = c;
+            unavoidable |= !ok;
         }
         if in_critical {
-            critical[j] = compensate(
-                &VisionCone::new(&p_b, &p_o, radius, params.critical_alpha0.max(alpha0)),
-                &v_o,
-                speed,
-            );
+            critical[j] = cone(params.critical_alpha0.max(alpha0)).0;
         }
         assessments[j] = Assessment {
             encounter: classify(&v_b, &v_o, &params.colregs),
