@@ -3,40 +3,53 @@ SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
 CARGO ?= cargo
+OUT ?= out
 
-.PHONY: install build test lint fmt bench demo clean
+.PHONY: install build test test-rust test-python lint fmt bench demo reproduce clean
 
-# Creates .venv at the repository root and installs what the project needs into it.
+# A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 $(VENV)/.installed: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "ruff>=0.6"
+	$(PY) -m pip install --quiet "ruff>=0.6" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest matplotlib
 	touch $@
 
+# Builds the colavgym package (Rust extension in release mode) into .venv.
 install: $(VENV)/.installed
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --manifest-path python_pkg/Cargo.toml
 
 build:
 	$(CARGO) build --release
 
-test:
+test: test-rust test-python
+
+test-rust:
 	$(CARGO) test --release
 
-lint: install
+test-python: install
+	$(PY) -m pytest -W error tests/python -q
+
+lint: $(VENV)/.installed
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
-fmt: install
+fmt: $(VENV)/.installed
 	$(CARGO) fmt --all
 	$(VENV)/bin/ruff format .
 
 bench:
-	$(CARGO) bench -p colav-env
+	$(CARGO) bench -p colav-env -p colav-baselines
+	$(CARGO) run --release -p colav-vec-env --bin throughput
 
-demo:
+reproduce:
+	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
+
+demo: install
 	$(CARGO) run --release -p colav-env --example plant_demo
+	$(VENV)/bin/colavgym reproduce --out $(OUT)/reproduce
 
 clean:
 	$(CARGO) clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(OUT)

@@ -1,11 +1,579 @@
 //! The thin pyo3 layer of colavgym: conversion, validation, GIL release and error mapping.
-//! Behaviour lives in the Rust crates; this module only exposes them to Python.
+//! Behaviour lives in the Rust crates; this module only exposes them to Python as the
+//! private module `colavgym._native` (the Gymnasium classes are in Python).
+//!
+//! - [`NativeVecEnv`] wraps [`VecEnv`]: numpy in, numpy out. Every argument is checked
+//!   (type, shape, dtype) before anything runs, inputs are copied into Rust-owned buffers
+//!   while the GIL is held, and the GIL is released around the batched step.
+//! - [`runner::NativeRun`] runs one scenario file step by step and records every physics
+//!   step (the CLI's `run` and `reproduce`); [`runner::reproduction`] runs the thesis set.
+//! - Errors map onto one Python hierarchy in [`errors`]; panics become `ColavError`.
 
+use std::path::PathBuf;
+
+use colav_baselines::mode::CaaParams;
+use colav_env::config::{ActionLevel, EnvConfig};
+use colav_env::episode::{observation_layout, Collision, MAX_OBSTACLES};
+use colav_env::evaluation::Situation;
+use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
+use colav_env::scenario::ScenarioSpec;
+use colav_vec_env::stats::STAT_NAMES;
+use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, STATS_LEN};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+mod convert;
+mod errors;
+mod plant;
+mod runner;
+mod state;
+
+use convert::{array2, bool_1d, copy_f32_2d, table};
+use errors::{guard, Error};
+
+/// The action levels, in the order of the docs.
+const ACTION_LEVELS: [&str; 3] = ["guidance", "vessel", "actuator"];
+
+/// One collision of each kind, in `Collision::code` order (the `collision` statistic).
+const COLLISIONS: [Collision; 4] = [
+    Collision::None,
+    Collision::Hull {
+        vessel: 0,
+        obstacle: 0,
+    },
+    Collision::Sweep { obstacle: 0 },
+    Collision::InterVessel,
+];
+
+/// `num_envs` episodes of colavgym stepped in parallel, with the reference policy.
+#[pyclass(module = "colavgym._native")]
+pub struct NativeVecEnv {
+    env: VecEnv,
+    /// Actions copied from numpy before the GIL is released.
+    actions: Vec<f32>,
+    obs_low: Vec<f32>,
+    obs_high: Vec<f32>,
+    obs_names: Vec<String>,
+    /// Set when a panic interrupted a step; cleared by a full reset.
+    poisoned: bool,
+}
+
+/// The config of an env with `num_vessels` vessels: defaults, then the `[config]` of the
+/// scenario files (which must agree), then `overrides`.
+fn build_config(
+    num_vessels: usize,
+    overrides: &toml::Table,
+    scenarios: &[(String, ScenarioSpec)],
+) -> errors::Result<EnvConfig> {
+    let mut base = EnvConfig {
+        num_vessels,
+        ..EnvConfig::default()
+    };
+    let mut first: Option<(&str, EnvConfig)> = None;
+    for (file, spec) in scenarios {
+        if spec.num_vessels != num_vessels {
+            return Err(Error::config(format!(
+                "{file}: num_vessels = {}, expected {num_vessels} (the env's number of vessels)",
+                spec.num_vessels
+            )));
+        }
+        let cfg = spec
+            .config(&base)
+            .map_err(|e| Error::config(format!("{file}: {e}")))?;
+        match &first {
+            None => first = Some((file, cfg)),
+            Some((f0, c0)) if *c0 != cfg => {
+                return Err(Error::config(format!(
+                    "scenario files {f0} and {file} set different [config] overrides \
+                     (expected scenarios of one env to share one config)"
+                )))
+            }
+            Some(_) => {}
+        }
+    }
+    if let Some((_, c)) = first {
+        base = c;
+    }
+    let cfg = base
+        .with_overrides(overrides)
+        .map_err(|e| locate_unknown(e.to_string(), overrides))?;
+    if cfg.num_vessels != num_vessels {
+        return Err(Error::config(format!(
+            "num_vessels = {} cannot be overridden (expected {num_vessels}, fixed by the env)",
+            cfg.num_vessels
+        )));
+    }
+    Ok(cfg)
+}
+
+/// Names the full dotted path of an unknown field that serde reports by its last name
+/// only (``unknown field `k_fff` `` → ``usv.autopilot.k_fff``), looked up in `given`.
+fn locate_unknown(message: String, given: &toml::Table) -> Error {
+    let name = message
+        .split_once("unknown field `")
+        .and_then(|(_, rest)| rest.split_once('`'))
+        .map(|(name, _)| name.to_owned());
+    match name.and_then(|n| find_key(given, &n, "")) {
+        Some(path) if path.contains('.') => Error::config(format!("{path}: {message}")),
+        _ => Error::config(message),
+    }
+}
+
+/// The dotted path of the first key `name` in `t` (depth first).
+fn find_key(t: &toml::Table, name: &str, prefix: &str) -> Option<String> {
+    for (k, v) in t {
+        let path = format!("{prefix}{k}");
+        if k == name {
+            return Some(path);
+        }
+        if let toml::Value::Table(sub) = v {
+            if let Some(p) = find_key(sub, name, &format!("{path}.")) {
+                return Some(p);
+            }
+        }
+    }
+    None
+}
+
+/// Sampler parameters from a table over the defaults.
+fn sampler_params(t: toml::Table, num_vessels: usize) -> errors::Result<SamplerParams> {
+    let mut p: SamplerParams = toml::Value::Table(t)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            Error::config(format!(
+                "sampler: {} (expected SamplerParams fields, see colav_env::scenario::sampler)",
+                e.message()
+            ))
+        })?;
+    p.num_vessels = num_vessels;
+    p.validate()
+        .map_err(|e| Error::config(format!("sampler.{e}")))?;
+    Ok(p)
+}
+
+fn autoreset(mode: &str) -> errors::Result<AutoresetMode> {
+    match mode {
+        "next_step" | "NextStep" => Ok(AutoresetMode::NextStep),
+        "same_step" | "SameStep" => Ok(AutoresetMode::SameStep),
+        "disabled" | "Disabled" => Ok(AutoresetMode::Disabled),
+        other => Err(Error::invalid(format!(
+            "autoreset_mode = {other:?} is not a mode (expected \"next_step\", \"same_step\" or \"disabled\")"
+        ))),
+    }
+}
+
+fn autoreset_name(mode: AutoresetMode) -> &'static str {
+    match mode {
+        AutoresetMode::NextStep => "next_step",
+        AutoresetMode::SameStep => "same_step",
+        AutoresetMode::Disabled => "disabled",
+    }
+}
+
+fn level_name(level: ActionLevel) -> &'static str {
+    match level {
+        ActionLevel::Guidance => "guidance",
+        ActionLevel::Vessel => "vessel",
+        ActionLevel::Actuator => "actuator",
+    }
+}
+
+/// A positive count argument.
+fn count(what: &str, v: i64) -> errors::Result<usize> {
+    if v < 1 {
+        return Err(Error::invalid(format!(
+            "{what} = {v} is out of range (expected at least 1)"
+        )));
+    }
+    Ok(v as usize)
+}
+
+#[pymethods]
+impl NativeVecEnv {
+    /// `num_envs` envs of `num_vessels` vessels. `config`: EnvConfig overrides (dict or
+    /// TOML text). Scenarios: `scenarios` (scenario file paths, chosen per episode) or
+    /// `sampler` (SamplerParams overrides, dict or TOML text), not both; the sampler with
+    /// its defaults when neither is given.
+    #[new]
+    #[pyo3(signature = (num_envs, *, num_vessels=2, config=None, sampler=None, scenarios=None, num_threads=1, autoreset_mode="next_step"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        num_envs: i64,
+        num_vessels: i64,
+        config: Option<&Bound<'_, PyAny>>,
+        sampler: Option<&Bound<'_, PyAny>>,
+        scenarios: Option<Vec<PathBuf>>,
+        num_threads: i64,
+        autoreset_mode: &str,
+    ) -> PyResult<Self> {
+        let num_envs = count("num_envs", num_envs)?;
+        let num_threads = count("num_threads", num_threads)?;
+        if !(1..=2).contains(&num_vessels) {
+            return Err(Error::config(format!(
+                "num_vessels = {num_vessels} is out of range (expected 1 or 2)"
+            ))
+            .into());
+        }
+        let num_vessels = num_vessels as usize;
+        let mode = autoreset(autoreset_mode)?;
+        let overrides = match config {
+            Some(c) if !c.is_none() => table(c, "config")?,
+            _ => toml::Table::new(),
+        };
+        let sampler = match sampler {
+            Some(s) if !s.is_none() => Some(table(s, "sampler")?),
+            _ => None,
+        };
+        let files = scenarios.unwrap_or_default();
+        if sampler.is_some() && !files.is_empty() {
+            return Err(Error::config(
+                "give either scenarios (files) or sampler parameters, not both",
+            )
+            .into());
+        }
+        let specs = files
+            .iter()
+            .map(|f| ScenarioSpec::from_file(f).map(|s| (f.display().to_string(), s)))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(Error::from)?;
+        let cfg = build_config(num_vessels, &overrides, &specs)?;
+        let source = if specs.is_empty() {
+            ScenarioSource::Sampler(sampler_params(sampler.unwrap_or_default(), num_vessels)?)
+        } else {
+            ScenarioSource::Fixed(specs.into_iter().map(|(_, s)| s).collect())
+        };
+        let layout = observation_layout(&cfg);
+        let env = py
+            .detach(|| {
+                guard("NativeVecEnv()", || {
+                    VecEnv::new(cfg, source, num_envs, num_threads, mode)
+                })
+            })?
+            .map_err(Error::from)?;
+        Ok(Self {
+            actions: vec![0.0; env.num_envs() * env.action_dim()],
+            obs_low: layout.iter().map(|e| e.low).collect(),
+            obs_high: layout.iter().map(|e| e.high).collect(),
+            obs_names: layout.into_iter().map(|e| e.name).collect(),
+            poisoned: false,
+            env,
+        })
+    }
+
+    /// Resets the envs selected by `mask` (all when `None`): env `i` gets `seeds[i]`, or
+    /// `seed + i`, or continues its own episode sequence. Returns the observations
+    /// `(num_envs, observation_dim)` float32 (a copy; unselected rows are unchanged).
+    #[pyo3(signature = (seed=None, seeds=None, mask=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        seeds: Option<Vec<u64>>,
+        mask: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.env.num_envs();
+        if seed.is_some() && seeds.is_some() {
+            return Err(Error::invalid("give seed or seeds, not both").into());
+        }
+        let mask = match mask {
+            Some(m) if !m.is_none() => Some(bool_1d(m, "reset_mask", n)?),
+            _ => None,
+        };
+        let env = &mut self.env;
+        let full = mask.is_none();
+        let out = py.detach(|| {
+            guard("reset", || {
+                env.reset(seed, seeds.as_deref(), mask.as_deref())
+            })
+        });
+        let out = out.inspect_err(|_| self.poisoned = true)?;
+        out.map_err(Error::from)?;
+        if full {
+            self.poisoned = false;
+        }
+        array2(py, self.env.observations(), n, self.env.observation_dim())
+    }
+
+    /// One step of every env with `actions` (numpy float32, `(num_envs, action_dim)`,
+    /// each in [-1, 1]; finite). Checked before anything is stepped. Returns `(obs,
+    /// rewards f32, terminated, truncated, has_final, final_obs, stats)`, all copies:
+    /// `has_final[i]` marks an episode that ended in this step, whose statistics are
+    /// `stats[i]` (float64, `STAT_NAMES` columns) and, in same-step mode, whose final
+    /// observation is `final_obs[i]`; `final_obs` and `stats` are `None` when no episode
+    /// ended.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Option<Bound<'py, PyArray2<f32>>>,
+        Option<Bound<'py, PyArray2<f64>>>,
+    )> {
+        let (n, a, d) = (
+            self.env.num_envs(),
+            self.env.action_dim(),
+            self.env.observation_dim(),
+        );
+        copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
+        if self.poisoned {
+            return Err(Error::internal(
+                "an earlier internal error left the batch inconsistent: call reset() (without a mask) first",
+            )
+            .into());
+        }
+        let (env, acts) = (&mut self.env, &self.actions);
+        let out = py.detach(|| guard("step", || env.step(acts)));
+        let out = out.inspect_err(|_| self.poisoned = true)?;
+        out.map_err(Error::from)?;
+        let e = &self.env;
+        // Most steps end no episode: skip the two largest copies then.
+        let (final_obs, stats) = if e.has_final().iter().any(|&f| f) {
+            (
+                Some(array2(py, e.final_observations(), n, d)?),
+                Some(array2(py, e.stats(), n, STATS_LEN)?),
+            )
+        } else {
+            (None, None)
+        };
+        Ok((
+            array2(py, e.observations(), n, d)?,
+            PyArray1::from_slice(py, e.rewards()),
+            PyArray1::from_slice(py, e.terminated()),
+            PyArray1::from_slice(py, e.truncated()),
+            PyArray1::from_slice(py, e.has_final()),
+            final_obs,
+            stats,
+        ))
+    }
+
+    /// The reference (CAA/NSB) policy's action for every env's current state,
+    /// `(num_envs, action_dim)` float32. Envs waiting for a next-step reset get zeros.
+    fn reference_actions<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, a) = (self.env.num_envs(), self.env.action_dim());
+        let mut out = vec![0f32; n * a];
+        let env = &mut self.env;
+        let res = py.detach(|| guard("reference_actions", || env.reference_actions(&mut out)))?;
+        res.map_err(Error::from)?;
+        array2(py, &out, n, a)
+    }
+
+    /// Benchmark hook: runs `steps` batched steps of `actions` entirely in Rust (no numpy
+    /// conversion, GIL released) and returns the wall time in seconds. `colavgym bench`
+    /// compares it with `step` to report the binding's overhead.
+    fn _time_rust_steps(
+        &mut self,
+        py: Python<'_>,
+        actions: &Bound<'_, PyAny>,
+        steps: u32,
+    ) -> PyResult<f64> {
+        let (n, a) = (self.env.num_envs(), self.env.action_dim());
+        copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
+        let (env, acts) = (&mut self.env, &self.actions);
+        let res = py.detach(|| {
+            guard("_time_rust_steps", || {
+                let t0 = std::time::Instant::now();
+                for _ in 0..steps {
+                    env.step(acts)?;
+                }
+                Ok::<f64, colav_vec_env::VecEnvError>(t0.elapsed().as_secs_f64())
+            })
+        });
+        let res = res.inspect_err(|_| self.poisoned = true)?;
+        Ok(res.map_err(Error::from)?)
+    }
+
+    /// What a renderer needs of env `index` (NED metres and radians): `vessels` (n, 6)
+    /// `[x, y, psi, u, v, r]`; `obstacles` (m, 5) `[x, y, heading, speed, radius]`;
+    /// `waypoints` (k, 2); `next_waypoint`; `path_point` `[x, y, gamma]` at θ;
+    /// `barycenter`, `barycenter_velocity`; `system_radius`, `vessel_radius`; the policy's
+    /// `mode` (0/1/2) and `mode_name`; `vision_cones` (m, 5) `[bearing, half_width,
+    /// distance, in_range, active]` of the extended vision cone (5.11) seen from the
+    /// barycenter; `avoiding` and `policy_path_point`; `time`, `duration`, `terminated`,
+    /// `truncated`.
+    fn episode_state<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.env.num_envs();
+        if index < 0 || index as usize >= n {
+            return Err(Error::invalid(format!(
+                "env index {index} is out of range (expected 0..{n})"
+            ))
+            .into());
+        }
+        state::episode_state(py, &self.env, index as usize)
+    }
+
+    /// The config in use, as TOML text (every field).
+    fn config_toml(&self) -> String {
+        toml::to_string(&self.env.config().to_table()).unwrap_or_default()
+    }
+
+    /// The config in use, as a nested dict (every field).
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        convert::table_to_dict(py, &self.env.config().to_table())
+    }
+
+    /// Number of envs.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.env.num_envs()
+    }
+    /// Observation entries per env.
+    #[getter]
+    fn observation_dim(&self) -> usize {
+        self.env.observation_dim()
+    }
+    /// Action components per env.
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.env.action_dim()
+    }
+    /// Number of vessels (1 or 2).
+    #[getter]
+    fn num_vessels(&self) -> usize {
+        self.env.config().num_vessels
+    }
+    /// The action level: "guidance", "vessel" or "actuator".
+    #[getter]
+    fn action_level(&self) -> &'static str {
+        level_name(self.env.config().action_level)
+    }
+    /// Threads of the env's pool.
+    #[getter]
+    fn num_threads(&self) -> usize {
+        self.env.num_threads()
+    }
+    /// "next_step", "same_step" or "disabled".
+    #[getter]
+    fn autoreset_mode(&self) -> &'static str {
+        autoreset_name(self.env.autoreset_mode())
+    }
+    /// Lower bounds of the observation entries, float32 `(observation_dim,)`.
+    #[getter]
+    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.obs_low)
+    }
+    /// Upper bounds of the observation entries, float32 `(observation_dim,)`.
+    #[getter]
+    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.obs_high)
+    }
+    /// Names of the observation entries.
+    #[getter]
+    fn observation_names(&self) -> Vec<String> {
+        self.obs_names.clone()
+    }
+    /// Names of the columns of `stats`.
+    #[getter]
+    fn stat_names(&self) -> Vec<&'static str> {
+        STAT_NAMES.to_vec()
+    }
+    /// Seed of each env's current episode sequence.
+    #[getter]
+    fn seeds(&self) -> Vec<u64> {
+        (0..self.env.num_envs()).map(|i| self.env.seed(i)).collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "NativeVecEnv(num_envs={}, num_vessels={}, action_level={:?}, num_threads={}, autoreset_mode={:?})",
+            self.env.num_envs(),
+            self.num_vessels(),
+            self.action_level(),
+            self.env.num_threads(),
+            self.autoreset_mode()
+        )
+    }
+}
+
+/// The default config of an env with `num_vessels` vessels, as a nested dict.
+#[pyfunction]
+#[pyo3(signature = (num_vessels=2))]
+fn default_config(py: Python<'_>, num_vessels: usize) -> PyResult<Bound<'_, PyDict>> {
+    let cfg = EnvConfig {
+        num_vessels,
+        ..EnvConfig::default()
+    };
+    convert::table_to_dict(py, &cfg.to_table())
+}
+
+/// The default sampler parameters, as a dict (`duration` absent means automatic).
+#[pyfunction]
+fn default_sampler(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let t = toml::Table::try_from(SamplerParams::default())
+        .map_err(|e| Error::internal(format!("sampler defaults: {e}")))?;
+    convert::table_to_dict(py, &t)
+}
+
+/// Reads and validates a scenario file, its `[config]` and its `[policy]` tables;
+/// returns it as a dict (TOML's structure).
+#[pyfunction]
+fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    let spec = ScenarioSpec::from_file(&path).map_err(Error::from)?;
+    let file = path.display();
+    let base = EnvConfig {
+        num_vessels: spec.num_vessels,
+        ..EnvConfig::default()
+    };
+    spec.config(&base)
+        .map_err(|e| Error::config(format!("{file}: {e}")))?;
+    CaaParams::from_table(&spec.policy).map_err(|e| Error::config(format!("{file}: {e}")))?;
+    let t: toml::Table = spec
+        .to_toml_string()
+        .parse()
+        .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+    convert::table_to_dict(py, &t)
+}
+
+/// Raises a Rust panic through the binding's guard (tests the panic mapping).
+#[pyfunction]
+fn _panic(message: &str) -> PyResult<()> {
+    guard("_panic", || panic!("{message}"))?;
+    Ok(())
+}
 
 /// The private native module `colavgym._native`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<NativeVecEnv>()?;
+    m.add_class::<runner::NativeRun>()?;
+    m.add_function(wrap_pyfunction!(default_config, m)?)?;
+    m.add_function(wrap_pyfunction!(default_sampler, m)?)?;
+    m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(runner::reproduction, m)?)?;
+    m.add_function(wrap_pyfunction!(runner::thesis_scenario_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::plant_rollout, m)?)?;
+    m.add("STAT_NAMES", pyo3::types::PyTuple::new(py, STAT_NAMES)?)?;
+    m.add(
+        "ACTION_LEVELS",
+        pyo3::types::PyTuple::new(py, ACTION_LEVELS)?,
+    )?;
+    m.add(
+        "ENCOUNTER_KINDS",
+        pyo3::types::PyTuple::new(py, EncounterKind::ALL.map(|k| k.name()))?,
+    )?;
+    m.add("MAX_OBSTACLES", MAX_OBSTACLES)?;
+    m.add(
+        "SITUATIONS",
+        pyo3::types::PyTuple::new(py, Situation::ALL.map(|s| s.name()))?,
+    )?;
+    m.add(
+        "COLLISION_KINDS",
+        pyo3::types::PyTuple::new(py, COLLISIONS.map(|c| c.name()))?,
+    )?;
+    m.add(
+        "TRAJECTORY_COLUMNS",
+        pyo3::types::PyTuple::new(py, runner::LEADING_COLUMNS)?,
+    )?;
     Ok(())
 }

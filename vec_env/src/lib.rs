@@ -22,6 +22,7 @@
 //! - [`AutoresetMode::Disabled`]: ended episodes stay ended (reward 0, flags repeated)
 //!   until `reset` with a mask selects them.
 
+use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, observation_dim, Episode};
@@ -104,11 +105,17 @@ pub enum AutoresetMode {
 }
 
 /// Where each episode's scenario comes from.
+// Built once per batch and never moved in the step loop: its size does not matter, and
+// boxing the sampler would only complicate the callers.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ScenarioSource {
     /// A fresh encounter from the seeded sampler every episode.
     Sampler(SamplerParams),
-    /// One of these scenarios, chosen uniformly by the episode's RNG.
+    /// One of these scenarios, chosen uniformly by the episode's RNG. Each scenario's
+    /// `[policy]` table tunes the reference policy of its episodes; its `[config]`
+    /// overrides are *not* applied (a batch has one config: build it with
+    /// [`ScenarioSpec::config`]).
     Fixed(Vec<ScenarioSpec>),
 }
 
@@ -131,6 +138,8 @@ struct Slot {
 struct Shared<'a> {
     cfg: &'a EnvConfig,
     source: &'a ScenarioSource,
+    /// Reference-policy tuning of each fixed scenario (empty for the sampler).
+    policy_params: &'a [CaaParams],
     autoreset: AutoresetMode,
     obs_dim: usize,
     act_dim: usize,
@@ -140,6 +149,7 @@ struct Shared<'a> {
 pub struct VecEnv {
     cfg: EnvConfig,
     source: ScenarioSource,
+    policy_params: Vec<CaaParams>,
     autoreset: AutoresetMode,
     slots: Vec<Slot>,
     pool: rayon::ThreadPool,
@@ -179,6 +189,7 @@ impl VecEnv {
                 expected: "at least 1",
             });
         }
+        let mut policy_params = Vec::new();
         match &source {
             ScenarioSource::Sampler(p) => p.validate()?,
             ScenarioSource::Fixed(list) => {
@@ -198,6 +209,7 @@ impl VecEnv {
                         }
                         .into());
                     }
+                    policy_params.push(CaaParams::from_table(&s.policy)?);
                 }
             }
         }
@@ -210,9 +222,26 @@ impl VecEnv {
         let mut slots = Vec::with_capacity(num_envs);
         for i in 0..num_envs {
             let mut scenario = ScenarioSpec::default();
-            let rng = draw_scenario(&cfg, &source, i as u64, 0, &mut scenario);
-            let episode = Episode::new(&cfg, &scenario, rng)?;
-            let policy = CaaNsbPolicy::new(&cfg, &episode);
+            let (rng, k) = draw_scenario(&cfg, &source, i as u64, 0, &mut scenario);
+            let params = k.map_or_else(CaaParams::default, |k| policy_params[k]);
+            let (episode, policy) = match &source {
+                ScenarioSource::Sampler(_) => {
+                    let episode = Episode::new(&cfg, &scenario, rng)?;
+                    let policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
+                    (episode, policy)
+                }
+                ScenarioSource::Fixed(list) => {
+                    // Sized for the largest scenario first, so that no later reset has to
+                    // grow a buffer (no allocation per step, from the first step on).
+                    reserve_for(list, &mut scenario);
+                    let widest = list.iter().max_by_key(|s| s.path.waypoints.len()).unwrap_or(&scenario);
+                    let mut episode = Episode::new(&cfg, widest, rng.clone())?;
+                    let mut policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
+                    episode.reset(&cfg, &scenario, rng)?;
+                    policy.reset(&cfg, &episode);
+                    (episode, policy)
+                }
+            };
             slots.push(Slot {
                 episode,
                 policy,
@@ -232,6 +261,7 @@ impl VecEnv {
             stats: vec![0.0; num_envs * STATS_LEN],
             cfg,
             source,
+            policy_params,
             autoreset,
             slots,
             pool,
@@ -266,6 +296,7 @@ impl VecEnv {
         let shared = Shared {
             cfg: &self.cfg,
             source: &self.source,
+            policy_params: &self.policy_params,
             autoreset: self.autoreset,
             obs_dim: self.obs_dim,
             act_dim: self.act_dim,
@@ -323,6 +354,7 @@ impl VecEnv {
         let shared = Shared {
             cfg: &self.cfg,
             source: &self.source,
+            policy_params: &self.policy_params,
             autoreset: self.autoreset,
             obs_dim: self.obs_dim,
             act_dim: self.act_dim,
@@ -506,26 +538,78 @@ fn chunk_size(n: usize, threads: usize) -> usize {
 }
 
 /// Draws the scenario of episode `episode` of the env seeded `seed` into `out` and
-/// returns the RNG the episode continues with.
-fn draw_scenario(cfg: &EnvConfig, source: &ScenarioSource, seed: u64, episode: u64, out: &mut ScenarioSpec) -> EpisodeRng {
+/// returns the RNG the episode continues with, and which fixed scenario it is (`None` for
+/// the sampler).
+fn draw_scenario(
+    cfg: &EnvConfig,
+    source: &ScenarioSource,
+    seed: u64,
+    episode: u64,
+    out: &mut ScenarioSpec,
+) -> (EpisodeRng, Option<usize>) {
     let mut rng = episode_rng(seed, 0, episode);
     match source {
         ScenarioSource::Sampler(p) => {
             p.sample_into(&mut rng, out);
             out.num_vessels = cfg.num_vessels;
+            (rng, None)
         }
         ScenarioSource::Fixed(list) => {
             use rand::Rng;
             let k = if list.len() == 1 { 0 } else { rng.random_range(0..list.len()) };
-            out.clone_from(&list[k]);
+            copy_scenario(&list[k], out);
+            (rng, Some(k))
         }
     }
-    rng
+}
+
+/// Copies what an episode reads of `src` into `out`, reusing `out`'s allocations. (The
+/// derived `clone_from` of `ScenarioSpec` is a fresh `clone`, which allocates every
+/// reset.) The `[config]` and `[policy]` tables are not copied: the batch applies neither
+/// per episode ([`ScenarioSource::Fixed`]).
+fn copy_scenario(src: &ScenarioSpec, out: &mut ScenarioSpec) {
+    // Destructured, so a new field of `ScenarioSpec` is a compile error here.
+    let ScenarioSpec {
+        name,
+        description,
+        duration,
+        num_vessels,
+        path,
+        obstacles,
+        start,
+        config: _,
+        policy: _,
+    } = src;
+    out.name.clone_from(name);
+    out.description.clone_from(description);
+    out.duration = *duration;
+    out.num_vessels = *num_vessels;
+    out.path.waypoints.clone_from(&path.waypoints);
+    out.path.speed = path.speed;
+    out.obstacles.clone_from(obstacles);
+    out.start = *start;
+    out.config.clear();
+    out.policy.clear();
+}
+
+/// Reserves in `out` room for the largest of `list` (name, description, waypoints,
+/// obstacles), so [`copy_scenario`] never grows it.
+fn reserve_for(list: &[ScenarioSpec], out: &mut ScenarioSpec) {
+    let most = |f: fn(&ScenarioSpec) -> usize| list.iter().map(f).max().unwrap_or(0);
+    out.name.reserve(most(|s| s.name.len()).saturating_sub(out.name.len()));
+    out.description.reserve(most(|s| s.description.len()).saturating_sub(out.description.len()));
+    let w = &mut out.path.waypoints;
+    w.reserve(most(|s| s.path.waypoints.len()).saturating_sub(w.len()));
+    let o = &mut out.obstacles;
+    o.reserve(most(|s| s.obstacles.len()).saturating_sub(o.len()));
 }
 
 /// Starts the slot's next episode (its seed and episode index already set).
 fn restart(shared: &Shared<'_>, slot: &mut Slot) {
-    let rng = draw_scenario(shared.cfg, shared.source, slot.seed, slot.episode_index, &mut slot.scenario);
+    let (rng, k) = draw_scenario(shared.cfg, shared.source, slot.seed, slot.episode_index, &mut slot.scenario);
+    if let Some(k) = k {
+        slot.policy.set_params(shared.policy_params[k]);
+    }
     // The scenario was validated when the source was built (or is sampled valid), so this
     // cannot fail; should it, the episode keeps its previous scenario rather than panic.
     let _ = slot.episode.reset(shared.cfg, &slot.scenario, rng);

@@ -1,1 +1,305 @@
-fn main() {}
+//! Throughput of the vectorised env (issue 5):
+//! `cargo run --release -p colav-vec-env --bin throughput [-- --quick]`.
+//!
+//! Prints agent steps/s and physics steps/s (agent steps × substeps) over
+//! `num_envs` ∈ {1, 64, 1024, 4096, 16384} × threads ∈ {1, 2}, stepping with zero actions
+//! and with the reference policy's actions computed every step, the 2-thread speed-up per
+//! `num_envs`, and the bytes of state per env.
+//!
+//! Setup: the default config (guidance level, two vessels, dt = 0.1 s, decision interval
+//! 1 s), next-step autoreset, and episodes of exactly 4 obstacles: the sampler's traffic
+//! encounters draw 2..=`max_obstacles` obstacles, so the benchmark samples a pool of 256
+//! traffic encounters with `max_obstacles = 4`, keeps those of 4, and gives every episode
+//! one of them (`ScenarioSource::Fixed`); `--sampler` uses the sampler directly instead
+//! (every kind, 1–4 obstacles). Each cell warms up, then steps for a fixed wall time.
+//! "CPUs busy" is the process's CPU time over the wall time of the cell: about the thread
+//! count on an idle machine; less means other processes took the cores (then the 2-thread
+//! figures and the speed-up are not meaningful). The parallel efficiency compares agent
+//! steps per CPU-second of 2 threads with 1 (1.00: no loss to threading), which stays
+//! meaningful on a shared machine.
+//!
+//! Options: `--quick` (0.3 s per cell), `--seconds S`, `--repeat R` (best of R
+//! measurements per cell: on a shared machine the best is the least disturbed),
+//! `--envs 1,64,…`, `--threads 1,2`, `--sampler`.
+
+use std::time::{Duration, Instant};
+
+use colav_baselines::policy::CaaNsbPolicy;
+use colav_env::config::EnvConfig;
+use colav_env::episode::Episode;
+use colav_env::episode_rng;
+use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
+use colav_env::scenario::ScenarioSpec;
+use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv};
+
+/// Obstacles of every benchmark episode (issue 5).
+const OBSTACLES: usize = 4;
+/// Distinct fixed scenarios the episodes draw from.
+const POOL: usize = 256;
+
+struct Options {
+    seconds: f64,
+    repeat: usize,
+    envs: Vec<usize>,
+    threads: Vec<usize>,
+    sampler: bool,
+}
+
+fn parse_list(s: &str, what: &str) -> Vec<usize> {
+    s.split(',')
+        .map(|x| {
+            x.trim()
+                .parse()
+                .unwrap_or_else(|_| usage(&format!("{what}: {x:?} is not a whole number")))
+        })
+        .collect()
+}
+
+fn usage(msg: &str) -> ! {
+    eprintln!(
+        "throughput: {msg}\nusage: throughput [--quick] [--seconds S] [--repeat R] \
+         [--envs 1,64,1024] [--threads 1,2] [--sampler]"
+    );
+    std::process::exit(2)
+}
+
+fn options() -> Options {
+    let mut o = Options {
+        seconds: 1.5,
+        repeat: 1,
+        envs: vec![1, 64, 1024, 4096, 16384],
+        threads: vec![1, 2],
+        sampler: false,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = || {
+            args.next()
+                .unwrap_or_else(|| usage(&format!("{a} needs a value")))
+        };
+        match a.as_str() {
+            "--quick" => o.seconds = 0.3,
+            "--seconds" => {
+                o.seconds = value()
+                    .parse()
+                    .ok()
+                    .filter(|s: &f64| *s > 0.0)
+                    .unwrap_or_else(|| usage("--seconds needs a positive number"))
+            }
+            "--repeat" => {
+                o.repeat = value()
+                    .parse()
+                    .ok()
+                    .filter(|r: &usize| *r > 0)
+                    .unwrap_or_else(|| usage("--repeat needs a whole number ≥ 1"))
+            }
+            "--envs" => o.envs = parse_list(&value(), "--envs"),
+            "--threads" => o.threads = parse_list(&value(), "--threads"),
+            "--sampler" => o.sampler = true,
+            "-h" | "--help" => usage("help"),
+            other => usage(&format!("unknown argument {other:?}")),
+        }
+    }
+    if o.envs.contains(&0) || o.threads.contains(&0) {
+        usage("--envs and --threads must be at least 1");
+    }
+    o
+}
+
+/// `POOL` traffic encounters of exactly `OBSTACLES` obstacles, drawn from the sampler.
+fn four_obstacle_pool() -> Vec<ScenarioSpec> {
+    let p = SamplerParams {
+        kinds: vec![EncounterKind::Traffic],
+        max_obstacles: OBSTACLES,
+        ..SamplerParams::default()
+    };
+    p.validate().expect("valid sampler parameters");
+    (0u64..)
+        .map(|i| p.sample(&mut episode_rng(2024, i, 0)).1)
+        .filter(|s| s.obstacles.len() == OBSTACLES)
+        .take(POOL)
+        .collect()
+}
+
+/// CPU time [s] of this process so far, all threads (Linux `/proc/self/stat`, in 10 ms
+/// ticks); `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let mut fields = stat.rsplit_once(')')?.1.split_whitespace().skip(11);
+    let utime: f64 = fields.next()?.parse().ok()?;
+    let stime: f64 = fields.next()?.parse().ok()?;
+    // USER_HZ is 100 on Linux.
+    Some((utime + stime) / 100.0)
+}
+
+/// One measured cell.
+struct Cell {
+    agent_steps_per_s: f64,
+    batched_steps: usize,
+    /// CPUs kept busy on average (CPU time / wall time); below the thread count when the
+    /// machine is shared or threads wait.
+    cpus: Option<f64>,
+}
+
+/// Steps `v` for `seconds` after a warm-up; with `reference`, computes the reference
+/// actions every step and steps with them, else steps with zero actions.
+fn measure(v: &mut VecEnv, reference: bool, seconds: f64) -> Cell {
+    let mut actions = vec![0.0f32; v.num_envs() * v.action_dim()];
+    let mut one = |v: &mut VecEnv| {
+        if reference {
+            v.reference_actions(&mut actions)
+                .expect("buffer of the right length");
+        }
+        v.step(&actions)
+            .expect("finite actions of the right length");
+    };
+    let warm_up = Duration::from_secs_f64((seconds / 5.0).max(0.05));
+    let start = Instant::now();
+    while start.elapsed() < warm_up {
+        one(v);
+    }
+    let budget = Duration::from_secs_f64(seconds);
+    let cpu0 = cpu_seconds();
+    let start = Instant::now();
+    let mut steps = 0;
+    while steps == 0 || start.elapsed() < budget {
+        one(v);
+        steps += 1;
+    }
+    let elapsed = start.elapsed().as_secs_f64();
+    let cpus = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / elapsed);
+    Cell {
+        agent_steps_per_s: (steps * v.num_envs()) as f64 / elapsed,
+        batched_steps: steps,
+        cpus,
+    }
+}
+
+/// `12345678` → `12 345 678`.
+fn thousands(x: f64) -> String {
+    let s = format!("{:.0}", x);
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn main() {
+    let o = options();
+    let cfg = EnvConfig::default();
+    let substeps = cfg.substeps();
+    let (source, source_name) = if o.sampler {
+        (
+            ScenarioSource::Sampler(SamplerParams::default()),
+            "the default sampler (every kind, 1 to 4 obstacles)".to_owned(),
+        )
+    } else {
+        (
+            ScenarioSource::Fixed(four_obstacle_pool()),
+            format!("{POOL} sampled traffic encounters of exactly {OBSTACLES} obstacles"),
+        )
+    };
+    println!("colav-vec-env throughput");
+    println!(
+        "config: {:?} level, {} vessels, dt = {} s, decision interval = {} s ({substeps} physics \
+         steps per agent step), next-step autoreset",
+        cfg.action_level, cfg.num_vessels, cfg.dt, cfg.decision_interval
+    );
+    println!("scenarios: {source_name}");
+    println!(
+        "{} s per cell after a warm-up (best of {}); \"+ reference\" computes the reference \
+         policy's actions every step and steps with them, else zero actions",
+        o.seconds, o.repeat
+    );
+    println!();
+    println!(
+        "| num_envs | threads | agent steps/s | physics steps/s | CPUs busy | + reference: agent \
+         steps/s | + reference: physics steps/s | CPUs busy | bytes/env |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut results = Vec::new();
+    let mut bytes = None;
+    for &n in &o.envs {
+        for &t in &o.threads {
+            let mut v = VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
+                .expect("valid setup");
+            v.reset(Some(0), None, None).expect("no seed list");
+            let best = |v: &mut VecEnv, reference: bool| {
+                (0..o.repeat)
+                    .map(|_| measure(v, reference, o.seconds))
+                    .max_by(|a, b| a.agent_steps_per_s.total_cmp(&b.agent_steps_per_s))
+                    .expect("at least one repetition")
+            };
+            let plain = best(&mut v, false);
+            let with_ref = best(&mut v, true);
+            let b = v.bytes_per_env();
+            bytes.get_or_insert((b, v.episode(0).clone(), v.policy(0).clone()));
+            let cpus = |c: &Cell| c.cpus.map_or("n/a".to_owned(), |x| format!("{x:.2}"));
+            println!(
+                "| {n} | {t} | {} | {} | {} | {} | {} | {} | {b} |",
+                thousands(plain.agent_steps_per_s),
+                thousands(plain.agent_steps_per_s * substeps as f64),
+                cpus(&plain),
+                thousands(with_ref.agent_steps_per_s),
+                thousands(with_ref.agent_steps_per_s * substeps as f64),
+                cpus(&with_ref),
+            );
+            if plain.batched_steps < 5 || with_ref.batched_steps < 5 {
+                println!(
+                    "|  |  | ({} and {} batched steps only: raise --seconds for a steadier \
+                     figure) | | | | | | |",
+                    plain.batched_steps, with_ref.batched_steps
+                );
+            }
+            results.push((n, t, plain, with_ref));
+        }
+    }
+    if o.threads.contains(&1) && o.threads.contains(&2) {
+        println!();
+        println!(
+            "| num_envs | 2-thread speed-up | + reference: 2-thread speed-up | parallel \
+             efficiency | + reference: parallel efficiency |"
+        );
+        println!("|---:|---:|---:|---:|---:|");
+        // Agent steps per CPU-second, 2 threads over 1: what the speed-up would be over 2×
+        // on two idle cores (time a worker spins or waits counts against it).
+        let efficiency = |a: &Cell, b: &Cell| match (a.cpus, b.cpus) {
+            (Some(ca), Some(cb)) if ca > 0.0 && cb > 0.0 => {
+                format!(
+                    "{:.2}",
+                    (b.agent_steps_per_s / cb) / (a.agent_steps_per_s / ca)
+                )
+            }
+            _ => "n/a".to_owned(),
+        };
+        for &n in &o.envs {
+            let get = |t| results.iter().find(|r| r.0 == n && r.1 == t);
+            if let (Some(a), Some(b)) = (get(1), get(2)) {
+                println!(
+                    "| {n} | {:.2}× | {:.2}× | {} | {} |",
+                    b.2.agent_steps_per_s / a.2.agent_steps_per_s,
+                    b.3.agent_steps_per_s / a.3.agent_steps_per_s,
+                    efficiency(&a.2, &b.2),
+                    efficiency(&a.3, &b.3),
+                );
+            }
+        }
+    }
+    if let Some((b, ep, policy)) = bytes {
+        let episode = std::mem::size_of::<Episode>() + ep.heap_bytes();
+        let policy = std::mem::size_of::<CaaNsbPolicy>() + policy.heap_bytes();
+        println!();
+        println!(
+            "state per env: {b} bytes = episode {episode} + reference policy {policy} + scenario \
+             buffer and bookkeeping {} (episode + policy: {} bytes, {:.2} KiB)",
+            b - episode - policy,
+            episode + policy,
+            (episode + policy) as f64 / 1024.0
+        );
+    }
+}

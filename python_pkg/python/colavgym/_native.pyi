@@ -1,0 +1,191 @@
+"""Type stub of the private native module ``colavgym._native`` (pyo3, src/lib.rs).
+
+Checked against the module by tests/python/test_stub.py: every public name here exists
+there and vice versa.
+"""
+
+import os
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: Final[str]
+#: Column names of the statistics rows returned by ``NativeVecEnv.step``.
+STAT_NAMES: Final[tuple[str, ...]]
+#: ``("guidance", "vessel", "actuator")``.
+ACTION_LEVELS: Final[tuple[str, ...]]
+#: Encounter kinds of the sampler (``static``, ``head_on``, …, ``traffic``).
+ENCOUNTER_KINDS: Final[tuple[str, ...]]
+#: Most obstacles in an episode.
+MAX_OBSTACLES: Final[int]
+#: COLREGs situations of the independent classifier, by code (the ``situation`` statistic).
+SITUATIONS: Final[tuple[str, ...]]
+#: Collision kinds by code (the ``collision`` statistic): ``none``, ``hull``, ``sweep``,
+#: ``inter_vessel``.
+COLLISION_KINDS: Final[tuple[str, ...]]
+#: The leading columns of a trajectory row (``NativeRun.columns()``), before the obstacles.
+TRAJECTORY_COLUMNS: Final[tuple[str, ...]]
+
+class ColavError(Exception):
+    """Base class of every error colavgym raises."""
+
+class InvalidInputError(ColavError, ValueError):
+    """An invalid value passed at run time (actions, seeds, reset mask, arguments)."""
+
+class ConfigError(InvalidInputError):
+    """An invalid configuration, scenario file or sampler parameter."""
+
+class NativeVecEnv:
+    """``num_envs`` episodes stepped in parallel in Rust, with the reference policy."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        num_vessels: int = 2,
+        config: str | dict[str, Any] | None = None,
+        sampler: str | dict[str, Any] | None = None,
+        scenarios: list[str | os.PathLike[str]] | None = None,
+        num_threads: int = 1,
+        autoreset_mode: str = "next_step",
+    ) -> None: ...
+    def reset(
+        self,
+        seed: int | None = None,
+        seeds: list[int] | None = None,
+        mask: npt.NDArray[np.bool_] | None = None,
+    ) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.NDArray[np.float32]
+    ) -> tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float32],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.float32] | None,
+        npt.NDArray[np.float64] | None,
+    ]: ...
+    def reference_actions(self) -> npt.NDArray[np.float32]: ...
+    def episode_state(self, index: int) -> dict[str, Any]: ...
+    def _time_rust_steps(
+        self, actions: npt.NDArray[np.float32], steps: int
+    ) -> float: ...
+    def config_toml(self) -> str: ...
+    def config(self) -> dict[str, Any]: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def observation_dim(self) -> int: ...
+    @property
+    def action_dim(self) -> int: ...
+    @property
+    def num_vessels(self) -> int: ...
+    @property
+    def action_level(self) -> str: ...
+    @property
+    def num_threads(self) -> int: ...
+    @property
+    def autoreset_mode(self) -> str: ...
+    @property
+    def observation_low(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def observation_high(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def observation_names(self) -> list[str]: ...
+    @property
+    def stat_names(self) -> list[str]: ...
+    @property
+    def seeds(self) -> list[int]: ...
+
+class NativeRun:
+    """One scenario file run step by step, recording every physics step (the CLI's ``run``).
+
+    The reference policy's mode machine advances only in :meth:`reference_action`: call it
+    once per agent step, whichever policy acts, for the ``mode`` column to be its mode.
+    """
+
+    def __init__(
+        self,
+        scenario: str | os.PathLike[str],
+        *,
+        action_level: str | None = None,
+        seed: int = 0,
+        config: str | dict[str, Any] | None = None,
+    ) -> None: ...
+    def observe(self) -> npt.NDArray[np.float32]: ...
+    def reference_action(self) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, action: npt.NDArray[np.float32]
+    ) -> tuple[float, bool, bool, npt.NDArray[np.float64]]: ...
+    def metrics(self) -> dict[str, Any]: ...
+    def columns(self) -> list[str]: ...
+    def config(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def waypoints(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def obstacle_radii(self) -> list[float]: ...
+    @property
+    def d_ca(self) -> float: ...
+    @property
+    def vessel_radius(self) -> float: ...
+    @property
+    def num_vessels(self) -> int: ...
+    @property
+    def num_obstacles(self) -> int: ...
+    @property
+    def observation_dim(self) -> int: ...
+    @property
+    def action_dim(self) -> int: ...
+    @property
+    def action_level(self) -> str: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def mode(self) -> int: ...
+    @property
+    def mode_name(self) -> str: ...
+    @property
+    def done(self) -> bool: ...
+
+def reproduction(
+    scenario_dir: str | os.PathLike[str] | None = None,
+) -> tuple[str, list[dict[str, Any]]]: ...
+def thesis_scenario_dir() -> str: ...
+def default_config(num_vessels: int = 2) -> dict[str, Any]: ...
+def default_sampler() -> dict[str, Any]: ...
+def load_scenario(path: str | os.PathLike[str]) -> dict[str, Any]: ...
+def plant_rollout(
+    states: npt.NDArray[np.float64],
+    commands: npt.NDArray[np.float64],
+    *,
+    mode: str = "jets",
+    dt: float = 0.1,
+    steps: int | None = None,
+    record: bool = True,
+    config: str | dict[str, Any] | None = None,
+) -> npt.NDArray[np.float64]:
+    """Steps N USVs (hull, jets, and in ``mode="autopilot"`` the autopilot) from
+    ``states`` (``(N, 8)`` or ``(N, 16)``: ``x, y, psi, u, v, r, rpm, nozzle``, then
+    ``psi_d, psi_d_dot, u_d, u_d_dot, r_d, r_d_dot, int_u, int_r``) with ``commands``
+    (``(T, N, 2)``, or ``(N, 2)`` held for ``steps``): jet demands ``[rpm, nozzle]`` or
+    autopilot references ``[surge, heading]``. Returns ``(T + 1, N, 16)`` (or the final
+    ``(N, 16)`` when not ``record``). Single-threaded; for the numpy align test."""
+    ...
+
+def _panic(message: str) -> None: ...

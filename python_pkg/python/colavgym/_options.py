@@ -1,0 +1,209 @@
+"""Keyword arguments of the colavgym environments, shared by the Env and the VectorEnv.
+
+Turns ``action_level=..., scenario=..., suite=..., observed_obstacles=..., reward=...``
+and any ``EnvConfig`` field given by name into the arguments of
+:class:`colavgym._native.NativeVecEnv`, and checks reset seeds and options. Every
+problem raises :class:`colavgym.ConfigError` or :class:`colavgym.InvalidInputError`
+naming the argument and what is accepted.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from colavgym import _native
+from colavgym._native import ConfigError, InvalidInputError
+
+#: Keyword arguments every colavgym env takes besides the ``EnvConfig`` fields.
+ENV_ARGUMENTS = (
+    "action_level",
+    "scenario",
+    "suite",
+    "observed_obstacles",
+    "reward",
+    "render_mode",
+    "render_size",
+    "render_span",
+)
+
+#: Largest seed: seeds are unsigned 64-bit integers.
+MAX_SEED = 2**64 - 1
+
+
+@functools.cache
+def config_fields(num_vessels: int) -> tuple[str, ...]:
+    """Names of the top-level ``EnvConfig`` fields (from the native default config)."""
+    return tuple(sorted(_native.default_config(num_vessels)))
+
+
+def native_arguments(
+    num_vessels: int,
+    *,
+    action_level: str | None,
+    scenario: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None,
+    suite: str | Sequence[str] | Mapping[str, Any] | None,
+    observed_obstacles: int | None,
+    reward: Mapping[str, float] | None,
+    config: Mapping[str, Any],
+    owner: str,
+) -> dict[str, Any]:
+    """The ``NativeVecEnv`` keyword arguments for an env of ``num_vessels`` vessels.
+
+    ``config`` holds the remaining keyword arguments, each an ``EnvConfig`` field (nested
+    dicts allowed); ``owner`` names the env in errors. Precedence: defaults, then a
+    scenario file's ``[config]``, then these arguments.
+    """
+    fields = config_fields(num_vessels)
+    overrides: dict[str, Any] = {}
+    for key, value in config.items():
+        if key not in fields:
+            raise ConfigError(
+                f"{owner}: unknown keyword argument {key!r} (expected one of "
+                f"{', '.join(ENV_ARGUMENTS)}, or an EnvConfig field: {', '.join(fields)})"
+            )
+        if key in ("num_vessels",):
+            raise ConfigError(
+                f"{owner}: num_vessels is fixed by the environment id "
+                "(colavgym/Formation-v0 has 2 vessels, colavgym/SingleUSV-v0 has 1)"
+            )
+        if value is not None:
+            overrides[key] = value
+    if action_level is not None:
+        if action_level not in _native.ACTION_LEVELS:
+            raise ConfigError(
+                f"{owner}: action_level = {action_level!r} is not a level (expected one "
+                f"of {', '.join(repr(a) for a in _native.ACTION_LEVELS)})"
+            )
+        overrides["action_level"] = action_level
+    if observed_obstacles is not None:
+        if isinstance(observed_obstacles, bool) or not isinstance(
+            observed_obstacles, (int, np.integer)
+        ):
+            raise ConfigError(
+                f"{owner}: observed_obstacles = {observed_obstacles!r} (expected an int "
+                f"in 0..={_native.MAX_OBSTACLES})"
+            )
+        overrides["observed_obstacles"] = int(observed_obstacles)
+    if reward is not None:
+        if not isinstance(reward, Mapping):
+            raise ConfigError(
+                f"{owner}: reward = {reward!r} (expected a dict of reward weights, "
+                f"e.g. {{'collision': 100.0}}; names: "
+                f"{', '.join(sorted(_native.default_config(num_vessels)['reward']))})"
+            )
+        overrides["reward"] = dict(reward)
+    out: dict[str, Any] = {"num_vessels": num_vessels, "config": overrides}
+    if scenario is not None and suite is not None:
+        raise ConfigError(
+            f"{owner}: give scenario (files) or suite (sampled encounters), not both"
+        )
+    if scenario is not None:
+        out["scenarios"] = _scenario_files(scenario, owner)
+    else:
+        sampler = _sampler(suite, owner)
+        if sampler is not None:
+            out["sampler"] = sampler
+    return out
+
+
+def _scenario_files(scenario: Any, owner: str) -> list[str]:
+    if isinstance(scenario, (str, os.PathLike)):
+        files = [os.fspath(scenario)]
+    elif isinstance(scenario, Sequence) and not isinstance(scenario, bytes):
+        files = [os.fspath(f) for f in scenario]
+    else:
+        raise ConfigError(
+            f"{owner}: scenario = {scenario!r} (expected a scenario file path or a list "
+            "of them)"
+        )
+    if not files:
+        raise ConfigError(
+            f"{owner}: scenario is an empty list (expected at least one file)"
+        )
+    return files
+
+
+def _sampler(suite: Any, owner: str) -> dict[str, Any] | None:
+    if suite is None or suite == "all":
+        return None
+    if isinstance(suite, Mapping):
+        return dict(suite)
+    kinds = [suite] if isinstance(suite, str) else suite
+    if not isinstance(kinds, Sequence) or not all(isinstance(k, str) for k in kinds):
+        raise ConfigError(
+            f"{owner}: suite = {suite!r} (expected 'all', an encounter kind, a list of "
+            "them, or a dict of sampler parameters)"
+        )
+    unknown = [k for k in kinds if k not in _native.ENCOUNTER_KINDS]
+    if unknown or not kinds:
+        raise ConfigError(
+            f"{owner}: suite has unknown encounter kind(s) {unknown or kinds!r} (expected "
+            f"'all' or kinds from {', '.join(_native.ENCOUNTER_KINDS)})"
+        )
+    return {"kinds": list(kinds)}
+
+
+def render_size(size: Any, owner: str) -> tuple[int, int]:
+    """``(width, height)`` in pixels, both at least 16, or a ConfigError."""
+    try:
+        w, h = (int(v) for v in size)
+    except (TypeError, ValueError):
+        w = h = 0
+    if w < 16 or h < 16:
+        raise ConfigError(
+            f"{owner}: render_size = {size!r} (expected (width, height), each >= 16 px)"
+        )
+    return w, h
+
+
+def check_seed(seed: Any, what: str = "seed") -> int:
+    """``seed`` as an int in [0, 2**64), or an InvalidInputError."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise InvalidInputError(f"{what} = {seed!r} (expected an int in [0, 2**64))")
+    value = int(seed)
+    if not 0 <= value <= MAX_SEED:
+        raise InvalidInputError(
+            f"{what} = {value} is out of range (expected [0, 2**64))"
+        )
+    return value
+
+
+def check_no_options(
+    options: Mapping[str, Any] | None, accepted: Sequence[str] = ()
+) -> dict[str, Any]:
+    """A copy of ``options``; any key outside ``accepted`` is an InvalidInputError."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise InvalidInputError(f"options = {options!r} (expected a dict or None)")
+    unknown = sorted(str(k) for k in options if k not in accepted)
+    if unknown:
+        expected = ", ".join(repr(a) for a in accepted) if accepted else "no options"
+        raise InvalidInputError(
+            f"unknown reset option(s) {', '.join(repr(k) for k in unknown)} (expected {expected})"
+        )
+    return dict(options)
+
+
+def as_actions(
+    actions: Any, shape: tuple[int, ...], what: str = "actions"
+) -> np.ndarray:
+    """``actions`` as a C-contiguous float32 array of ``shape``.
+
+    Floating inputs of any precision are converted; integer, bool, complex and object
+    arrays are an InvalidInputError, as is a wrong shape. NaN and infinity are rejected
+    by the native step, which names the env and the component.
+    """
+    arr = actions if isinstance(actions, np.ndarray) else np.asarray(actions)
+    if arr.dtype.kind != "f":
+        raise InvalidInputError(
+            f"{what} has dtype {arr.dtype}, expected float32 (or another floating type)"
+        )
+    if arr.shape != shape:
+        raise InvalidInputError(f"{what} has shape {arr.shape}, expected {shape}")
+    return np.ascontiguousarray(arr, dtype=np.float32)

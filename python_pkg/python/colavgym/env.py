@@ -1,0 +1,191 @@
+"""The single colavgym environments (``gymnasium.Env``).
+
+Each is a one-env :class:`colavgym._native.NativeVecEnv` with autoreset disabled, so the
+single env and the vector env run exactly the same Rust code.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from colavgym import _docs, _native, _options
+from colavgym.render import render_frame
+
+
+class ColavEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Base class of the colavgym single environments; use :class:`FormationEnv` or
+    :class:`SingleUSVEnv` (``gymnasium.make("colavgym/Formation-v0")`` etc.)."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+    }
+    #: Number of vessels, fixed by the environment id.
+    num_vessels: ClassVar[int] = 2
+    #: The registered id (for error messages).
+    env_id: ClassVar[str] = "colavgym env"
+
+    def __init__(
+        self,
+        *,
+        action_level: str | None = None,
+        scenario: str
+        | os.PathLike[str]
+        | Sequence[str | os.PathLike[str]]
+        | None = None,
+        suite: str | Sequence[str] | Mapping[str, Any] | None = None,
+        observed_obstacles: int | None = None,
+        reward: Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (400, 400),
+        render_span: float | None = None,
+        **config: Any,
+    ) -> None:
+        args = _options.native_arguments(
+            self.num_vessels,
+            action_level=action_level,
+            scenario=scenario,
+            suite=suite,
+            observed_obstacles=observed_obstacles,
+            reward=reward,
+            config=config,
+            owner=self.env_id,
+        )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise _native.ConfigError(
+                f"{self.env_id}: render_mode = {render_mode!r} (expected None or "
+                f"{', '.join(repr(m) for m in self.metadata['render_modes'])})"
+            )
+        self._native = _native.NativeVecEnv(
+            1, num_threads=1, autoreset_mode="disabled", **args
+        )
+        self.render_mode = render_mode
+        self.render_size = _options.render_size(render_size, self.env_id)
+        self.render_span = render_span
+        self.observation_space = spaces.Box(
+            self._native.observation_low,
+            self._native.observation_high,
+            dtype=np.float32,
+        )
+        self.action_space = spaces.Box(
+            -1.0, 1.0, (self._native.action_dim,), dtype=np.float32
+        )
+        self._seeded = False
+
+    @property
+    def observation_names(self) -> list[str]:
+        """Name of each observation entry."""
+        return self._native.observation_names
+
+    @property
+    def action_level(self) -> str:
+        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
+        return self._native.action_level
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The full ``EnvConfig`` in use, as a nested dict."""
+        return self._native.config()
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts a new episode; ``seed`` restarts the episode sequence from that seed.
+
+        Without a seed the env continues its own sequence (the first unseeded reset draws
+        a seed from ``np_random``). No reset options are accepted.
+        """
+        _options.check_no_options(options)
+        if seed is not None:
+            seed = _options.check_seed(seed)
+        super().reset(seed=seed)
+        if seed is None and not self._seeded:
+            seed = int(self.np_random.integers(0, 2**63))
+        obs = self._native.reset(seed=seed)
+        self._seeded = True
+        return obs[0], {}
+
+    def step(
+        self, action: Any
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """One agent step (``decision_interval``, default 1 s of physics steps).
+
+        ``action``: shape ``(A,)``, floating, each component in [-1, 1] (clipped), finite.
+        ``info["metrics"]`` holds the episode statistics on the step an episode ends.
+        """
+        actions = _options.as_actions(action, self.action_space.shape, "action")
+        obs, rew, term, trunc, has_final, _final_obs, stats = self._native.step(
+            actions.reshape(1, -1)
+        )
+        info: dict[str, Any] = {}
+        if has_final[0]:
+            info["metrics"] = dict(zip(_native.STAT_NAMES, stats[0].tolist()))
+        return obs[0], float(rew[0]), bool(term[0]), bool(trunc[0]), info
+
+    def reference_action(self) -> np.ndarray:
+        """The CAA/NSB reference policy's action for the current state, ``(A,)`` float32."""
+        return self._native.reference_actions()[0]
+
+    def episode_state(self) -> dict[str, Any]:
+        """Positions, obstacles, path and policy mode of the episode (for plots)."""
+        return self._native.episode_state(0)
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """An ``(H, W, 3)`` uint8 top view in ``rgb_array`` mode (see :mod:`colavgym.render`)."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "You are calling render method without specifying any render mode. "
+                f'You can specify the render_mode at initialization, e.g. gymnasium.make("{self.env_id}", '
+                'render_mode="rgb_array")'
+            )
+            return None
+        w, h = self.render_size
+        return render_frame(self._native.episode_state(0), w, h, self.render_span)
+
+
+class FormationEnv(ColavEnv):
+    num_vessels = 2
+    env_id = "colavgym/Formation-v0"
+
+
+class SingleUSVEnv(ColavEnv):
+    num_vessels = 1
+    env_id = "colavgym/SingleUSV-v0"
+
+
+FormationEnv.__doc__ = _docs.env_doc(
+    2,
+    FormationEnv.env_id,
+    "FormationVectorEnv",
+    """Two water-jet USVs in formation towing a mine sweep avoid collisions.
+
+    Description
+        Odin and Frigg, two 3-DOF water-jet USVs (the FFI boats of the thesis), keep a
+        formation 40 m apart across the path while their barycenter follows a waypoint
+        path; the sweep span between them must stay clear of every obstacle. The NSB
+        (null-space-based) guidance combines inter-vessel collision avoidance, formation
+        keeping and barycenter path following; the agent acts on the barycenter velocity
+        reference (default), on the vessels' autopilots or on the water jets. Obstacles
+        are moving or static circles, some of which manoeuvre at random.""",
+)
+
+SingleUSVEnv.__doc__ = _docs.env_doc(
+    1,
+    SingleUSVEnv.env_id,
+    "SingleUSVVectorEnv",
+    """One water-jet USV follows a waypoint path and avoids collisions under COLREGs.
+
+    Description
+        A single 3-DOF water-jet USV (Odin, the FFI boat of the thesis) follows a
+        waypoint path by LOS guidance and must avoid static and moving obstacles in a
+        COLREGs-compliant way (give way to starboard in head-on and crossing situations,
+        keep out of the way when overtaking). The agent acts on the velocity reference
+        (default), on the autopilot or on the water jets. COLREGs compliance is judged by
+        a classifier independent of the reference policy.""",
+)

@@ -1,0 +1,293 @@
+"""Top-view frames of a colavgym episode, drawn with numpy only.
+
+:func:`render_frame` turns the dict of ``NativeVecEnv.episode_state(i)`` into an
+``(height, width, 3)`` ``uint8`` image centred on the barycenter, north up and east to
+the right:
+
+- the waypoint path (grey) with the current path point (yellow) and, while the
+  reference policy avoids, its own path point (magenta);
+- the vessels (white triangles pointing along their heading, hull circle), the sweep
+  span between them (yellow) and the barycenter (cyan);
+- the obstacles (red disks of their radius, a faint ring at the radius inflated by the
+  system radius, a short line along their velocity);
+- the extended vision cone (5.11) of every obstacle that triggered the reference
+  policy's current encounter (orange wedge from the barycenter);
+- a frame whose colour is the policy's mode: green path following, orange collision
+  avoidance, red critical; a faint 100 m grid.
+
+Every primitive is a vectorised mask over its bounding box, so a 400×400 frame costs
+about a millisecond.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+SEA = (14, 40, 70)
+GRID = (24, 56, 92)
+PATH = (170, 170, 170)
+PATH_POINT = (255, 230, 0)
+POLICY_POINT = (255, 0, 255)
+VESSEL = (245, 245, 245)
+SWEEP = (255, 205, 0)
+BARYCENTER = (0, 230, 230)
+OBSTACLE = (230, 50, 50)
+INFLATED = (150, 60, 70)
+CONE = (255, 140, 0)
+MODE_COLOURS = ((40, 180, 70), (255, 140, 0), (230, 40, 40))
+
+#: Default width of the view [m] (the smaller image side).
+DEFAULT_SPAN = 800.0
+#: Grid spacing [m].
+GRID_STEP = 100.0
+
+
+class _Canvas:
+    """An image with a NED → pixel transform (north up, east right)."""
+
+    def __init__(
+        self, width: int, height: int, centre: np.ndarray, span: float
+    ) -> None:
+        self.w, self.h = width, height
+        self.cx, self.cy = float(centre[0]), float(centre[1])
+        self.m_per_px = span / min(width, height)
+        self.img = np.empty((height, width, 3), dtype=np.uint8)
+        self.img[:] = SEA
+
+    def px(self, north: Any, east: Any) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) as floats for NED coordinates."""
+        row = self.h / 2 - (np.asarray(north, dtype=float) - self.cx) / self.m_per_px
+        col = self.w / 2 + (np.asarray(east, dtype=float) - self.cy) / self.m_per_px
+        return row, col
+
+    def _box(self, row: float, col: float, r: float) -> tuple[slice, slice] | None:
+        r0, r1 = max(int(np.floor(row - r)), 0), min(int(np.ceil(row + r)) + 1, self.h)
+        c0, c1 = max(int(np.floor(col - r)), 0), min(int(np.ceil(col + r)) + 1, self.w)
+        if r0 >= r1 or c0 >= c1:
+            return None
+        return slice(r0, r1), slice(c0, c1)
+
+    def _paint(
+        self, box: tuple[slice, slice], mask: np.ndarray, colour: Any, alpha: float
+    ) -> None:
+        region = self.img[box]
+        if alpha >= 1.0:
+            region[mask] = colour
+        else:
+            sel = region[mask].astype(np.float32)
+            region[mask] = (
+                sel * (1 - alpha) + np.asarray(colour, np.float32) * alpha
+            ).astype(np.uint8)
+
+    def grid(self, step: float) -> None:
+        half_n = self.h / 2 * self.m_per_px
+        half_e = self.w / 2 * self.m_per_px
+        for k in np.arange(
+            np.ceil((self.cx - half_n) / step), (self.cx + half_n) / step + 1
+        ):
+            row = round(float(self.px(k * step, self.cy)[0]))
+            if 0 <= row < self.h:
+                self.img[row, :] = GRID
+        for k in np.arange(
+            np.ceil((self.cy - half_e) / step), (self.cy + half_e) / step + 1
+        ):
+            col = round(float(self.px(self.cx, k * step)[1]))
+            if 0 <= col < self.w:
+                self.img[:, col] = GRID
+
+    def line(
+        self, a: np.ndarray, b: np.ndarray, colour: Any, thickness: int = 1
+    ) -> None:
+        """The segment a–b (NED metres), clipped to the view."""
+        (r0, r1), (c0, c1) = self.px([a[0], b[0]], [a[1], b[1]])
+        clipped = _clip(r0, c0, r1, c1, self.h - 1, self.w - 1)
+        if clipped is None:
+            return
+        r0, c0, r1, c1 = clipped
+        n = int(max(abs(r1 - r0), abs(c1 - c0))) + 2
+        t = np.linspace(0.0, 1.0, n)
+        rows = np.rint(r0 + (r1 - r0) * t).astype(np.intp)
+        cols = np.rint(c0 + (c1 - c0) * t).astype(np.intp)
+        lo = -(thickness // 2)
+        for dr in range(lo, lo + thickness):
+            for dc in range(lo, lo + thickness):
+                rr, cc = rows + dr, cols + dc
+                ok = (rr >= 0) & (rr < self.h) & (cc >= 0) & (cc < self.w)
+                self.img[rr[ok], cc[ok]] = colour
+
+    def disk(
+        self, centre: np.ndarray, radius_px: float, colour: Any, alpha: float = 1.0
+    ) -> None:
+        row, col = (float(v) for v in self.px(centre[0], centre[1]))
+        box = self._box(row, col, radius_px)
+        if box is None:
+            return
+        rr, cc = np.ogrid[box[0], box[1]]
+        mask = (rr - row) ** 2 + (cc - col) ** 2 <= radius_px**2
+        self._paint(box, mask, colour, alpha)
+
+    def ring(
+        self, centre: np.ndarray, radius_px: float, colour: Any, width: float = 1.0
+    ) -> None:
+        row, col = (float(v) for v in self.px(centre[0], centre[1]))
+        box = self._box(row, col, radius_px + width)
+        if box is None:
+            return
+        rr, cc = np.ogrid[box[0], box[1]]
+        dist = np.sqrt((rr - row) ** 2 + (cc - col) ** 2)
+        self._paint(box, np.abs(dist - radius_px) <= width / 2, colour, 1.0)
+
+    def triangle(self, pts: np.ndarray, colour: Any) -> None:
+        """A filled triangle of three NED points."""
+        rows, cols = self.px(pts[:, 0], pts[:, 1])
+        r0, r1 = (
+            max(int(np.floor(rows.min())), 0),
+            min(int(np.ceil(rows.max())) + 1, self.h),
+        )
+        c0, c1 = (
+            max(int(np.floor(cols.min())), 0),
+            min(int(np.ceil(cols.max())) + 1, self.w),
+        )
+        if r0 >= r1 or c0 >= c1:
+            return
+        rr, cc = np.ogrid[r0:r1, c0:c1]
+        signs = []
+        for k in range(3):
+            ar, ac = rows[k], cols[k]
+            br, bc = rows[(k + 1) % 3], cols[(k + 1) % 3]
+            signs.append((br - ar) * (cc - ac) - (bc - ac) * (rr - ar))
+        inside = ((signs[0] >= 0) & (signs[1] >= 0) & (signs[2] >= 0)) | (
+            (signs[0] <= 0) & (signs[1] <= 0) & (signs[2] <= 0)
+        )
+        self.img[r0:r1, c0:c1][inside] = colour
+
+    def wedge(
+        self,
+        apex: np.ndarray,
+        bearing: float,
+        half_width: float,
+        radius_m: float,
+        colour: Any,
+        alpha: float,
+    ) -> None:
+        """The sector of NED bearings ``bearing ± half_width`` out to ``radius_m``."""
+        row, col = (float(v) for v in self.px(apex[0], apex[1]))
+        r_px = radius_m / self.m_per_px
+        box = self._box(row, col, r_px)
+        if box is None:
+            return
+        rr, cc = np.ogrid[box[0], box[1]]
+        north, east = row - rr, cc - col
+        ang = np.arctan2(east, north)
+        off = np.abs((ang - bearing + np.pi) % (2 * np.pi) - np.pi)
+        mask = (off <= half_width) & (north**2 + east**2 <= r_px**2)
+        self._paint(box, mask, colour, alpha)
+
+    def border(self, colour: Any, width: int = 3) -> None:
+        self.img[:width, :] = colour
+        self.img[-width:, :] = colour
+        self.img[:, :width] = colour
+        self.img[:, -width:] = colour
+
+
+def _clip(
+    r0: float, c0: float, r1: float, c1: float, rmax: float, cmax: float
+) -> tuple[float, float, float, float] | None:
+    """Liang–Barsky clipping of a segment to [0, rmax] × [0, cmax]."""
+    dr, dc = r1 - r0, c1 - c0
+    t0, t1 = 0.0, 1.0
+    for p, q in ((-dr, r0), (dr, rmax - r0), (-dc, c0), (dc, cmax - c0)):
+        if p == 0:
+            if q < 0:
+                return None
+            continue
+        t = q / p
+        if p < 0:
+            t0 = max(t0, t)
+        else:
+            t1 = min(t1, t)
+        if t0 > t1:
+            return None
+    return r0 + t0 * dr, c0 + t0 * dc, r0 + t1 * dr, c0 + t1 * dc
+
+
+def render_frame(
+    state: Mapping[str, Any],
+    width: int = 400,
+    height: int = 400,
+    span: float | None = None,
+) -> np.ndarray:
+    """An ``(height, width, 3)`` uint8 top view of one episode state.
+
+    ``state`` is ``NativeVecEnv.episode_state(i)``; ``span`` is the width of the view in
+    metres along the smaller image side (default 800 m), centred on the barycenter.
+    """
+    span = DEFAULT_SPAN if span is None else float(span)
+    p_b = np.asarray(state["barycenter"], dtype=float)
+    cv = _Canvas(int(width), int(height), p_b, span)
+    px_per_m = 1.0 / cv.m_per_px
+    cv.grid(GRID_STEP)
+
+    mode = int(state["mode"])
+    r_sys = float(state["system_radius"])
+    obstacles = np.asarray(state["obstacles"], dtype=float).reshape(-1, 5)
+    cones = np.asarray(state["vision_cones"], dtype=float).reshape(-1, 5)
+    for (bearing, half_width, distance, _in_range, active), o in zip(cones, obstacles):
+        if active:
+            reach = distance + o[4] + r_sys
+            cv.wedge(p_b, bearing, min(half_width, np.pi), reach, CONE, 0.28)
+
+    wps = np.asarray(state["waypoints"], dtype=float).reshape(-1, 2)
+    for a, b in itertools.pairwise(wps):
+        cv.line(a, b, PATH, 1)
+    for w in wps:
+        cv.disk(w, 2.0, PATH)
+
+    for o in obstacles:
+        x, y, psi, u, radius = o
+        centre = np.array([x, y])
+        cv.ring(centre, (radius + r_sys) * px_per_m, INFLATED)
+        cv.disk(centre, max(radius * px_per_m, 2.0), OBSTACLE)
+        if u > 0.05:
+            tip = centre + 30.0 * u * np.array([np.cos(psi), np.sin(psi)])
+            cv.line(centre, tip, OBSTACLE, 1)
+
+    pp = np.asarray(state["path_point"], dtype=float)
+    cv.disk(pp[:2], 2.5, PATH_POINT)
+    if state.get("avoiding", False):
+        cv.disk(
+            np.asarray(state["policy_path_point"], dtype=float)[:2], 2.5, POLICY_POINT
+        )
+
+    vessels = np.asarray(state["vessels"], dtype=float).reshape(-1, 6)
+    if len(vessels) == 2:
+        cv.line(vessels[0, :2], vessels[1, :2], SWEEP, 2)
+    hull = float(state["vessel_radius"])
+    for v in vessels:
+        _vessel(cv, v, hull, px_per_m)
+    cv.disk(p_b, 2.5, BARYCENTER)
+
+    cv.border(MODE_COLOURS[min(max(mode, 0), 2)])
+    return cv.img
+
+
+def _vessel(cv: _Canvas, v: np.ndarray, hull: float, px_per_m: float) -> None:
+    """A triangle along the heading, at least 10 px long, and the hull circle."""
+    x, y, psi = v[:3]
+    length = max(2.4 * hull, 10.0 / px_per_m)
+    fwd = np.array([np.cos(psi), np.sin(psi)])
+    side = np.array([-np.sin(psi), np.cos(psi)])
+    c = np.array([x, y])
+    pts = np.stack(
+        [
+            c + fwd * length * 0.6,
+            c - fwd * length * 0.4 + side * length * 0.3,
+            c - fwd * length * 0.4 - side * length * 0.3,
+        ]
+    )
+    cv.triangle(pts, VESSEL)
+    cv.ring(c, hull * px_per_m, VESSEL)

@@ -1,0 +1,493 @@
+"""``colavgym throughput``: steps per second of the native vector env against the
+alternatives, in one run on one machine.
+
+Usage::
+
+    colavgym throughput [--seconds 3] [--num-threads 0] [--json FILE]
+
+Measured, each for about ``--seconds`` after a warm-up, with the same fixed bank of
+random actions (autoreset on, so resets are part of the cost):
+
+- **native**: :class:`colavgym.vector.ColavVectorEnv` (Rust, rayon over ``--num-threads``
+  threads, the GIL released) at ``N`` = 256 and 4096 (``--num-envs``);
+- **SyncVectorEnv**: ``gymnasium.vector.SyncVectorEnv`` over ``gymnasium.make`` of the
+  single env, ``N`` = 256 (``--sync-envs``) — the usual way to batch a Gymnasium env;
+- **numpy**: the batched numpy plant and autopilot of ``tests/numpy_plant.py`` — what a
+  Python user would write — stepping ``N`` = 4096 (``--numpy-envs``) envs' vessels (two
+  per formation) with autopilot commands;
+- **Rust plant**: the same plant and autopilot in Rust on one thread
+  (``colavgym._native.plant_rollout``), the numpy row's like-for-like counterpart.
+
+*Agent steps* are env steps (one action per env); *physics steps* are env-steps of the
+``dt`` integrator: ``decision_interval / dt`` (10 by default) per agent step. An env's
+physics step does much more than the plant (NSB guidance, obstacles, collision and COLREGs
+bookkeeping, observation), so comparing the native env's physics steps with the numpy
+plant's is conservative for the native env. Ratios: native / SyncVectorEnv in agent steps
+at the SyncVectorEnv's ``N``; native / numpy in physics steps at the numpy ``N``.
+Targets (issue 7): ≥ 30× and ≥ 10×.
+
+The numpy implementation lives in the test suite (it is a reference written as a user
+would, not part of the package): it is found as ``tests/numpy_plant.py`` of the source
+tree this package runs from, or of the working directory, or at ``--numpy-plant PATH``;
+without it its row is skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from colavgym import _native
+from colavgym.vector import ColavVectorEnv, FormationVectorEnv, SingleUSVVectorEnv
+
+VECTOR_ENVS: dict[str, type[ColavVectorEnv]] = {
+    "colavgym/Formation-v0": FormationVectorEnv,
+    "colavgym/SingleUSV-v0": SingleUSVVectorEnv,
+}
+#: Targets of issue 7.
+TARGET_SYNC = 30.0
+TARGET_NUMPY = 10.0
+
+
+class ThroughputError(ValueError):
+    """Bad input (exit code 2)."""
+
+
+@dataclass
+class Measurement:
+    """One row of the table."""
+
+    name: str
+    num_envs: int
+    threads: int
+    #: Env steps per second, or None where the row has no agent step (the plants).
+    agent_steps_per_s: float | None
+    physics_steps_per_s: float
+    steps: int
+    seconds: float
+
+
+def _timed(
+    step: Callable[[int], None], seconds: float, warmup: int = 3
+) -> tuple[int, float]:
+    """Calls ``step(k)`` for ``k = 0, 1, …`` until ``seconds`` have passed (after
+    ``warmup`` untimed calls); returns (calls, elapsed)."""
+    for k in range(warmup):
+        step(k)
+    k, t0 = 0, time.perf_counter()
+    while True:
+        step(k)
+        k += 1
+        elapsed = time.perf_counter() - t0
+        if elapsed >= seconds and k >= 3:
+            return k, elapsed
+
+
+def _action_bank(n: int, dim: int, seed: int = 0) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1.0, 1.0, (n, dim)).astype(np.float32) for _ in range(8)]
+
+
+def _substeps(config: dict[str, Any]) -> int:
+    return round(config["decision_interval"] / config["dt"])
+
+
+def measure_native(env_id: str, n: int, threads: int, seconds: float) -> Measurement:
+    """Agent and physics steps/s of the native vector env with ``n`` envs."""
+    env = VECTOR_ENVS[env_id](n, num_threads=threads)
+    env.reset(seed=0)
+    bank = _action_bank(n, env.single_action_space.shape[0])
+    k, t = _timed(lambda k: env.step(bank[k % len(bank)]), seconds)
+    sub = _substeps(env.config)
+    env.close()
+    return Measurement(
+        f"native ColavVectorEnv ({env_id.split('/')[1]})",
+        n,
+        threads,
+        n * k / t,
+        n * k * sub / t,
+        k,
+        t,
+    )
+
+
+def measure_sync(env_id: str, n: int, seconds: float) -> Measurement:
+    """Agent and physics steps/s of gymnasium's SyncVectorEnv over ``gymnasium.make``."""
+    import gymnasium as gym
+
+    env = gym.vector.SyncVectorEnv([lambda: gym.make(env_id) for _ in range(n)])
+    env.reset(seed=0)
+    bank = _action_bank(n, env.single_action_space.shape[0])
+    k, t = _timed(lambda k: env.step(bank[k % len(bank)]), seconds)
+    sub = _substeps(env.envs[0].unwrapped.config)
+    env.close()
+    return Measurement(
+        "gymnasium SyncVectorEnv over gymnasium.make",
+        n,
+        1,
+        n * k / t,
+        n * k * sub / t,
+        k,
+        t,
+    )
+
+
+def find_numpy_plant(path: str | os.PathLike[str] | None = None) -> Path | None:
+    """``tests/numpy_plant.py`` (module docs), or None."""
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            raise ThroughputError(f"--numpy-plant {str(p)!r}: no such file")
+        return p
+    here = Path(__file__).resolve()
+    for root in (here.parents[3], Path.cwd()):
+        p = root / "tests" / "numpy_plant.py"
+        if p.is_file():
+            return p
+    return None
+
+
+def load_numpy_plant(path: Path) -> ModuleType:
+    """Imports the numpy plant module from ``path``."""
+    spec = importlib.util.spec_from_file_location("colavgym_numpy_plant", path)
+    if spec is None or spec.loader is None:
+        raise ThroughputError(f"--numpy-plant {str(path)!r}: not a Python module")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(spec.name, module)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _cruise(vessels: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Initial rows ``x, y, psi, u, v, r`` and autopilot commands ``[surge, heading]``
+    for ``vessels`` USVs: cruising at 3–7 m/s, each asked for a new speed and heading."""
+    rng = np.random.default_rng(seed)
+    rows = np.zeros((vessels, 6))
+    rows[:, 2] = rng.uniform(-np.pi, np.pi, vessels)
+    rows[:, 3] = rng.uniform(3.0, 7.0, vessels)
+    cmds = np.column_stack(
+        [rng.uniform(2.0, 8.0, vessels), rng.uniform(-np.pi, np.pi, vessels)]
+    )
+    return rows, cmds
+
+
+def measure_numpy(
+    module: ModuleType, env_id: str, n: int, dt: float, seconds: float
+) -> Measurement:
+    """Physics steps/s of the numpy plant + autopilot for ``n`` envs' vessels."""
+    vessels = n * VECTOR_ENVS[env_id].num_vessels
+    params = module.UsvParams.from_config(_native.default_config(1)["usv"])
+    rows, cmds = _cruise(vessels)
+    plant = module.NumpyPlant.trimmed(params, rows)
+    surge, heading = cmds[:, 0].copy(), cmds[:, 1].copy()
+    k, t = _timed(lambda k: plant.step_autopilot(surge, heading, dt), seconds)
+    return Measurement(
+        "numpy plant + autopilot (tests/numpy_plant.py)", n, 1, None, n * k / t, k, t
+    )
+
+
+def measure_rust_plant(env_id: str, n: int, dt: float, seconds: float) -> Measurement:
+    """Physics steps/s of the Rust plant + autopilot (one thread) for ``n`` envs' vessels."""
+    vessels = n * VECTOR_ENVS[env_id].num_vessels
+    rows, cmds = _cruise(vessels)
+    state = np.column_stack([rows, np.full(vessels, 1000.0), np.zeros(vessels)])
+    chunk = 50
+    holder = [state]
+
+    def step(_k: int) -> None:
+        holder[0] = _native.plant_rollout(
+            holder[0], cmds, mode="autopilot", dt=dt, steps=chunk, record=False
+        )
+
+    k, t = _timed(step, seconds, warmup=1)
+    return Measurement(
+        "Rust plant + autopilot (plant_rollout, 1 thread)",
+        n,
+        1,
+        None,
+        n * k * chunk / t,
+        k * chunk,
+        t,
+    )
+
+
+def _best(measure: Callable[[], Measurement], repeat: int) -> Measurement:
+    """The fastest of ``repeat`` measurements: on a shared machine the least disturbed."""
+    return max(
+        (measure() for _ in range(max(repeat, 1))), key=lambda m: m.physics_steps_per_s
+    )
+
+
+def run(
+    *,
+    env_id: str = "colavgym/Formation-v0",
+    native_envs: Sequence[int] = (256, 4096),
+    sync_envs: int = 256,
+    numpy_envs: int = 4096,
+    num_threads: int = 0,
+    seconds: float = 2.0,
+    numpy_plant: str | os.PathLike[str] | None = None,
+    repeat: int = 1,
+    log: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Measures every row; returns ``{"rows": [...], "ratios": {...}, ...}``."""
+    for what, v in [("--num-envs", n) for n in native_envs] + [
+        ("--sync-envs", sync_envs),
+        ("--numpy-envs", numpy_envs),
+    ]:
+        if v < 0:
+            raise ThroughputError(
+                f"{what} {v} (expected a positive count, or 0 to skip)"
+            )
+    if seconds <= 0:
+        raise ThroughputError(f"--seconds {seconds} (expected a positive duration)")
+    if num_threads < 0:
+        raise ThroughputError(
+            f"--num-threads {num_threads} (expected 0 = one per core, or more)"
+        )
+    if env_id not in VECTOR_ENVS:
+        raise ThroughputError(
+            f"--env {env_id!r} (expected one of {', '.join(VECTOR_ENVS)})"
+        )
+    threads = num_threads or os.cpu_count() or 1
+    say = log or (lambda _m: None)
+    path = find_numpy_plant(numpy_plant) if numpy_envs else None
+    dt = float(_native.default_config(VECTOR_ENVS[env_id].num_vessels)["dt"])
+    rows: list[Measurement] = []
+    native: dict[int, Measurement] = {}
+    for n in sorted((set(native_envs) | {sync_envs, numpy_envs}) - {0}):
+        say(f"measuring the native vector env, N = {n} …")
+        native[n] = _best(
+            lambda n=n: measure_native(env_id, n, threads, seconds), repeat
+        )
+        rows.append(native[n])
+    sync = numpy = rust = None
+    if sync_envs:
+        say(f"measuring SyncVectorEnv, N = {sync_envs} …")
+        sync = _best(lambda: measure_sync(env_id, sync_envs, seconds), repeat)
+        rows.append(sync)
+    skipped = None
+    if numpy_envs:
+        if path is None:
+            skipped = (
+                "numpy plant: tests/numpy_plant.py not found (pass --numpy-plant PATH)"
+            )
+            say(skipped)
+        else:
+            say(f"measuring the numpy plant, N = {numpy_envs} …")
+            numpy = measure_numpy(
+                load_numpy_plant(path), env_id, numpy_envs, dt, seconds
+            )
+            rows.append(numpy)
+        say(f"measuring the Rust plant, N = {numpy_envs} …")
+        rust = _best(
+            lambda: measure_rust_plant(env_id, numpy_envs, dt, seconds), repeat
+        )
+        rows.append(rust)
+    ratios: dict[str, Any] = {}
+    if sync is not None:
+        nat = native[sync_envs].agent_steps_per_s or 0.0
+        ratios["native_vs_sync"] = {
+            "num_envs": sync_envs,
+            "ratio": nat / (sync.agent_steps_per_s or 1.0),
+            "target": TARGET_SYNC,
+        }
+    if numpy is not None and rust is not None:
+        ratios["native_vs_numpy"] = {
+            "num_envs": numpy_envs,
+            "ratio": native[numpy_envs].physics_steps_per_s / numpy.physics_steps_per_s,
+            "target": TARGET_NUMPY,
+        }
+        ratios["rust_plant_vs_numpy"] = {
+            "num_envs": numpy_envs,
+            "ratio": rust.physics_steps_per_s / numpy.physics_steps_per_s,
+            "target": None,
+        }
+    return {
+        "env_id": env_id,
+        "num_threads": threads,
+        "cpu_count": os.cpu_count(),
+        "seconds": seconds,
+        "repeat": repeat,
+        "rows": [asdict(r) for r in rows],
+        "ratios": ratios,
+        "skipped": skipped,
+        "numpy_plant": str(path) if path else None,
+    }
+
+
+def _si(x: float | None) -> str:
+    return "—" if x is None else f"{x:,.0f}"
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The measurements and ratios as aligned text."""
+    head = ("implementation", "N", "threads", "agent steps/s", "physics steps/s")
+    body = [
+        (
+            r["name"],
+            str(r["num_envs"]),
+            str(r["threads"]),
+            _si(r["agent_steps_per_s"]),
+            _si(r["physics_steps_per_s"]),
+        )
+        for r in result["rows"]
+    ]
+    widths = [max(len(h), *(len(b[k]) for b in body)) for k, h in enumerate(head)]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(
+            c.ljust(w) if k == 0 else c.rjust(w)
+            for k, (c, w) in enumerate(zip(cells, widths))
+        )
+
+    out = [
+        (
+            f"colavgym throughput: {result['env_id']}, {result['cpu_count']} cores, "
+            f"native on {result['num_threads']} thread(s), best of {result['repeat']} × "
+            f"{result['seconds']:g} s per row"
+        ),
+        "",
+        line(head),
+        line(["-" * w for w in widths]),
+        *(line(b) for b in body),
+        "",
+    ]
+    labels = {
+        "native_vs_sync": "native / SyncVectorEnv (agent steps/s)",
+        "native_vs_numpy": "native env / numpy plant (physics steps/s)",
+        "rust_plant_vs_numpy": "Rust plant / numpy plant (physics steps/s)",
+    }
+    for key, r in result["ratios"].items():
+        verdict = ""
+        if r["target"] is not None:
+            ok = "met" if r["ratio"] >= r["target"] else "MISSED"
+            verdict = f"   target ≥ {r['target']:g}×: {ok}"
+        out.append(f"{labels[key]} at N = {r['num_envs']}: {r['ratio']:.1f}×{verdict}")
+    if result.get("skipped"):
+        out.append(f"skipped: {result['skipped']}")
+    return "\n".join(out)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Adds the throughput options to ``parser`` (the ``colavgym throughput`` subparser)."""
+    parser.description = (
+        "Steps per second of the native vector env, gymnasium's SyncVectorEnv and a "
+        "batched numpy plant, in one run (see colavgym.throughput)."
+    )
+    parser.add_argument(
+        "--env", default="colavgym/Formation-v0", choices=tuple(VECTOR_ENVS)
+    )
+    parser.add_argument(
+        "--num-envs",
+        type=int,
+        nargs="+",
+        default=[256, 4096],
+        metavar="N",
+        help="native vector env sizes (default 256 4096)",
+    )
+    parser.add_argument(
+        "--sync-envs",
+        type=int,
+        default=256,
+        metavar="N",
+        help="SyncVectorEnv size (default 256; 0 skips)",
+    )
+    parser.add_argument(
+        "--numpy-envs",
+        type=int,
+        default=4096,
+        metavar="N",
+        help="numpy plant size in envs (default 4096; 0 skips)",
+    )
+    parser.add_argument(
+        "--num-threads",
+        type=int,
+        default=0,
+        help="native env threads; 0 (default): one per core",
+    )
+    parser.add_argument(
+        "--seconds", type=float, default=2.0, help="time per measurement (default 2)"
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=3,
+        help="best of R measurements per row (default 3)",
+    )
+    parser.add_argument(
+        "--numpy-plant",
+        default=None,
+        metavar="PATH",
+        help="the numpy implementation (default: tests/numpy_plant.py)",
+    )
+    parser.add_argument(
+        "--json", default=None, metavar="FILE", help="also write the figures as JSON"
+    )
+    parser.set_defaults(_throughput_parser=True)
+    return parser
+
+
+def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
+    """``colavgym throughput``; returns the exit code (0, or 2 for bad input).
+
+    ``args``: the namespace of a parser set up by :func:`add_arguments`, or an argument
+    list (``None``: ``sys.argv[1:]``).
+    """
+    if not isinstance(args, argparse.Namespace) or not getattr(
+        args, "_throughput_parser", False
+    ):
+        parser = add_arguments(argparse.ArgumentParser(prog="colavgym throughput"))
+        if isinstance(args, argparse.Namespace):
+            # A parser that did not use add_arguments (the CLI's own subparser): its
+            # unknown options are in args.extra; a --num-envs or --num-threads it parsed
+            # itself is kept (its default 4096 means "the defaults").
+            given = args
+            args = parser.parse_args(getattr(given, "extra", []))
+            n = getattr(given, "num_envs", None)
+            if isinstance(n, int) and n != 4096:
+                args.num_envs = [n]
+            if not args.num_threads:
+                args.num_threads = getattr(given, "num_threads", 0) or 0
+        else:
+            args = parser.parse_args(args)
+    if getattr(args, "extra", None):
+        print(
+            f"colavgym throughput: error: unrecognized arguments: {' '.join(args.extra)}",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        result = run(
+            env_id=args.env,
+            native_envs=args.num_envs,
+            sync_envs=args.sync_envs,
+            numpy_envs=args.numpy_envs,
+            num_threads=args.num_threads,
+            seconds=args.seconds,
+            numpy_plant=args.numpy_plant,
+            repeat=args.repeat,
+            log=lambda m: print(m, file=sys.stderr, flush=True),
+        )
+    except (ThroughputError, _native.InvalidInputError) as e:
+        print(f"colavgym throughput: error: {e}", file=sys.stderr)
+        return 2
+    print(format_table(result), flush=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,286 @@
+"""The native colavgym vector environments (``gymnasium.vector.VectorEnv``).
+
+All ``num_envs`` episodes live in one :class:`colavgym._native.NativeVecEnv` and are
+stepped in Rust on ``num_threads`` threads with the GIL released. Env ``i`` reset with
+``seed`` uses ``seed + i`` and is bit-identical to a single env reset with that seed.
+
+Infos follow Gymnasium 1.x: a dict of arrays with ``_key`` masks. On the step an episode
+ends, ``info["metrics"]`` is a dict of ``(num_envs,)`` float64 arrays, one per
+``STAT_NAMES`` entry (each with its ``_name`` mask), and ``info["_metrics"]`` marks the
+envs whose episode ended. In same-step autoreset mode they are under
+``info["final_info"]`` instead, beside ``info["final_obs"]`` (an object array of the
+final observations) with their ``_final_info`` and ``_final_obs`` masks — exactly what
+``SyncVectorEnv`` gives for the same single envs.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from colavgym import _native, _options
+from colavgym.render import render_frame
+
+_MODE_NAMES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
+
+
+def _autoreset_mode(mode: Any, owner: str) -> AutoresetMode:
+    if isinstance(mode, AutoresetMode):
+        return mode
+    by_name = {name: m for m, name in _MODE_NAMES.items()}
+    if isinstance(mode, str):
+        if mode in by_name:
+            return by_name[mode]
+        try:
+            return AutoresetMode(mode)
+        except ValueError:
+            pass
+    raise _native.ConfigError(
+        f"{owner}: autoreset_mode = {mode!r} (expected a gymnasium.vector.AutoresetMode or "
+        "one of 'next_step', 'same_step', 'disabled')"
+    )
+
+
+class ColavVectorEnv(gym.vector.VectorEnv):
+    """Base class of the native vector envs; use :class:`FormationVectorEnv` or
+    :class:`SingleUSVVectorEnv` (``gymnasium.make_vec("colavgym/Formation-v0", N)``).
+
+    Takes the keyword arguments of the single env (see :class:`colavgym.env.FormationEnv`)
+    plus ``num_envs``, ``num_threads`` (default 1) and ``autoreset_mode`` (default
+    ``AutoresetMode.NEXT_STEP``).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+    num_vessels: ClassVar[int] = 2
+    env_id: ClassVar[str] = "colavgym env"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        num_threads: int = 1,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        action_level: str | None = None,
+        scenario: str
+        | os.PathLike[str]
+        | Sequence[str | os.PathLike[str]]
+        | None = None,
+        suite: str | Sequence[str] | Mapping[str, Any] | None = None,
+        observed_obstacles: int | None = None,
+        reward: Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (400, 400),
+        render_span: float | None = None,
+        **config: Any,
+    ) -> None:
+        mode = _autoreset_mode(autoreset_mode, self.env_id)
+        args = _options.native_arguments(
+            self.num_vessels,
+            action_level=action_level,
+            scenario=scenario,
+            suite=suite,
+            observed_obstacles=observed_obstacles,
+            reward=reward,
+            config=config,
+            owner=self.env_id,
+        )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise _native.ConfigError(
+                f"{self.env_id}: render_mode = {render_mode!r} (expected None or 'rgb_array')"
+            )
+        for name, value in (("num_envs", num_envs), ("num_threads", num_threads)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise _native.InvalidInputError(
+                    f"{name} = {value!r} (expected an int >= 1)"
+                )
+        self._native = _native.NativeVecEnv(
+            int(num_envs),
+            num_threads=int(num_threads),
+            autoreset_mode=_MODE_NAMES[mode],
+            **args,
+        )
+        self.num_envs = self._native.num_envs
+        self.autoreset_mode = mode
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.render_size = _options.render_size(render_size, self.env_id)
+        self.render_span = render_span
+        self.single_observation_space = spaces.Box(
+            self._native.observation_low,
+            self._native.observation_high,
+            dtype=np.float32,
+        )
+        self.single_action_space = spaces.Box(
+            -1.0, 1.0, (self._native.action_dim,), dtype=np.float32
+        )
+        self.observation_space = batch_space(
+            self.single_observation_space, self.num_envs
+        )
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._seeded = False
+
+    @property
+    def observation_names(self) -> list[str]:
+        """Name of each observation entry."""
+        return self._native.observation_names
+
+    @property
+    def action_level(self) -> str:
+        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
+        return self._native.action_level
+
+    @property
+    def num_threads(self) -> int:
+        """Threads stepping the envs."""
+        return self._native.num_threads
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The full ``EnvConfig`` in use, as a nested dict."""
+        return self._native.config()
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Resets every env, or those of ``options["reset_mask"]`` (a bool array).
+
+        ``seed``: an int (env ``i`` gets ``seed + i``), a list of one seed per env, or
+        ``None`` (each env continues its own episode sequence; the first unseeded reset
+        draws a base seed from ``np_random``). Other option keys are an error.
+        """
+        opts = _options.check_no_options(options, accepted=("reset_mask",))
+        mask = opts.get("reset_mask")
+        if mask is not None:
+            if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+                raise _native.InvalidInputError(
+                    f"options['reset_mask'] must be a numpy bool array of shape "
+                    f"({self.num_envs},), got {type(mask).__name__}"
+                    + (
+                        f" of dtype {mask.dtype}"
+                        if isinstance(mask, np.ndarray)
+                        else ""
+                    )
+                )
+            if mask.shape != (self.num_envs,):
+                raise _native.InvalidInputError(
+                    f"options['reset_mask'] has shape {mask.shape}, expected ({self.num_envs},)"
+                )
+            if not mask.any():
+                raise _native.InvalidInputError(
+                    "options['reset_mask'] selects no env (expected at least one True)"
+                )
+        base: int | None = None
+        seeds: list[int] | None = None
+        if seed is None:
+            if not self._seeded:
+                base = int(self.np_random.integers(0, 2**63))
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            base = _options.check_seed(seed)
+            super().reset(seed=base)
+        elif isinstance(seed, (Sequence, np.ndarray)) and not isinstance(seed, str):
+            if len(seed) != self.num_envs:
+                raise _native.InvalidInputError(
+                    f"seed list has {len(seed)} entries, expected {self.num_envs} (one per env)"
+                )
+            seeds = [_options.check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+        else:
+            raise _native.InvalidInputError(
+                f"seed = {seed!r} (expected None, an int, or a list of {self.num_envs} ints)"
+            )
+        obs = self._native.reset(seed=base, seeds=seeds, mask=mask)
+        if mask is None or mask.all():
+            self._seeded = True
+        return obs, {}
+
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """One agent step of every env; ``actions`` of shape ``(num_envs, A)``, floating.
+
+        Returns observations ``(num_envs, D)`` float32, rewards float32, terminations and
+        truncations (bool), and the infos (module docs). Checked before anything steps:
+        a wrong shape or dtype or a non-finite action raises InvalidInputError.
+        """
+        acts = _options.as_actions(actions, self.action_space.shape)
+        obs, rew, term, trunc, has_final, final_obs, stats = self._native.step(acts)
+        infos: dict[str, Any] = {}
+        if has_final.any():
+            metrics = _metrics(stats, has_final)
+            if self.autoreset_mode == AutoresetMode.SAME_STEP:
+                finals = np.full(self.num_envs, None, dtype=object)
+                for i in np.flatnonzero(has_final):
+                    finals[i] = final_obs[i]
+                infos["final_obs"] = finals
+                infos["_final_obs"] = has_final.copy()
+                infos["final_info"] = {"metrics": metrics, "_metrics": has_final.copy()}
+                infos["_final_info"] = has_final.copy()
+            else:
+                infos["metrics"] = metrics
+                infos["_metrics"] = has_final
+        return obs, rew, term, trunc, infos
+
+    def reference_action(self) -> np.ndarray:
+        """The CAA/NSB reference policy's actions, ``(num_envs, A)`` float32 (zeros for
+        envs about to be reset in next-step mode, whose action is ignored)."""
+        return self._native.reference_actions()
+
+    def episode_state(self, index: int) -> dict[str, Any]:
+        """Positions, obstacles, path and policy mode of env ``index`` (for plots)."""
+        return self._native.episode_state(index)
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One ``(H, W, 3)`` uint8 top view per env in ``rgb_array`` mode."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() called without a render_mode (expected 'rgb_array')"
+            )
+            return None
+        w, h = self.render_size
+        return tuple(
+            render_frame(self._native.episode_state(i), w, h, self.render_span)
+            for i in range(self.num_envs)
+        )
+
+
+def _metrics(stats: np.ndarray, mask: np.ndarray) -> dict[str, np.ndarray]:
+    """The per-stat arrays of the envs in ``mask`` (0 elsewhere), with ``_name`` masks."""
+    vals = np.where(mask[:, None], stats, 0.0)
+    out: dict[str, np.ndarray] = {}
+    for k, name in enumerate(_native.STAT_NAMES):
+        out[name] = vals[:, k].copy()
+        out[f"_{name}"] = mask.copy()
+    return out
+
+
+class FormationVectorEnv(ColavVectorEnv):
+    """``num_envs`` native copies of ``colavgym/Formation-v0`` (see
+    :class:`colavgym.env.FormationEnv` for the spaces, rewards and arguments)."""
+
+    num_vessels = 2
+    env_id = "colavgym/Formation-v0"
+
+
+class SingleUSVVectorEnv(ColavVectorEnv):
+    """``num_envs`` native copies of ``colavgym/SingleUSV-v0`` (see
+    :class:`colavgym.env.SingleUSVEnv` for the spaces, rewards and arguments)."""
+
+    num_vessels = 1
+    env_id = "colavgym/SingleUSV-v0"

@@ -1,0 +1,230 @@
+//! The one place where Rust errors become Python exceptions.
+//!
+//! ```text
+//! ColavError(Exception)                  anything colavgym raises on purpose
+//! ├── InvalidInputError(ColavError, ValueError)   bad actions, seeds, masks, arguments
+//! │   └── ConfigError(InvalidInputError)          bad config, scenario file or sampler
+//! ```
+//!
+//! The classes are made once per interpreter with `type(name, bases, ns)`, since a class
+//! with two bases (`ColavError` and `ValueError`) is beyond `create_exception!`. Every
+//! message is the Rust error's `Display`, which names what was wrong, where (field, file,
+//! env index, component) and what was expected. A Rust panic is caught at the binding's
+//! edge and raised as a plain `ColavError`, never as pyo3's `PanicException` (a
+//! `BaseException` that would escape `except Exception`).
+
+use std::any::Any;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use colav_env::ConfigError as EnvConfigError;
+use colav_vec_env::VecEnvError;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+/// Which class of the hierarchy an error belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// `ColavError`: an internal failure (a panic, a thread pool that would not start).
+    Colav,
+    /// `InvalidInputError`: a value passed at run time (actions, seeds, masks, indices).
+    InvalidInput,
+    /// `ConfigError`: a configuration, scenario or sampler that cannot be used.
+    Config,
+}
+
+/// An error on its way to Python: the class and the full message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Error {
+    kind: Kind,
+    message: String,
+}
+
+/// Result alias of the binding.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// An `InvalidInputError` with `message`.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::InvalidInput,
+            message: message.into(),
+        }
+    }
+
+    /// A `ConfigError` with `message`.
+    pub fn config(message: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Config,
+            message: message.into(),
+        }
+    }
+
+    /// A `ColavError` with `message`.
+    pub fn internal(message: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Colav,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<EnvConfigError> for Error {
+    fn from(e: EnvConfigError) -> Self {
+        Self::config(e.to_string())
+    }
+}
+
+impl From<VecEnvError> for Error {
+    fn from(e: VecEnvError) -> Self {
+        let kind = match &e {
+            VecEnvError::Config(_) => Kind::Config,
+            VecEnvError::ActionLength { .. }
+            | VecEnvError::ActionNotFinite { .. }
+            | VecEnvError::BatchLength { .. }
+            | VecEnvError::Argument { .. } => Kind::InvalidInput,
+            VecEnvError::ThreadPool(_) => Kind::Colav,
+        };
+        Self {
+            kind,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        Python::attach(|py| match classes(py) {
+            Ok(c) => {
+                let ty = match e.kind {
+                    Kind::Colav => &c.colav,
+                    Kind::InvalidInput => &c.invalid_input,
+                    Kind::Config => &c.config,
+                };
+                PyErr::from_type(ty.bind(py).clone(), e.message)
+            }
+            Err(err) => err,
+        })
+    }
+}
+
+/// The three exception classes of one interpreter.
+pub struct Classes {
+    /// `ColavError`.
+    pub colav: Py<PyType>,
+    /// `InvalidInputError`.
+    pub invalid_input: Py<PyType>,
+    /// `ConfigError`.
+    pub config: Py<PyType>,
+}
+
+static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
+
+/// The exception classes, made on first use.
+pub fn classes(py: Python<'_>) -> PyResult<&Classes> {
+    CLASSES.get_or_try_init(py, || {
+        let make = |name: &str, bases: Bound<'_, PyTuple>, doc: &str| -> PyResult<Py<PyType>> {
+            let ns = PyDict::new(py);
+            // Re-exported from the package, where users meet them (and pickle finds them).
+            ns.set_item("__module__", "colavgym")?;
+            ns.set_item("__doc__", doc)?;
+            let ty = py.get_type::<PyType>().call1((name, bases, ns))?;
+            Ok(ty.cast_into::<PyType>()?.unbind())
+        };
+        let exception = py.get_type::<pyo3::exceptions::PyException>();
+        let value_error = py.get_type::<pyo3::exceptions::PyValueError>();
+        let colav = make(
+            "ColavError",
+            PyTuple::new(py, [exception])?,
+            "Base class of every error colavgym raises.",
+        )?;
+        let invalid_input = make(
+            "InvalidInputError",
+            PyTuple::new(py, [colav.bind(py).clone(), value_error])?,
+            "An invalid value passed at run time (actions, seeds, reset mask, arguments); \
+             also a ValueError.",
+        )?;
+        let config = make(
+            "ConfigError",
+            PyTuple::new(py, [invalid_input.bind(py).clone()])?,
+            "An invalid configuration, scenario file or sampler parameter.",
+        )?;
+        Ok(Classes {
+            colav,
+            invalid_input,
+            config,
+        })
+    })
+}
+
+/// Runs `f`, turning a panic into a `ColavError` that says what was running.
+pub fn guard<T>(what: &str, f: impl FnOnce() -> T) -> Result<T> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
+        Error::internal(format!(
+            "internal error in {what}: {} (a bug in colavgym; please report it). The \
+             batch may be inconsistent: call reset() before stepping again",
+            panic_message(payload.as_ref())
+        ))
+    })
+}
+
+/// The text of a panic payload.
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "a panic without a message".to_owned()
+    }
+}
+
+/// Adds the classes to `m`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let c = classes(py)?;
+    m.add("ColavError", c.colav.bind(py))?;
+    m.add("InvalidInputError", c.invalid_input.bind(py))?;
+    m.add("ConfigError", c.config.bind(py))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vec_env_errors_map_to_their_class() {
+        let e: Error = VecEnvError::ActionNotFinite {
+            env: 3,
+            component: 1,
+            value: f32::NAN,
+        }
+        .into();
+        assert_eq!(e.kind, Kind::InvalidInput);
+        assert!(e.message.contains("env 3") && e.message.contains("component 1"));
+        let e: Error = VecEnvError::ThreadPool(4).into();
+        assert_eq!(e.kind, Kind::Colav);
+        let e: Error = VecEnvError::Config(EnvConfigError::Invalid {
+            field: "dt".into(),
+            message: "bad".into(),
+            expected: "good".into(),
+        })
+        .into();
+        assert_eq!(e.kind, Kind::Config);
+    }
+
+    #[test]
+    fn a_panic_becomes_an_internal_error() {
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let e = guard("step", || panic!("boom {}", 1)).unwrap_err();
+        std::panic::set_hook(prev);
+        assert_eq!(e.kind, Kind::Colav);
+        assert!(
+            e.message.contains("step") && e.message.contains("boom 1"),
+            "{}",
+            e.message
+        );
+    }
+}

@@ -1,0 +1,548 @@
+//! One scenario file run to its end, recorded physics step by physics step, for the CLI's
+//! `run` and `reproduce` and their figures; and the thesis reproduction set of
+//! `colav_baselines::reproduction`.
+//!
+//! [`NativeRun`] owns the config (defaults, the scenario's `[config]`, then the caller's
+//! overrides), an [`Episode`] seeded with `episode_rng(seed, 0, 0)` (the first episode of
+//! env 0, exactly what `NativeVecEnv(1, scenarios=[file]).reset(seed=seed)` runs) and the
+//! reference policy tuned by the scenario's `[policy]` table. Whatever policy acts, the
+//! reference policy's mode machine advances only in `reference_action()`, so a caller that
+//! wants the `mode` column calls it once per agent step (the CLI always does).
+
+use std::path::PathBuf;
+
+use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::policy::CaaNsbPolicy;
+use colav_baselines::reproduction::{self as repro, ReproResult};
+use colav_env::config::EnvConfig;
+use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
+use colav_env::guidance::nsb::formation_error_p;
+use colav_env::scenario::ScenarioSpec;
+use numpy::PyUntypedArrayMethods;
+use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert::{array2, table, table_to_dict, type_name};
+use crate::errors::{guard, Error};
+use crate::state::mode_name;
+use crate::{build_config, level_name, ACTION_LEVELS};
+
+/// Columns of a trajectory row before the obstacles (the CLI's documented header).
+pub const LEADING_COLUMNS: [&str; 16] = [
+    "t", "x1", "y1", "psi1", "u1", "v1", "r1", "x2", "y2", "psi2", "u2", "v2", "r2", "xb", "yb",
+    "mode",
+];
+
+/// Columns of a trajectory row after the obstacles: the path errors of the barycenter
+/// (6.23) and the formation error σ̃_f^p (6.20), all in metres.
+pub const ERROR_COLUMNS: [&str; 4] = [
+    "along_track",
+    "cross_track",
+    "formation_along",
+    "formation_cross",
+];
+
+/// One scenario run step by step, recording every physics step.
+#[pyclass(module = "colavgym._native")]
+pub struct NativeRun {
+    cfg: EnvConfig,
+    spec: ScenarioSpec,
+    file: String,
+    seed: u64,
+    episode: Episode,
+    policy: CaaNsbPolicy,
+    action: Vec<f32>,
+    rows: Vec<f64>,
+    max_mode: Mode,
+}
+
+/// The columns of a trajectory row with `m` obstacles.
+fn columns(m: usize) -> Vec<String> {
+    let mut c: Vec<String> = LEADING_COLUMNS.iter().map(|s| (*s).to_owned()).collect();
+    for j in 1..=m {
+        c.push(format!("ox{j}"));
+        c.push(format!("oy{j}"));
+    }
+    c.extend(ERROR_COLUMNS.iter().map(|s| (*s).to_owned()));
+    c
+}
+
+/// Appends the row of the current state of `ep` to `rows` (vessel 2 and the formation
+/// error NaN for one vessel).
+fn push_row(rows: &mut Vec<f64>, cfg: &EnvConfig, ep: &Episode, mode: Mode) {
+    rows.push(ep.time());
+    let n = ep.num_vessels();
+    for i in 0..2 {
+        match ep.usvs().get(i).filter(|_| i < n) {
+            Some(u) => {
+                let s = &u.state;
+                rows.extend_from_slice(&[s.x, s.y, s.psi, s.u, s.v, s.r]);
+            }
+            None => rows.extend_from_slice(&[f64::NAN; 6]),
+        }
+    }
+    let p_b = ep.barycenter();
+    rows.extend_from_slice(&[p_b.x, p_b.y, f64::from(mode.code())]);
+    for o in ep.obstacles() {
+        rows.extend_from_slice(&[o.x, o.y]);
+    }
+    let e = ep.guidance_view().errors;
+    rows.extend_from_slice(&[e.x, e.y]);
+    if n == 2 {
+        let (p1, p2) = (ep.usvs()[0].state.position(), ep.usvs()[1].state.position());
+        let f = formation_error_p(&cfg.nsb, &p1, &p2, ep.formation_angle());
+        rows.extend_from_slice(&[f.x, f.y]);
+    } else {
+        rows.extend_from_slice(&[f64::NAN; 2]);
+    }
+}
+
+/// Copies a float32 action of shape `(dim,)` into `out`, checking type, shape, dtype and
+/// finiteness first.
+fn copy_action(obj: &Bound<'_, PyAny>, dim: usize, out: &mut [f32]) -> crate::errors::Result<()> {
+    let arr = obj.cast::<PyUntypedArray>().map_err(|_| {
+        Error::invalid(format!(
+            "action must be a numpy.ndarray of dtype float32 and shape ({dim},), got a {}",
+            type_name(obj)
+        ))
+    })?;
+    if arr.shape() != [dim] {
+        let got: Vec<String> = arr.shape().iter().map(|s| s.to_string()).collect();
+        let got = match got.len() {
+            1 => format!("({},)", got[0]),
+            _ => format!("({})", got.join(", ")),
+        };
+        return Err(Error::invalid(format!(
+            "action has shape {got}, expected ({dim},) (the action components)"
+        )));
+    }
+    if !arr.dtype().is_equiv_to(&numpy::dtype::<f32>(obj.py())) {
+        return Err(Error::invalid(format!(
+            "action has dtype {}, expected float32",
+            arr.dtype()
+        )));
+    }
+    let typed = obj
+        .cast::<PyArray1<f32>>()
+        .map_err(|_| Error::invalid("action must be a float32 numpy array"))?;
+    for (i, (o, v)) in out
+        .iter_mut()
+        .zip(typed.readonly().as_array().iter())
+        .enumerate()
+    {
+        if !v.is_finite() {
+            return Err(Error::invalid(format!(
+                "action component {i} is {v} (expected a finite number in [-1, 1])"
+            )));
+        }
+        *o = *v;
+    }
+    Ok(())
+}
+
+/// A float that is `None` in Python when it does not apply.
+fn opt(apply: bool, v: f64) -> Option<f64> {
+    apply.then_some(v)
+}
+
+#[pymethods]
+impl NativeRun {
+    /// Scenario file `scenario` under the defaults, its `[config]`, then `config`
+    /// (EnvConfig overrides, a dict or TOML text) and `action_level`; the episode's RNG is
+    /// `episode_rng(seed, 0, 0)`, the reference policy is tuned by the file's `[policy]`.
+    #[new]
+    #[pyo3(signature = (scenario, *, action_level=None, seed=0, config=None))]
+    fn new(
+        scenario: PathBuf,
+        action_level: Option<&str>,
+        seed: u64,
+        config: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let file = scenario.display().to_string();
+        let spec = ScenarioSpec::from_file(&scenario).map_err(Error::from)?;
+        let mut overrides = match config {
+            Some(c) if !c.is_none() => table(c, "config")?,
+            _ => toml::Table::new(),
+        };
+        if let Some(level) = action_level {
+            if !ACTION_LEVELS.contains(&level) {
+                return Err(Error::config(format!(
+                    "action_level = {level:?} is not a level (expected one of {})",
+                    ACTION_LEVELS.map(|l| format!("{l:?}")).join(", ")
+                ))
+                .into());
+            }
+            overrides.insert("action_level".into(), level.into());
+        }
+        let cfg = build_config(
+            spec.num_vessels,
+            &overrides,
+            &[(file.clone(), spec.clone())],
+        )?;
+        let params = CaaParams::from_table(&spec.policy)
+            .map_err(|e| Error::config(format!("{file}: {e}")))?;
+        let (episode, policy) = guard("NativeRun()", || {
+            let ep = Episode::new(&cfg, &spec, colav_env::episode_rng(seed, 0, 0))?;
+            let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
+            Ok::<_, colav_env::ConfigError>((ep, policy))
+        })?
+        .map_err(|e| Error::config(format!("{file}: {e}")))?;
+        Ok(Self {
+            action: vec![0.0; action_dim(cfg.action_level, spec.num_vessels)],
+            rows: Vec::new(),
+            max_mode: Mode::PathFollowing,
+            cfg,
+            spec,
+            file,
+            seed,
+            episode,
+            policy,
+        })
+    }
+
+    /// The observation of the current state, float32 `(observation_dim,)`.
+    fn observe<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let mut obs = vec![0f32; observation_dim(&self.cfg)];
+        self.episode.observe(&self.cfg, &mut obs);
+        PyArray1::from_vec(py, obs)
+    }
+
+    /// The reference policy's action for the current state, float32 `(action_dim,)`.
+    /// It advances the policy's mode machine, which is what the `mode` column records:
+    /// call it once per agent step, whichever policy acts.
+    fn reference_action<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let mut out = vec![0f32; self.action.len()];
+        let (policy, cfg, ep) = (&mut self.policy, &self.cfg, &self.episode);
+        guard("reference_action", || policy.act(cfg, ep, &mut out))?;
+        if self.policy.mode().code() > self.max_mode.code() {
+            self.max_mode = self.policy.mode();
+        }
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// One agent step with `action` (float32 `(action_dim,)`, finite; clipped to
+    /// [-1, 1]). Returns `(reward, terminated, truncated, rows)`: `rows` is float64
+    /// `(physics steps, len(columns()))`, one row per physics step of this agent step.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: &Bound<'py, PyAny>,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyArray2<f64>>)> {
+        copy_action(action, self.action.len(), &mut self.action)?;
+        if self.episode.is_done() {
+            return Err(Error::invalid(format!(
+                "the episode of {} has ended at t = {:.1} s ({}); make a new NativeRun to run it again",
+                self.file,
+                self.episode.time(),
+                if self.episode.terminated() { "terminated" } else { "truncated" }
+            ))
+            .into());
+        }
+        let width = columns(self.episode.obstacles().len()).len();
+        let mode = self.policy.mode();
+        let (ep, cfg, act, rows) = (&mut self.episode, &self.cfg, &self.action, &mut self.rows);
+        rows.clear();
+        let out = guard("step", || {
+            ep.step_observed(cfg, act, |e| push_row(rows, cfg, e, mode))
+        })?;
+        let k = self.rows.len() / width;
+        Ok((
+            out.reward,
+            out.terminated,
+            out.truncated,
+            array2(py, &self.rows, k, width)?,
+        ))
+    }
+
+    /// The episode metrics so far (final once it is done): every `EpisodeMetrics` field,
+    /// the collision kind and situation by name, `success`, and the reference policy's
+    /// `time_in_ca_mode` and `max_mode`. Two-vessel quantities are `None` for one vessel;
+    /// distances without obstacles are `inf`.
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let ep = &self.episode;
+        let m = ep.metrics();
+        let two = ep.num_vessels() == 2;
+        let d = PyDict::new(py);
+        d.set_item("scenario", &self.spec.name)?;
+        d.set_item("seed", self.seed)?;
+        d.set_item("action_level", level_name(self.cfg.action_level))?;
+        d.set_item("num_vessels", ep.num_vessels())?;
+        d.set_item("success", m.success())?;
+        d.set_item("terminated", ep.terminated())?;
+        d.set_item("truncated", ep.truncated())?;
+        d.set_item("collision", m.collision.name())?;
+        let (vessel, obstacle) = match m.collision {
+            Collision::Hull { vessel, obstacle } => (Some(vessel), Some(obstacle)),
+            Collision::Sweep { obstacle } => (None, Some(obstacle)),
+            _ => (None, None),
+        };
+        d.set_item("collision_vessel", vessel)?;
+        d.set_item("collision_obstacle", obstacle)?;
+        d.set_item("situation", m.first_situation.name())?;
+        let situations: Vec<&str> = ep.situations().iter().map(|s| s.name()).collect();
+        d.set_item("situations", PyList::new(py, situations)?)?;
+        d.set_item("return", m.episode_return)?;
+        d.set_item("agent_steps", m.agent_steps)?;
+        d.set_item("time", m.time)?;
+        d.set_item("time_to_goal", m.time_to_goal)?;
+        d.set_item("progress", m.progress)?;
+        d.set_item("min_barycenter_obstacle", m.min_barycenter_obstacle)?;
+        d.set_item("min_vessel_obstacle", m.min_vessel_obstacle)?;
+        d.set_item("min_sweep_obstacle", opt(two, m.min_sweep_obstacle))?;
+        d.set_item("cross_track_rms", m.cross_track_rms())?;
+        d.set_item("cross_track_max", m.cross_track_max)?;
+        d.set_item("formation_rms", opt(two, m.formation_rms()))?;
+        d.set_item("formation_max", opt(two, m.formation_max))?;
+        d.set_item("inter_vessel_min", opt(two, m.inter_vessel_min))?;
+        d.set_item("inter_vessel_max", opt(two, m.inter_vessel_max))?;
+        d.set_item("min_turn_radius", m.min_turn_radius)?;
+        d.set_item("max_yaw_rate", m.max_yaw_rate)?;
+        d.set_item("sweep_violation_time", m.sweep_violation_time)?;
+        d.set_item("colregs_violation_time", m.colregs_violation_time)?;
+        d.set_item("speed_mean", m.speed_mean())?;
+        d.set_item("speed_std", m.speed_std())?;
+        d.set_item("time_in_ca_mode", self.policy.time_in_ca_mode())?;
+        d.set_item("max_mode", self.max_mode.code())?;
+        Ok(d)
+    }
+
+    /// Names of the columns of the rows `step` returns: `t, x1, y1, psi1, u1, v1, r1, x2,
+    /// y2, psi2, u2, v2, r2, xb, yb, mode`, then `ox{j}, oy{j}` per obstacle (j from 1),
+    /// then `along_track, cross_track, formation_along, formation_cross`. NED metres,
+    /// radians, m/s and rad/s; vessel 2 and the formation error are NaN for one vessel.
+    fn columns(&self) -> Vec<String> {
+        columns(self.episode.obstacles().len())
+    }
+
+    /// The config in use, as a nested dict (every field).
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        table_to_dict(py, &self.cfg.to_table())
+    }
+
+    /// Scenario name (its file name's stem when it has none).
+    #[getter]
+    fn name(&self) -> String {
+        if self.spec.name.is_empty() {
+            std::path::Path::new(&self.file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        } else {
+            self.spec.name.clone()
+        }
+    }
+    /// Scenario description.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.spec.description
+    }
+    /// The scenario file.
+    #[getter]
+    fn file(&self) -> &str {
+        &self.file
+    }
+    /// The seed of the episode's RNG.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// Waypoints of the barycenter path, `(k, 2)` float64 `[north, east]` [m].
+    #[getter]
+    fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let w: Vec<f64> = self.spec.path.waypoints.iter().flatten().copied().collect();
+        array2(py, &w, self.spec.path.waypoints.len(), 2)
+    }
+    /// Obstacle radii R_o [m], in scenario order.
+    #[getter]
+    fn obstacle_radii(&self) -> Vec<f64> {
+        self.episode.obstacles().iter().map(|o| o.radius).collect()
+    }
+    /// Collision-avoidance range d_ca [m] of the reference policy.
+    #[getter]
+    fn d_ca(&self) -> f64 {
+        self.policy.params().d_ca
+    }
+    /// Hull radius of each vessel [m].
+    #[getter]
+    fn vessel_radius(&self) -> f64 {
+        self.cfg.vessel_radius
+    }
+    /// Number of vessels (1 or 2).
+    #[getter]
+    fn num_vessels(&self) -> usize {
+        self.episode.num_vessels()
+    }
+    /// Number of obstacles.
+    #[getter]
+    fn num_obstacles(&self) -> usize {
+        self.episode.obstacles().len()
+    }
+    /// Observation entries.
+    #[getter]
+    fn observation_dim(&self) -> usize {
+        observation_dim(&self.cfg)
+    }
+    /// Action components.
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.action.len()
+    }
+    /// "guidance", "vessel" or "actuator".
+    #[getter]
+    fn action_level(&self) -> &'static str {
+        level_name(self.cfg.action_level)
+    }
+    /// Physics step [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.cfg.dt
+    }
+    /// Physics steps per agent step.
+    #[getter]
+    fn substeps(&self) -> usize {
+        self.cfg.substeps()
+    }
+    /// Elapsed time [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.episode.time()
+    }
+    /// Scenario duration [s].
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.episode.duration()
+    }
+    /// The reference policy's mode, 0/1/2, as of the last `reference_action()`.
+    #[getter]
+    fn mode(&self) -> u8 {
+        self.policy.mode().code()
+    }
+    /// The mode's name.
+    #[getter]
+    fn mode_name(&self) -> &'static str {
+        mode_name(self.policy.mode())
+    }
+    /// The episode has ended (terminated or truncated).
+    #[getter]
+    fn done(&self) -> bool {
+        self.episode.is_done()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "NativeRun({:?}, action_level={:?}, seed={}, t={:.1})",
+            self.file,
+            self.action_level(),
+            self.seed,
+            self.episode.time()
+        )
+    }
+}
+
+/// The scenario files of `dir` (`*.toml`, in file-name order), parsed.
+fn scenario_files(dir: &std::path::Path) -> colav_env::Result<Vec<(PathBuf, ScenarioSpec)>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| colav_env::ConfigError::Invalid {
+            field: dir.display().to_string(),
+            message: e.to_string(),
+            expected: "a folder of scenario files (*.toml)".into(),
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| ScenarioSpec::from_file(&p).map(|s| (p, s)))
+        .collect()
+}
+
+/// One reproduction result as a dict (the columns of the table, and the per-agent-step
+/// samples as arrays).
+fn result_dict<'py>(
+    py: Python<'py>,
+    file: &std::path::Path,
+    r: &ReproResult,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("file", file.display().to_string())?;
+    d.set_item("name", &r.name)?;
+    d.set_item("thesis", repro::thesis_reported(&r.name))?;
+    d.set_item("min_distance", r.min_distance)?;
+    d.set_item("class", r.class())?;
+    d.set_item("turn", r.turn())?;
+    d.set_item("max_mode", r.max_mode.code())?;
+    d.set_item("min_turn_radius", r.min_turn_radius)?;
+    d.set_item("cross_track_max", r.cross_track_max)?;
+    d.set_item("cross_track_final", r.cross_track_final)?;
+    d.set_item("formation_max", r.formation_max)?;
+    d.set_item("collision", r.collision.name())?;
+    d.set_item("max_entries", r.max_entries)?;
+    d.set_item("time", r.time)?;
+    d.set_item("note", repro::difference_note(&r.name))?;
+    let col = |f: fn(&repro::Sample) -> f64| -> Vec<f64> { r.samples.iter().map(f).collect() };
+    let samples = PyDict::new(py);
+    samples.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;
+    samples.set_item("xb", PyArray1::from_vec(py, col(|s| s.barycenter[0])))?;
+    samples.set_item("yb", PyArray1::from_vec(py, col(|s| s.barycenter[1])))?;
+    samples.set_item(
+        "obstacle_distance",
+        PyArray1::from_vec(py, col(|s| s.obstacle_distance)),
+    )?;
+    samples.set_item(
+        "cross_track",
+        PyArray1::from_vec(py, col(|s| s.cross_track)),
+    )?;
+    samples.set_item("mode", PyArray1::from_vec(py, col(|s| f64::from(s.mode))))?;
+    d.set_item("samples", samples)?;
+    Ok(d)
+}
+
+/// The folder of the thesis reproduction scenario files (in the source tree).
+#[pyfunction]
+pub fn thesis_scenario_dir() -> String {
+    repro::thesis_scenario_dir().display().to_string()
+}
+
+/// Runs the thesis reproduction set (`colav_baselines::repro::run` on every
+/// `*.toml` of `scenario_dir`, default the thesis folder, under the default config) and
+/// returns `(document, results)`: the Markdown of docs/reproduction.md and one dict per
+/// scenario (file, name, table columns, difference note, per-agent-step samples).
+#[pyfunction]
+#[pyo3(signature = (scenario_dir=None))]
+pub fn reproduction<'py>(
+    py: Python<'py>,
+    scenario_dir: Option<PathBuf>,
+) -> PyResult<(String, Vec<Bound<'py, PyDict>>)> {
+    let runs = py
+        .detach(|| {
+            guard("reproduction", || {
+                let specs = match &scenario_dir {
+                    Some(dir) => scenario_files(dir)?,
+                    None => repro::thesis_scenarios()?,
+                };
+                let base = EnvConfig::default();
+                let mut out = Vec::with_capacity(specs.len());
+                for (path, spec) in specs {
+                    let r =
+                        repro::run(&base, &spec).map_err(|e| colav_env::ConfigError::Invalid {
+                            field: path.display().to_string(),
+                            message: e.to_string(),
+                            expected: "a runnable reproduction scenario".into(),
+                        })?;
+                    out.push((path, r));
+                }
+                Ok::<_, colav_env::ConfigError>(out)
+            })
+        })?
+        .map_err(Error::from)?;
+    let (paths, results): (Vec<PathBuf>, Vec<ReproResult>) = runs.into_iter().unzip();
+    let doc = repro::document(&results);
+    let dicts = paths
+        .iter()
+        .zip(&results)
+        .map(|(p, r)| result_dict(py, p, r))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok((doc, dicts))
+}

@@ -1,0 +1,325 @@
+"""``colavgym bench`` and ``colavgym throughput``.
+
+Contracts: every policy runs the same encounters — encounter j is the first episode of
+an env seeded S + j, whatever ``--num-envs`` and ``--num-threads`` — and exactly N of
+them; bad input is an error naming the culprit with nothing written; the statistics
+(Wilson interval, McNemar test) are the textbook ones.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import colavgym
+import gymnasium as gym
+import numpy as np
+import pytest
+from colavgym import _native, bench, throughput
+from conftest import THESIS_DIR
+
+EPISODES = 24
+
+
+@pytest.fixture(scope="module")
+def small() -> bench.BenchResult:
+    return bench.run(
+        ["baseline", "zero", "random"],
+        suite="colregs",
+        episodes=EPISODES,
+        num_envs=6,
+        seed=7,
+        num_threads=1,
+        progress=False,
+    )
+
+
+def stats_equal(a: dict, b: dict) -> bool:
+    return all(np.array_equal(a[n], b[n], equal_nan=True) for n in _native.STAT_NAMES)
+
+
+def test_exactly_n_episodes_per_policy(small: bench.BenchResult) -> None:
+    for run in small.runs:
+        assert all(len(v) == EPISODES for v in run.stats.values())
+        assert np.isfinite(run.stats["length"]).all()
+        assert (run.stats["length"] > 0).all()
+
+
+def test_encounter_j_is_the_single_env_reset_with_seed_s_plus_j(
+    small: bench.BenchResult,
+) -> None:
+    baseline = small.runs[0].stats
+    for j in (0, 5, 23):
+        env = gym.make("colavgym/Formation-v0", suite=list(bench.COLREGS_KINDS))
+        env.reset(seed=7 + j)
+        done, info = False, {}
+        while not done:
+            _obs, _r, term, trunc, info = env.step(env.unwrapped.reference_action())
+            done = term or trunc
+        for name, value in info["metrics"].items():
+            assert baseline[name][j] == value or (
+                math.isnan(value) and math.isnan(baseline[name][j])
+            ), name
+        env.close()
+
+
+def test_results_do_not_depend_on_num_envs_or_threads(
+    small: bench.BenchResult,
+) -> None:
+    other = bench.run(
+        ["baseline", "zero"],
+        suite="colregs",
+        episodes=EPISODES,
+        num_envs=EPISODES + 5,
+        seed=7,
+        num_threads=2,
+        progress=False,
+    )
+    assert stats_equal(small.runs[0].stats, other.runs[0].stats)
+    assert stats_equal(small.runs[1].stats, other.runs[1].stats)
+
+
+def test_a_reference_taking_policy_with_zero_residual_is_the_baseline(
+    small: bench.BenchResult,
+) -> None:
+    def residual(obs: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        return reference
+
+    res = bench.run(
+        [residual],
+        suite="colregs",
+        episodes=EPISODES,
+        num_envs=6,
+        seed=7,
+        num_threads=1,
+        progress=False,
+    )
+    assert res.runs[0].name == "residual"
+    assert stats_equal(small.runs[0].stats, res.runs[0].stats)
+
+
+def test_summary_figures_follow_the_episodes(small: bench.BenchResult) -> None:
+    s = small.summary
+    assert s["complete"] and s["episodes"] == EPISODES
+    for run in small.runs:
+        fig = s["policies"][run.name]
+        hits = int((run.stats["collision"] > 0).sum())
+        assert fig["collision"]["count"] == hits
+        assert fig["collision"]["rate"] == pytest.approx(hits / EPISODES)
+        lo, hi = fig["collision"]["ci95"]
+        assert lo <= fig["collision"]["rate"] <= hi
+        classes = fig["colregs"]["by_situation"]
+        assert sum(v["episodes"] for v in classes.values()) <= EPISODES
+    assert set(s["paired"]) == {"zero", "random"}
+    table = small.table()
+    for label in (
+        "collision rate [95% CI]",
+        "clearance p50 [m]",
+        "success rate",
+        "cross-track RMS",
+        "formation RMS error",
+        "turn radius <",
+        "distance outside [30, 50] m",
+        "COLREGs score",
+        "time to goal",
+    ):
+        assert label in table
+    assert table.splitlines()[2].split() == ["baseline", "zero", "random"]
+
+
+def test_missing_statistics_are_reported_not_invented() -> None:
+    n = 5
+    stats = {name: np.zeros(n) for name in _native.STAT_NAMES}
+    stats.pop("colregs_score", None)
+    stats.pop("near_miss", None)
+    fig = bench.summarize(stats, colavgym.default_config(2), 2)
+    assert fig["near_miss"] is None
+    assert fig["colregs"]["all"]["score"] is None
+
+
+def test_wilson_interval_closed_form() -> None:
+    z = bench.Z95
+    p, lo, hi = bench.wilson(0, 10)
+    assert (p, lo) == (0.0, 0.0)
+    assert hi == pytest.approx(z * z / (10 + z * z))
+    p, lo, hi = bench.wilson(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(1 - lo)
+    assert math.isnan(bench.wilson(0, 0)[0])
+
+
+def test_mcnemar_exact_p() -> None:
+    assert bench.mcnemar_p(0, 0) == 1.0
+    assert bench.mcnemar_p(3, 3) == 1.0
+    assert bench.mcnemar_p(0, 5) == pytest.approx(2 / 32)
+    assert bench.mcnemar_p(1, 9) == pytest.approx(2 * 11 / 1024)
+
+
+# ------------------------------------------------------------------ the command
+
+
+def test_command_writes_the_table_csv_json_and_plots(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "bench"
+    code = bench.main(
+        [
+            "--policy",
+            "baseline",
+            "--policy",
+            "zero",
+            "--suite",
+            "traffic",
+            "--episodes",
+            "6",
+            "--num-envs",
+            "4",
+            "--out",
+            str(out),
+        ]
+    )
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert "collision rate [95% CI]" in captured.out
+    assert "episodes" in captured.err  # the progress bar
+    assert sorted(os.listdir(out)) == sorted(bench.OUTPUT_FILES)
+    lines = (out / "episodes.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[:5] == ["policy", "encounter", "seed", "scenario", "situation_name"]
+    assert set(_native.STAT_NAMES) <= set(header)
+    assert len(lines) == 1 + 2 * 6
+    assert lines[1].startswith("baseline,0,0,traffic,")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] and list(summary["policies"]) == ["baseline", "zero"]
+    assert not [p for p in tmp_path.iterdir() if "incomplete" in p.name]
+
+
+def test_thesis_suite_runs_every_file_once(tmp_path: Path) -> None:
+    res = bench.run(
+        ["baseline"], suite="thesis", scenario_dir=THESIS_DIR, progress=False
+    )
+    files = sorted(THESIS_DIR.glob("*.toml"))
+    assert res.summary["episodes"] == len(files) == len(res.suite.files)
+    assert res.suite.names[0] == "ideal_static"
+    res.write(tmp_path / "t", plots=False)
+    rows = (tmp_path / "t" / "episodes.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[3] for r in rows] == res.suite.names
+
+
+def test_file_glob_suite(tmp_path: Path) -> None:
+    res = bench.run(
+        ["zero"],
+        suite=str(THESIS_DIR / "0[23]_*.toml"),
+        episodes=4,
+        progress=False,
+    )
+    assert [Path(f).name for f in res.suite.files] == [
+        "02_ros_static.toml",
+        "03_give_way.toml",
+    ]
+    # Encounter j runs file j mod 2: the deterministic files repeat exactly.
+    st = res.runs[0].stats
+    assert st["min_barycenter_obstacle"][0] == st["min_barycenter_obstacle"][2]
+    assert st["min_barycenter_obstacle"][1] == st["min_barycenter_obstacle"][3]
+
+
+def write_module(tmp_path: Path, name: str, body: str) -> str:
+    (tmp_path / f"{name}.py").write_text("import numpy as np\n\n" + body)
+    return str(tmp_path / f"{name}.py")
+
+
+@pytest.mark.parametrize(
+    ("argv", "culprit"),
+    [
+        (["--policy", "no_such_module_xyz:act"], "no_such_module_xyz"),
+        (["--policy", "bogus"], "bogus"),
+        (["--policy", "baseline", "--policy", "baseline"], "more than once"),
+        (["--policy", "zero", "--suite", "nowhere/*.toml"], "nowhere/*.toml"),
+        (["--policy", "zero", "--episodes", "0"], "--episodes 0"),
+        (["--policy", "zero", "--episodes", "-3"], "--episodes -3"),
+        (["--policy", "zero", "--num-envs", "0"], "--num-envs 0"),
+        (
+            ["--policy", "zero", "--env", "colavgym/SingleUSV-v0", "--suite", "thesis"],
+            "vessel",
+        ),
+    ],
+)
+def test_bad_input_names_the_culprit_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], culprit: str
+) -> None:
+    out = tmp_path / "out"
+    assert bench.main([*argv, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert culprit in err and "error" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("body", "culprit"),
+    [
+        ("def act(obs):\n    return np.zeros((obs.shape[0], 3))\n", "shape"),
+        (
+            "def act(obs):\n    a = np.zeros((obs.shape[0], 2))\n"
+            + "    a[1, 1] = np.nan\n    return a\n",
+            "non-finite",
+        ),
+        ("def act(obs):\n    raise RuntimeError('boom')\n", "boom"),
+    ],
+)
+def test_a_failing_policy_leaves_earlier_output_untouched(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], body: str, culprit: str
+) -> None:
+    path = write_module(tmp_path, "badpolicy", body)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text('{"earlier": true}')
+    argv = ["--policy", "zero", "--policy", f"{path}:act", "--episodes", "4"]
+    assert bench.main([*argv, "--num-envs", "2", "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert culprit in err and "badpolicy.py:act" in err and "nothing written" in err
+    assert os.listdir(out) == ["summary.json"]
+    assert json.loads((out / "summary.json").read_text()) == {"earlier": True}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["badpolicy.py", "out"]
+
+
+def test_progress_bar_is_plain_text() -> None:
+    import io
+
+    buf = io.StringIO()
+    bar = bench.Progress(20, "baseline", buf)
+    for _ in range(20):
+        bar.update(1)
+    bar.close()
+    lines = buf.getvalue().splitlines()
+    assert len(lines) == 10 and lines[-1].startswith("baseline [")
+    assert "20/20 episodes 100%" in lines[-1]
+
+
+# ----------------------------------------------------------------- throughput
+
+
+def test_throughput_measures_every_row_and_the_ratios() -> None:
+    result = throughput.run(
+        native_envs=[8], sync_envs=4, numpy_envs=8, seconds=0.05, num_threads=1
+    )
+    names = [r["name"] for r in result["rows"]]
+    assert any(n.startswith("native") for n in names)
+    assert any("SyncVectorEnv" in n for n in names)
+    assert any(n.startswith("numpy") for n in names)
+    assert any(n.startswith("Rust plant") for n in names)
+    assert set(result["ratios"]) == {
+        "native_vs_sync",
+        "native_vs_numpy",
+        "rust_plant_vs_numpy",
+    }
+    assert all(r["physics_steps_per_s"] > 0 for r in result["rows"])
+    table = throughput.format_table(result)
+    assert "target ≥ 30×" in table and "target ≥ 10×" in table
+
+
+def test_throughput_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:
+    assert throughput.main(["--sync-envs", "-1"]) == 2
+    assert "--sync-envs -1" in capsys.readouterr().err
+    assert throughput.main(["--numpy-plant", "/no/such/file.py"]) == 2
+    assert "/no/such/file.py" in capsys.readouterr().err

@@ -1,0 +1,66 @@
+"""rgb_array rendering: shape, dtype, content and cost."""
+
+from __future__ import annotations
+
+import time
+
+import gymnasium as gym
+import numpy as np
+from colavgym.render import MODE_COLOURS, OBSTACLE, SWEEP, render_frame
+from conftest import THESIS_DIR
+
+
+def test_single_env_render(env_id: str) -> None:
+    env = gym.make(env_id, render_mode="rgb_array", render_size=(320, 240))
+    env.reset(seed=0)
+    frame = env.render()
+    assert isinstance(frame, np.ndarray)
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    env.step(env.action_space.sample())
+    assert env.render().shape == (240, 320, 3)
+
+
+def test_vector_env_render() -> None:
+    vec = gym.make_vec("colavgym/SingleUSV-v0", num_envs=3, render_mode="rgb_array")
+    vec.reset(seed=0)
+    frames = vec.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    assert all(f.shape == (400, 400, 3) and f.dtype == np.uint8 for f in frames)
+
+
+def test_frame_shows_sweep_obstacle_cone_and_mode() -> None:
+    env = gym.make(
+        "colavgym/Formation-v0",
+        scenario=THESIS_DIR / "03_give_way.toml",
+        render_mode="rgb_array",
+    )
+    env.reset(seed=0)
+    state = env.unwrapped.episode_state()
+    while state["mode"] == 0 and state["time"] < 300:
+        env.step(env.unwrapped.reference_action())
+        state = env.unwrapped.episode_state()
+    assert state["mode"] == 1 and state["vision_cones"][0, 4] == 1.0
+    frame = env.render()
+    colours = {tuple(c) for c in frame.reshape(-1, 3)}
+    assert SWEEP in colours and OBSTACLE in colours
+    assert tuple(frame[0, 0]) == MODE_COLOURS[1]
+    assert len(colours) > 8
+
+
+def test_render_is_fast() -> None:
+    env = gym.make("colavgym/Formation-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    state = env.unwrapped.episode_state()
+    t0 = time.perf_counter()
+    for _ in range(20):
+        render_frame(state)
+    assert (time.perf_counter() - t0) / 20 < 0.05
+
+
+def test_render_without_mode_warns_and_returns_none() -> None:
+    import pytest
+
+    env = gym.make("colavgym/Formation-v0")
+    env.reset(seed=0)
+    with pytest.warns(UserWarning):
+        assert env.render() is None
