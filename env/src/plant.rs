@@ -232,7 +232,9 @@ mod tests {
         // reference has none (ζ = 1, rate-limited) and the loop's phase margin is ~60°, so
         // the vessel passes the reference by well under a degree.
         let p = AutopilotParams::default();
-        let bound = std::f64::consts::FRAC_PI_2 / p.heading_rate_max + 5.5 / p.heading_ref.omega + 3.0 / p.k_f;
+        let bound = std::f64::consts::FRAC_PI_2 / p.heading_rate_max
+            + 5.5 / p.heading_ref.omega
+            + 3.0 / p.k_f;
         for step in [90f64.to_radians(), -90f64.to_radians()] {
             let (t, os) = heading_step(step);
             assert!(t <= bound, "settled after {t} s (bound {bound} s)");

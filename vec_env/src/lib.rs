@@ -43,7 +43,9 @@ pub enum VecEnvError {
     #[error(transparent)]
     Config(#[from] colav_env::ConfigError),
     /// The action batch has the wrong length.
-    #[error("action batch has {got} values, expected {expected} ({num_envs} envs × {dim} components)")]
+    #[error(
+        "action batch has {got} values, expected {expected} ({num_envs} envs × {dim} components)"
+    )]
     ActionLength {
         /// Values given.
         got: usize,
@@ -55,7 +57,9 @@ pub enum VecEnvError {
         dim: usize,
     },
     /// An action component is NaN or infinite.
-    #[error("action of env {env} component {component} is {value}, expected a finite number in [-1, 1]")]
+    #[error(
+        "action of env {env} component {component} is {value}, expected a finite number in [-1, 1]"
+    )]
     ActionNotFinite {
         /// Env index.
         env: usize,
@@ -205,7 +209,10 @@ impl VecEnv {
                     if s.num_vessels != cfg.num_vessels {
                         return Err(colav_env::ConfigError::Inconsistent {
                             fields: format!("scenario {:?}: num_vessels", s.name),
-                            reason: format!("{} vessels, but the config has {}", s.num_vessels, cfg.num_vessels),
+                            reason: format!(
+                                "{} vessels, but the config has {}",
+                                s.num_vessels, cfg.num_vessels
+                            ),
                         }
                         .into());
                     }
@@ -234,7 +241,10 @@ impl VecEnv {
                     // Sized for the largest scenario first, so that no later reset has to
                     // grow a buffer (no allocation per step, from the first step on).
                     reserve_for(list, &mut scenario);
-                    let widest = list.iter().max_by_key(|s| s.path.waypoints.len()).unwrap_or(&scenario);
+                    let widest = list
+                        .iter()
+                        .max_by_key(|s| s.path.waypoints.len())
+                        .unwrap_or(&scenario);
                     let mut episode = Episode::new(&cfg, widest, rng.clone())?;
                     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
                     episode.reset(&cfg, &scenario, rng)?;
@@ -273,7 +283,12 @@ impl VecEnv {
     /// Resets the envs selected by `mask` (all when `None`). Env `i` gets the seed
     /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given, else
     /// it continues its own episode sequence. Writes the observations.
-    pub fn reset(&mut self, seed: Option<u64>, seeds: Option<&[u64]>, mask: Option<&[bool]>) -> Result<()> {
+    pub fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<()> {
         let n = self.slots.len();
         if let Some(s) = seeds {
             if s.len() != n {
@@ -302,7 +317,12 @@ impl VecEnv {
             act_dim: self.act_dim,
         };
         let d = self.obs_dim;
-        for (i, (slot, obs)) in self.slots.iter_mut().zip(self.obs.chunks_mut(d)).enumerate() {
+        for (i, (slot, obs)) in self
+            .slots
+            .iter_mut()
+            .zip(self.obs.chunks_mut(d))
+            .enumerate()
+        {
             if mask.is_some_and(|m| !m[i]) {
                 continue;
             }
@@ -436,7 +456,10 @@ impl VecEnv {
         if n < SERIAL_BELOW || self.pool.current_num_threads() == 1 {
             run((&mut self.slots, out));
         } else {
-            let work = (self.slots.par_chunks_mut(chunk), out.par_chunks_mut(chunk * a));
+            let work = (
+                self.slots.par_chunks_mut(chunk),
+                out.par_chunks_mut(chunk * a),
+            );
             self.pool.install(|| work.into_par_iter().for_each(run));
         }
         Ok(())
@@ -514,7 +537,8 @@ impl VecEnv {
         std::mem::size_of::<Slot>()
             + s.episode.heap_bytes()
             + s.scenario.path.waypoints.capacity() * std::mem::size_of::<[f64; 2]>()
-            + s.scenario.obstacles.capacity() * std::mem::size_of::<colav_env::scenario::ObstacleSpec>()
+            + s.scenario.obstacles.capacity()
+                * std::mem::size_of::<colav_env::scenario::ObstacleSpec>()
             + s.policy.heap_bytes()
     }
 }
@@ -556,7 +580,11 @@ fn draw_scenario(
         }
         ScenarioSource::Fixed(list) => {
             use rand::Rng;
-            let k = if list.len() == 1 { 0 } else { rng.random_range(0..list.len()) };
+            let k = if list.len() == 1 {
+                0
+            } else {
+                rng.random_range(0..list.len())
+            };
             copy_scenario(&list[k], out);
             (rng, Some(k))
         }
@@ -596,8 +624,10 @@ fn copy_scenario(src: &ScenarioSpec, out: &mut ScenarioSpec) {
 /// obstacles), so [`copy_scenario`] never grows it.
 fn reserve_for(list: &[ScenarioSpec], out: &mut ScenarioSpec) {
     let most = |f: fn(&ScenarioSpec) -> usize| list.iter().map(f).max().unwrap_or(0);
-    out.name.reserve(most(|s| s.name.len()).saturating_sub(out.name.len()));
-    out.description.reserve(most(|s| s.description.len()).saturating_sub(out.description.len()));
+    out.name
+        .reserve(most(|s| s.name.len()).saturating_sub(out.name.len()));
+    out.description
+        .reserve(most(|s| s.description.len()).saturating_sub(out.description.len()));
     let w = &mut out.path.waypoints;
     w.reserve(most(|s| s.path.waypoints.len()).saturating_sub(w.len()));
     let o = &mut out.obstacles;
@@ -606,7 +636,13 @@ fn reserve_for(list: &[ScenarioSpec], out: &mut ScenarioSpec) {
 
 /// Starts the slot's next episode (its seed and episode index already set).
 fn restart(shared: &Shared<'_>, slot: &mut Slot) {
-    let (rng, k) = draw_scenario(shared.cfg, shared.source, slot.seed, slot.episode_index, &mut slot.scenario);
+    let (rng, k) = draw_scenario(
+        shared.cfg,
+        shared.source,
+        slot.seed,
+        slot.episode_index,
+        &mut slot.scenario,
+    );
     if let Some(k) = k {
         slot.policy.set_params(shared.policy_params[k]);
     }

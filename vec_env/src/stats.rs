@@ -109,7 +109,11 @@ pub fn write(row: &mut [f64], episode: &Episode, policy: &CaaNsbPolicy) {
         m.formation_max,
         m.min_turn_radius,
         m.max_yaw_rate,
-        if episode.num_vessels() == 2 { m.inter_vessel_min } else { 0.0 },
+        if episode.num_vessels() == 2 {
+            m.inter_vessel_min
+        } else {
+            0.0
+        },
         m.inter_vessel_max,
         m.time_to_goal.unwrap_or(-1.0),
         m.time,

@@ -211,7 +211,10 @@ pub fn autopilot_step(
     };
     ap.heading_ref.step_heading(&mut st.heading, psi_ref, dt);
     // Saturating reference model (Fossen 2011, 12.1.2): the towed sweep bounds the turn rate.
-    st.heading.x_dot = st.heading.x_dot.clamp(-ap.heading_rate_max, ap.heading_rate_max);
+    st.heading.x_dot = st
+        .heading
+        .x_dot
+        .clamp(-ap.heading_rate_max, ap.heading_rate_max);
     let r_ref = ap.heading_to_yaw_rate(s.psi, st.heading.x, st.heading.x_dot);
     ap.surge_ref.step(&mut st.surge, u_ref, dt);
     ap.yaw_rate_ref.step(&mut st.yaw_rate, r_ref, dt);
