@@ -693,7 +693,7 @@ fn step_one(
     *truncated = out.truncated;
     slot.episode.observe(shared.cfg, obs);
     if out.terminated || out.truncated {
-        stats::write(stats, &slot.episode, &slot.policy);
+        stats::write(stats, shared.cfg, &slot.episode, &slot.policy);
         *has_final = true;
         slot.needs_reset = true;
         if shared.autoreset == AutoresetMode::SameStep {

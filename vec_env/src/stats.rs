@@ -3,6 +3,7 @@
 //! per-episode object. Distances without an obstacle are +∞; "not reached" is −1.
 
 use colav_baselines::policy::CaaNsbPolicy;
+use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 
 /// Column of the statistics row.
@@ -58,10 +59,18 @@ pub enum Stat {
     /// Time the reference policy spent in collision-avoidance or critical mode [s]
     /// (counted while its actions are computed).
     TimeInCaMode,
+    /// Mean COLREGs score of the evaluated encounters, in [0, 1] (1 when none).
+    ColregsScore,
+    /// Encounters scored by the independent COLREGs evaluator.
+    ColregsEncounters,
+    /// Scored encounters with a COLREGs violation.
+    ColregsViolations,
+    /// 1 if any scored encounter was a near miss (or a collision by CPA range).
+    NearMiss,
 }
 
 /// Number of columns.
-pub const STATS_LEN: usize = 24;
+pub const STATS_LEN: usize = 28;
 
 /// Column names, in order (for Python and CSV headers).
 pub const STAT_NAMES: [&str; STATS_LEN] = [
@@ -89,11 +98,20 @@ pub const STAT_NAMES: [&str; STATS_LEN] = [
     "speed_mean",
     "speed_std",
     "time_in_ca_mode",
+    "colregs_score",
+    "colregs_encounters",
+    "colregs_violations",
+    "near_miss",
 ];
 
 /// Writes the statistics of `episode` (and its policy) into `row`.
-pub fn write(row: &mut [f64], episode: &Episode, policy: &CaaNsbPolicy) {
+pub fn write(row: &mut [f64], cfg: &EnvConfig, episode: &Episode, policy: &CaaNsbPolicy) {
     let m = episode.metrics();
+    let (colregs_score, encounters, violations) = episode.colregs_summary(cfg);
+    let near_miss = episode
+        .verdicts(cfg)
+        .flatten()
+        .any(|v| v.near_miss || v.collision);
     let v = [
         m.episode_return,
         m.agent_steps as f64,
@@ -123,6 +141,10 @@ pub fn write(row: &mut [f64], episode: &Episode, policy: &CaaNsbPolicy) {
         m.speed_mean(),
         m.speed_std(),
         policy.time_in_ca_mode(),
+        colregs_score,
+        encounters as f64,
+        violations as f64,
+        near_miss as u8 as f64,
     ];
     row.copy_from_slice(&v);
 }
@@ -133,7 +155,7 @@ mod tests {
 
     #[test]
     fn names_match_the_enum() {
-        assert_eq!(Stat::TimeInCaMode as usize + 1, STATS_LEN);
+        assert_eq!(Stat::NearMiss as usize + 1, STATS_LEN);
         assert_eq!(STAT_NAMES[Stat::Situation as usize], "situation");
         assert_eq!(STAT_NAMES[Stat::TimeToGoal as usize], "time_to_goal");
     }

@@ -166,8 +166,13 @@ fn col(name: &str) -> usize {
 
 /// The statistics of an ended episode from its own metrics, by column name; checks that
 /// every column of the layout is covered.
-fn expected_stats(ep: &Episode, time_in_ca: f64) -> Vec<f64> {
+fn expected_stats(cfg: &EnvConfig, ep: &Episode, time_in_ca: f64) -> Vec<f64> {
     let m = ep.metrics();
+    let (score, encounters, violations) = ep.colregs_summary(cfg);
+    let near_miss = ep
+        .verdicts(cfg)
+        .flatten()
+        .any(|v| v.near_miss || v.collision);
     let named = [
         ("return", m.episode_return),
         ("length", m.agent_steps as f64),
@@ -193,6 +198,10 @@ fn expected_stats(ep: &Episode, time_in_ca: f64) -> Vec<f64> {
         ("speed_mean", m.speed_mean()),
         ("speed_std", m.speed_std()),
         ("time_in_ca_mode", time_in_ca),
+        ("colregs_score", score),
+        ("colregs_encounters", encounters as f64),
+        ("colregs_violations", violations as f64),
+        ("near_miss", if near_miss { 1.0 } else { 0.0 }),
     ];
     let mut row = vec![f64::NAN; STATS_LEN];
     for (name, value) in named {
@@ -291,7 +300,11 @@ impl Single {
     }
 
     fn stats(&self) -> Vec<u64> {
-        bits64(&expected_stats(&self.ep, self.policy.time_in_ca_mode()))
+        bits64(&expected_stats(
+            &self.cfg,
+            &self.ep,
+            self.policy.time_in_ca_mode(),
+        ))
     }
 
     /// The row of a reset env: its first observation, reward 0, flags false.
@@ -855,7 +868,11 @@ fn statistics_rows_match_the_episode_metrics() {
             }
             assert!(ep.is_done());
             let got = bits64(&v.stats()[i * STATS_LEN..(i + 1) * STATS_LEN]);
-            let want = bits64(&expected_stats(ep, v.policy(i).time_in_ca_mode()));
+            let want = bits64(&expected_stats(
+                v.config(),
+                ep,
+                v.policy(i).time_in_ca_mode(),
+            ));
             assert_stats(&format!("step {step}, env {i}"), &got, &want);
             let m = ep.metrics();
             if m.collision.code() != 0 {
