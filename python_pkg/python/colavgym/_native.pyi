@@ -170,6 +170,12 @@ def thesis_scenario_dir() -> str: ...
 def default_config(num_vessels: int = 2) -> dict[str, Any]: ...
 def default_sampler() -> dict[str, Any]: ...
 def load_scenario(path: str | os.PathLike[str]) -> dict[str, Any]: ...
+
+# Steps N USVs (hull, jets, and in mode="autopilot" the autopilot) from `states`, (N, 8)
+# or (N, 16): x, y, psi, u, v, r, rpm, nozzle, then psi_d, psi_d_dot, u_d, u_d_dot, r_d,
+# r_d_dot, int_u, int_r; with `commands`, (T, N, 2) or (N, 2) held for `steps`: jet
+# demands [rpm, nozzle] or autopilot references [surge, heading]. Returns (T + 1, N, 16),
+# or the final (N, 16) when not `record`. Single-threaded (the numpy align test).
 def plant_rollout(
     states: npt.NDArray[np.float64],
     commands: npt.NDArray[np.float64],
@@ -179,13 +185,5 @@ def plant_rollout(
     steps: int | None = None,
     record: bool = True,
     config: str | dict[str, Any] | None = None,
-) -> npt.NDArray[np.float64]:
-    """Steps N USVs (hull, jets, and in ``mode="autopilot"`` the autopilot) from
-    ``states`` (``(N, 8)`` or ``(N, 16)``: ``x, y, psi, u, v, r, rpm, nozzle``, then
-    ``psi_d, psi_d_dot, u_d, u_d_dot, r_d, r_d_dot, int_u, int_r``) with ``commands``
-    (``(T, N, 2)``, or ``(N, 2)`` held for ``steps``): jet demands ``[rpm, nozzle]`` or
-    autopilot references ``[surge, heading]``. Returns ``(T + 1, N, 16)`` (or the final
-    ``(N, 16)`` when not ``record``). Single-threaded; for the numpy align test."""
-    ...
-
+) -> npt.NDArray[np.float64]: ...
 def _panic(message: str) -> None: ...

@@ -49,8 +49,9 @@ bench with an error naming it; nothing is written then.
 
 The table
 ---------
-Rates are over episodes, with 95 % Wilson score intervals for the collision and success
-rates. *Clearance* is the closest surface-to-surface distance between the system (the
+Rates are over episodes, with 95 % Wilson score intervals for the collision, near-miss
+and success rates. A *near miss* is an evaluated encounter whose closest centre distance
+fell below the evaluator's ``r_near_miss`` (collisions included: ``near_miss``). *Clearance* is the closest surface-to-surface distance between the system (the
 hulls and, for the formation, the sweep span between them) and any obstacle. *Sweep-limit
 violations*: the fraction of episodes whose barycenter track turned tighter than
 ``sweep.min_turn_radius``, and of those whose inter-vessel distance left
@@ -626,7 +627,17 @@ def table_rows(summary: Mapping[str, Any]) -> list[tuple[str, list[str]]]:
     rows = [
         row("episodes", lambda s: str(s["episodes"])),
         row("collision rate [95% CI]", lambda s: _rate_ci(s["collision"])),
-        row("near-miss rate", lambda s: _rate_only(s["near_miss"])),
+        row(
+            "  collisions: hull / sweep / inter-vessel",
+            lambda s: " / ".join(
+                str(s["collision"]["by_kind"].get(k, 0))
+                for k in ("hull", "sweep", "inter_vessel")
+            ),
+        ),
+        row(
+            f"near-miss rate, r_min < {_num(cfg.get('evaluator', {}).get('r_near_miss'), 'g')} m",
+            lambda s: _rate_ci(s["near_miss"]),
+        ),
     ]
     for q in PERCENTILES:
         rows.append(
@@ -1260,7 +1271,8 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
         return 130
     print(result.table(), flush=True)
     files = ", ".join(n for n in OUTPUT_FILES if (out / n).exists())
-    print(f"\nwrote {out}/{{{files}}} in {result.summary['wall']:.1f} s", flush=True)
+    total = time.perf_counter() - t0
+    print(f"\nwrote {out}/{{{files}}}; {total:.1f} s in all", flush=True)
     return 0
 
 
