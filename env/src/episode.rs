@@ -398,6 +398,9 @@ pub struct Episode {
     truncated: bool,
     metrics: EpisodeMetrics,
     view: GuidanceView,
+    /// NED velocity of each vessel [m/s], refreshed with the view (one sin_cos per vessel
+    /// and step instead of one per use).
+    velocities: [Vec2; MAX_VESSELS],
     prev_course: f64,
     formation_gamma: f64,
 }
@@ -434,6 +437,7 @@ impl Episode {
                 errors: Vec2::zeros(),
                 chi_los: 0.0,
             },
+            velocities: [Vec2::zeros(); MAX_VESSELS],
             prev_course: 0.0,
             formation_gamma: 0.0,
         };
@@ -510,9 +514,9 @@ impl Episode {
         self.situations = [Situation::None; MAX_OBSTACLES];
         self.evaluators = [EncounterEvaluator::IDLE; MAX_EVALUATED];
         self.evaluator_of = [u8::MAX; MAX_OBSTACLES];
-        self.prev_course = self.barycenter_course();
         self.formation_gamma = gamma0;
         self.refresh_view(cfg);
+        self.prev_course = self.barycenter_course();
         self.update_metrics(cfg, 0.0);
         Ok(())
     }
@@ -582,8 +586,14 @@ impl Episode {
         let pp = self
             .route
             .update(&mut self.path, self.theta, &p_b, &cfg.path);
-        let err = path_errors(&pp, &p_b);
-        let chi_los = los_course(&pp, &err, cfg.mu);
+        // The view of the last step already holds the errors and LOS course at this θ and
+        // state; only a waypoint switch or a re-aimed turn moves the path point.
+        let (err, chi_los) = if pp == self.view.point {
+            (self.view.errors, self.view.chi_los)
+        } else {
+            let err = path_errors(&pp, &p_b);
+            (err, los_course(&pp, &err, cfg.mu))
+        };
         let mut cmds = [UsvCommand::Jets(JetDemand {
             rpm: 0.0,
             nozzle: 0.0,
@@ -650,8 +660,8 @@ impl Episode {
         }
         // θ law (6.29) with the velocities of this step's start, as the errors.
         let mut along = 0.0;
-        for usv in &self.usvs[..self.num_vessels] {
-            along += along_speed(&usv.state.velocity_ned(), pp.gamma);
+        for vel in &self.velocities[..self.num_vessels] {
+            along += along_speed(vel, pp.gamma);
         }
         along /= self.num_vessels as f64;
         for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
@@ -668,6 +678,9 @@ impl Episode {
 
     /// Recomputes the path point, errors and LOS course of the current state.
     fn refresh_view(&mut self, cfg: &EnvConfig) {
+        for (v, usv) in self.velocities.iter_mut().zip(&self.usvs) {
+            *v = usv.state.velocity_ned();
+        }
         let p_b = self.barycenter();
         let point = self.path.point(self.theta);
         let errors = path_errors(&point, &p_b);
@@ -959,8 +972,8 @@ impl Episode {
     /// Barycenter velocity [m/s] (6.25).
     pub fn barycenter_velocity(&self) -> Vec2 {
         let mut v = Vec2::zeros();
-        for usv in self.usvs() {
-            v += usv.state.velocity_ned();
+        for vel in &self.velocities[..self.num_vessels] {
+            v += vel;
         }
         v / self.num_vessels as f64
     }

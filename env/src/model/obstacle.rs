@@ -82,6 +82,9 @@ pub struct ObstacleState {
     pub behaviour: Behaviour,
     /// Time until the next manoeuvre redraw [s] (`random_maneuver` only).
     pub next_maneuver: f64,
+    /// Unit vector of the heading, kept with ψ_o so that moving and observing the obstacle
+    /// costs no trigonometry while it does not turn.
+    heading_unit: Vec2,
 }
 
 impl ObstacleState {
@@ -102,6 +105,7 @@ impl ObstacleState {
             radius,
             behaviour,
             next_maneuver: 0.0,
+            heading_unit: unit(wrap_angle(course)),
         }
     }
 
@@ -114,7 +118,7 @@ impl ObstacleState {
     /// Velocity over ground [m/s] in NED, (3.20a)–(3.20b).
     #[inline]
     pub fn velocity(&self) -> Vec2 {
-        unit(self.psi) * self.u
+        self.heading_unit * self.u
     }
 
     /// One physics step of (3.20) by forward Euler, `dt` [s]. `random_maneuver` redraws
@@ -133,10 +137,12 @@ impl ObstacleState {
                 }
             }
         }
-        let (s, c) = self.psi.sin_cos();
-        self.x += dt * self.u * c;
-        self.y += dt * self.u * s;
-        self.psi = wrap_angle(self.psi + dt * self.r);
+        self.x += dt * self.u * self.heading_unit.x;
+        self.y += dt * self.u * self.heading_unit.y;
+        if self.r != 0.0 {
+            self.psi = wrap_angle(self.psi + dt * self.r);
+            self.heading_unit = unit(self.psi);
+        }
         if self.a != 0.0 {
             // Only a manoeuvring obstacle changes speed; a scenario's constant speed is kept.
             self.u = (self.u + dt * self.a).clamp(0.0, params.u_max);

@@ -1,0 +1,48 @@
+//! A fixed workload for profilers (perf, callgrind): agent steps of a two-vessel formation
+//! with 4 moving obstacles. `cargo build --profile profiling -p colav-env --example
+//! profile_step` then `perf record -g target/profiling/examples/profile_step`.
+
+use colav_env::config::EnvConfig;
+use colav_env::episode::{observation_dim, Episode};
+use colav_env::model::obstacle::Behaviour;
+use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
+
+fn main() {
+    let steps: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200_000);
+    let cfg = EnvConfig::default();
+    let mut spec = ScenarioSpec {
+        duration: 1e6,
+        ..ScenarioSpec::default()
+    };
+    spec.path.waypoints = vec![[0.0, 0.0], [1e6, 0.0]];
+    for k in 0..4 {
+        spec.obstacles.push(ObstacleSpec {
+            position: [3000.0 + 500.0 * k as f64, 2000.0 - 1000.0 * k as f64],
+            course_deg: 90.0 * k as f64,
+            speed: 3.0,
+            radius: 5.0,
+            behaviour: if k % 2 == 0 {
+                Behaviour::ConstantVelocity
+            } else {
+                Behaviour::RandomManeuver
+            },
+        });
+    }
+    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let mut obs = vec![0f32; observation_dim(&cfg)];
+    let t0 = std::time::Instant::now();
+    for k in 0..steps {
+        if ep.is_done() || k % 2000 == 0 {
+            ep.reset(&cfg, &spec, colav_env::episode_rng(0, 0, k as u64))
+                .unwrap();
+        }
+        let a = [((k / 30) % 3) as f32 * 0.3 - 0.3, 0.0];
+        ep.step(&cfg, &a);
+        ep.observe(&cfg, &mut obs);
+    }
+    let dt = t0.elapsed().as_secs_f64();
+    eprintln!("{:.3} µs per agent step", dt / steps as f64 * 1e6);
+}
