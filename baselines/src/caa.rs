@@ -438,15 +438,17 @@ pub fn compensate(vision: &VisionCone, v_o: &Vec2, u_b: f64) -> CompensatedCone 
 }
 
 /// The own courses (at speed `u_b` [m/s]) on collision course with an obstacle of velocity
-/// `v_o` [m/s], found by scanning the circle in 1° steps: the fallback of the baseline when
-/// Assumption 5.1 fails (‖v_o‖ > U_b, E6), where (5.10) has no solution. The result is the
-/// arc of collision courses that contains `course` [rad] if `course` is one, else the widest
-/// arc; an empty arc (width 0) when no course collides. For a faster vessel coming up from
-/// astern the arc is centred on its track, and its edges lead across it.
+/// `v_o` [m/s]: the fallback of the baseline when Assumption 5.1 fails (‖v_o‖ > U_b, E6),
+/// where (5.10) has no solution. Found by scanning the circle in 5° steps and refining each
+/// edge of the run by bisection to 0.01°. The result is the arc of collision courses that
+/// contains `course` [rad] if `course` is one, else the widest arc; an empty arc (width 0)
+/// when no course collides. For a faster vessel coming up from astern the arc is centred
+/// on its track, and its edges lead across it.
 pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64) -> Cone {
-    const STEPS: usize = 360;
+    const STEPS: usize = 72;
     let step = TAU / STEPS as f64;
-    let hit = |k: usize| vision.course_on_collision_course(course + k as f64 * step, u_b, v_o);
+    let hit_at = |a: f64| vision.course_on_collision_course(course + a, u_b, v_o);
+    let hit = |k: usize| hit_at(k as f64 * step);
     // Start the scan at a free course so that every run of collision courses is whole.
     let Some(free) = (0..STEPS).find(|&k| !hit(k)) else {
         return Cone::from_port(0.0, TAU);
@@ -472,12 +474,27 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
             run_len = 0;
         }
     }
-    match own.or(best) {
-        Some((start, len)) => {
-            Cone::from_port(course + (start as f64 - 0.5) * step, len as f64 * step)
+    let Some((start, len)) = own.or(best) else {
+        return Cone::from_port(course, 0.0);
+    };
+    // Bisect each edge between the last free and the first colliding sample.
+    let edge = |free_at: f64, hit_at_: f64| {
+        let (mut a, mut b) = (free_at, hit_at_);
+        for _ in 0..9 {
+            let m = 0.5 * (a + b);
+            if hit_at(m) {
+                b = m;
+            } else {
+                a = m;
+            }
         }
-        None => Cone::from_port(course, 0.0),
-    }
+        0.5 * (a + b)
+    };
+    let first = start as f64 * step;
+    let last = (start + len - 1) as f64 * step;
+    let port = edge(first - step, first);
+    let starboard = edge(last + step, last);
+    Cone::from_port(course + port, starboard - port)
 }
 
 /// Whether the passage between two obstacles is too narrow for the formation (5.6): the
@@ -1066,7 +1083,7 @@ mod tests {
         assert!(arc.contains(0.0), "holding course is a collision course");
         for side in [Side::Port, Side::Starboard] {
             let edge = arc.edge(side);
-            let out = edge + if side == Side::Port { -0.03 } else { 0.03 };
+            let out = edge + if side == Side::Port { -0.003 } else { 0.003 };
             assert!(
                 !vision.course_on_collision_course(out, 5.0, &v_o),
                 "{side:?} edge leads out"
