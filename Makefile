@@ -48,7 +48,7 @@ reproduce:
 
 demo: install
 	$(CARGO) run --release -p colav-env --example plant_demo
-	$(VENV)/bin/colavgym reproduce --out $(OUT)/reproduce
+	$(VENV)/bin/colavgym demo --out $(OUT)
 
 clean:
 	$(CARGO) clean
