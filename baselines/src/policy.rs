@@ -218,7 +218,7 @@ impl CaaNsbPolicy {
                 let wj = &cfg.usv.waterjet;
                 for (i, usv) in usvs.iter().enumerate() {
                     let s = &usv.state;
-                    let sh = surge_heading(&cfg.nsb, &v[i], s.course(), s.v);
+                    let sh = surge_heading(&cfg.nsb, &v[i], &s.velocity_ned(), s.v);
                     if cfg.action_level == ActionLevel::Vessel {
                         let mid = u_d.clamp(ap.u_min, ap.u_max);
                         write(

@@ -619,7 +619,7 @@ impl Episode {
                 }
                 for i in 0..self.num_vessels {
                     let s = &self.usvs[i].state;
-                    let sh = surge_heading(&cfg.nsb, &v[i], s.course(), s.v);
+                    let sh = surge_heading(&cfg.nsb, &v[i], &self.velocities[i], s.v);
                     cmds[i] = UsvCommand::Autopilot {
                         surge: sh.surge,
                         heading: sh.heading,

@@ -423,27 +423,35 @@ pub struct SurgeHeading {
 
 /// Surge and heading references from an NSB velocity, eqs. (6.10)–(6.11).
 ///
-/// `v_nsb`: NSB velocity of the vessel [m/s], NED; `course`: its current course `χ_i`
-/// [rad]; `sway`: its current sway velocity `v_i` [m/s].
+/// `v_nsb`: NSB velocity of the vessel [m/s], NED; `velocity`: its current velocity over ground [m/s], whose direction is its course χ_i
+/// (if the vessel itself stands still, cos(χ_NSB − χ_i) is taken as 1); `sway`: its
+/// current sway velocity `v_i` [m/s].
 ///
 /// - (6.10): `U = ‖v_nsb‖`, `χ_NSB = atan2(v_e, v_n)` (erratum E2); at standstill
 ///   (`U < STANDSTILL_SPEED`) the course is undefined and the current course is kept, so
 ///   a stop demand does not swing the heading reference to north.
-/// - (6.11a): `u_d = U(1 + cos(χ_NSB − χ_i))/2`, the difference wrapped (E7; cos is
-///   2π-periodic, so wrapping only keeps the argument small): full speed straight ahead,
+/// - (6.11a): `u_d = U(1 + cos(χ_NSB − χ_i))/2`, the cosine taken from the two velocity
+///   vectors (a normalised dot product, no angle to wrap): full speed straight ahead,
 ///   zero before a reversal, so the vessel slows down ahead of large turns.
 /// - (6.11b): `ψ_d = χ_NSB − atan2(v_i, max(u_d, crab_surge_floor))`: the crab angle that
 ///   makes the velocity `R(ψ_d)[u_d, v_i]` point along `χ_NSB`. `atan2` keeps it finite at
 ///   `u_d = 0`; the floor keeps it from flipping by 180° there (see
 ///   [`NsbParams::crab_surge_floor`]).
-pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, course: f64, sway: f64) -> SurgeHeading {
+pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, velocity: &Vec2, sway: f64) -> SurgeHeading {
     let speed = v_nsb.norm();
+    let own = velocity.norm();
     let chi_nsb = if speed >= STANDSTILL_SPEED {
         angle_of(v_nsb)
     } else {
-        course
+        angle_of(velocity)
     };
-    let surge = speed * 0.5 * (1.0 + wrap_angle(chi_nsb - course).cos());
+    // cos(χ_NSB − χ_i) from the two velocity vectors: no angle needed, and no wrap (E7).
+    let cos_diff = if speed >= STANDSTILL_SPEED && own >= STANDSTILL_SPEED {
+        (v_nsb.dot(velocity) / (speed * own)).clamp(-1.0, 1.0)
+    } else {
+        1.0
+    };
+    let surge = speed * 0.5 * (1.0 + cos_diff);
     let crab = sway.atan2(surge.max(params.crab_surge_floor));
     SurgeHeading {
         surge,
@@ -798,7 +806,7 @@ mod tests {
             assert!(finite(&formation_error_p(&params, &p1, &p2, gamma)));
             for v in [out.v1, out.v2, nsb_velocity_single(&v_bd)] {
                 let course = rng.wild();
-                let sh = surge_heading(&params, &v, course, rng.wild());
+                let sh = surge_heading(&params, &v, &unit(course), rng.wild());
                 assert!(
                     sh.surge.is_finite() && sh.heading.is_finite(),
                     "case {case}: {sh:?}"
@@ -819,14 +827,14 @@ mod tests {
         for chi in [-3.0, -1.0, 0.0, 0.4, 2.5, PI] {
             let v = unit(chi) * 5.0;
             // (6.11) straight ahead without sway: full speed along the NSB course.
-            let sh = surge_heading(&params, &v, chi, 0.0);
+            let sh = surge_heading(&params, &v, &unit(chi), 0.0);
             assert!((sh.surge - 5.0).abs() < 1e-12);
             assert!(wrap_angle(sh.heading - chi).abs() < 1e-12);
             // A 90° turn: half speed.
-            let sh = surge_heading(&params, &v, chi + PI / 2.0, 0.0);
+            let sh = surge_heading(&params, &v, &unit(chi + PI / 2.0), 0.0);
             assert!((sh.surge - 2.5).abs() < 1e-12);
             // A 180° reversal: stop, with a finite heading (floored crab angle).
-            let sh = surge_heading(&params, &v, chi + PI, 0.3);
+            let sh = surge_heading(&params, &v, &unit(chi + PI), 0.3);
             assert!(sh.surge.abs() < 1e-12, "{sh:?}");
             let crab = 0.3f64.atan2(params.crab_surge_floor);
             assert!(wrap_angle(sh.heading - (chi - crab)).abs() < 1e-12);
@@ -835,11 +843,11 @@ mod tests {
                 crab_surge_floor: 0.0,
                 ..params
             };
-            let sh = surge_heading(&thesis, &v, chi + PI, 0.3);
+            let sh = surge_heading(&thesis, &v, &unit(chi + PI), 0.3);
             assert!(sh.heading.is_finite() && sh.surge.abs() < 1e-12);
         }
         // Standstill keeps the current course instead of swinging to north.
-        let sh = surge_heading(&params, &Vec2::zeros(), 1.2, 0.0);
+        let sh = surge_heading(&params, &Vec2::zeros(), &unit(1.2), 0.0);
         assert_eq!(
             sh,
             SurgeHeading {
@@ -858,7 +866,7 @@ mod tests {
             let v = unit(rng.range(-PI, PI)) * rng.range(1.0, 6.0);
             let course = angle_of(&v) + rng.range(-1.5, 1.5);
             let sway = rng.range(-0.8, 0.8);
-            let sh = surge_heading(&params, &v, course, sway);
+            let sh = surge_heading(&params, &v, &unit(course), sway);
             assert!(sh.surge >= params.crab_surge_floor);
             let vel = rotate(sh.heading, &Vec2::new(sh.surge, sway));
             assert!(wrap_angle(angle_of(&vel) - angle_of(&v)).abs() < 1e-12);
