@@ -20,21 +20,7 @@ pub fn thesis_scenario_dir() -> PathBuf {
 
 /// The reproduction scenarios, in file-name order.
 pub fn thesis_scenarios() -> colav_env::Result<Vec<(PathBuf, ScenarioSpec)>> {
-    let dir = thesis_scenario_dir();
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| colav_env::ConfigError::Invalid {
-            field: dir.display().to_string(),
-            message: e.to_string(),
-            expected: "the folder of the thesis scenario files".into(),
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .map(|p| ScenarioSpec::from_file(&p).map(|s| (p, s)))
-        .collect()
+    ScenarioSpec::load_dir(thesis_scenario_dir())
 }
 
 /// What the thesis reports for a scenario (SPEC 8), by scenario name.

@@ -4,8 +4,7 @@
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::{observation_dim, Episode};
-use colav_env::model::obstacle::Behaviour;
-use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
+use colav_env::scenario::ScenarioSpec;
 
 fn main() {
     let steps: usize = std::env::args()
@@ -13,24 +12,7 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(200_000);
     let cfg = EnvConfig::default();
-    let mut spec = ScenarioSpec {
-        duration: 1e6,
-        ..ScenarioSpec::default()
-    };
-    spec.path.waypoints = vec![[0.0, 0.0], [1e6, 0.0]];
-    for k in 0..4 {
-        spec.obstacles.push(ObstacleSpec {
-            position: [3000.0 + 500.0 * k as f64, 2000.0 - 1000.0 * k as f64],
-            course_deg: 90.0 * k as f64,
-            speed: 3.0,
-            radius: 5.0,
-            behaviour: if k % 2 == 0 {
-                Behaviour::ConstantVelocity
-            } else {
-                Behaviour::RandomManeuver
-            },
-        });
-    }
+    let spec = ScenarioSpec::benchmark_traffic();
     let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
     let mut obs = vec![0f32; observation_dim(&cfg)];
     let t0 = std::time::Instant::now();

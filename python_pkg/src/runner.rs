@@ -440,24 +440,6 @@ impl NativeRun {
     }
 }
 
-/// The scenario files of `dir` (`*.toml`, in file-name order), parsed.
-fn scenario_files(dir: &std::path::Path) -> colav_env::Result<Vec<(PathBuf, ScenarioSpec)>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| colav_env::ConfigError::Invalid {
-            field: dir.display().to_string(),
-            message: e.to_string(),
-            expected: "a folder of scenario files (*.toml)".into(),
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .map(|p| ScenarioSpec::from_file(&p).map(|s| (p, s)))
-        .collect()
-}
-
 /// One reproduction result as a dict (the columns of the table, and the per-agent-step
 /// samples as arrays).
 fn result_dict<'py>(
@@ -519,7 +501,7 @@ pub fn reproduction<'py>(
         .detach(|| {
             guard("reproduction", || {
                 let specs = match &scenario_dir {
-                    Some(dir) => scenario_files(dir)?,
+                    Some(dir) => ScenarioSpec::load_dir(dir)?,
                     None => repro::thesis_scenarios()?,
                 };
                 let base = EnvConfig::default();

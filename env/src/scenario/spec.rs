@@ -148,6 +148,52 @@ impl ScenarioSpec {
         Self::from_toml_str(&text, &origin)
     }
 
+    /// Every scenario file (`*.toml`) of the folder `dir`, parsed and validated, in
+    /// file-name order.
+    pub fn load_dir(dir: impl AsRef<Path>) -> Result<Vec<(std::path::PathBuf, ScenarioSpec)>> {
+        let dir = dir.as_ref();
+        let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+            .map_err(|e| ConfigError::Invalid {
+                field: dir.display().to_string(),
+                message: e.to_string(),
+                expected: "a folder of scenario files (*.toml)".into(),
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        files.sort();
+        files
+            .into_iter()
+            .map(|p| Self::from_file(&p).map(|s| (p, s)))
+            .collect()
+    }
+
+    /// The fixed workload of the benchmarks and profiling examples: a two-vessel formation
+    /// on a straight 1000 km path with 4 obstacles at 3 m/s (two constant-velocity, two
+    /// manoeuvring), none close enough to end the episode early.
+    pub fn benchmark_traffic() -> Self {
+        let mut spec = ScenarioSpec {
+            name: "benchmark_traffic".into(),
+            duration: 1e6,
+            ..ScenarioSpec::default()
+        };
+        spec.path.waypoints = vec![[0.0, 0.0], [1e6, 0.0]];
+        for k in 0..4 {
+            spec.obstacles.push(ObstacleSpec {
+                position: [3000.0 + 500.0 * k as f64, 2000.0 - 1000.0 * k as f64],
+                course_deg: 90.0 * k as f64,
+                speed: 3.0,
+                radius: 5.0,
+                behaviour: if k % 2 == 0 {
+                    Behaviour::ConstantVelocity
+                } else {
+                    Behaviour::RandomManeuver
+                },
+            });
+        }
+        spec
+    }
+
     /// The scenario as TOML text.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("ScenarioSpec serialises")
