@@ -207,3 +207,25 @@ def as_actions(
     if arr.shape != shape:
         raise InvalidInputError(f"{what} has shape {arr.shape}, expected {shape}")
     return np.ascontiguousarray(arr, dtype=np.float32)
+
+
+class NativeProperties:
+    """Read-only properties shared by the single and the vector env, both backed by a
+    ``NativeVecEnv`` in ``self._native``."""
+
+    _native: Any
+
+    @property
+    def observation_names(self) -> list[str]:
+        """Name of each observation entry."""
+        return self._native.observation_names
+
+    @property
+    def action_level(self) -> str:
+        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
+        return self._native.action_level
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The full ``EnvConfig`` in use, as a nested dict."""
+        return self._native.config()

@@ -18,7 +18,7 @@ from colavgym import _docs, _native, _options
 from colavgym.render import render_frame
 
 
-class ColavEnv(gym.Env[np.ndarray, np.ndarray]):
+class ColavEnv(_options.NativeProperties, gym.Env[np.ndarray, np.ndarray]):
     """Base class of the colavgym single environments; use :class:`FormationEnv` or
     :class:`SingleUSVEnv` (``gymnasium.make("colavgym/Formation-v0")`` etc.)."""
 
@@ -77,21 +77,6 @@ class ColavEnv(gym.Env[np.ndarray, np.ndarray]):
             -1.0, 1.0, (self._native.action_dim,), dtype=np.float32
         )
         self._seeded = False
-
-    @property
-    def observation_names(self) -> list[str]:
-        """Name of each observation entry."""
-        return self._native.observation_names
-
-    @property
-    def action_level(self) -> str:
-        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
-        return self._native.action_level
-
-    @property
-    def config(self) -> dict[str, Any]:
-        """The full ``EnvConfig`` in use, as a nested dict."""
-        return self._native.config()
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

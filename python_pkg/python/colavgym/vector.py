@@ -52,7 +52,7 @@ def _autoreset_mode(mode: Any, owner: str) -> AutoresetMode:
     )
 
 
-class ColavVectorEnv(gym.vector.VectorEnv):
+class ColavVectorEnv(_options.NativeProperties, gym.vector.VectorEnv):
     """Base class of the native vector envs; use :class:`FormationVectorEnv` or
     :class:`SingleUSVVectorEnv` (``gymnasium.make_vec("colavgym/Formation-v0", N)``).
 
@@ -135,24 +135,9 @@ class ColavVectorEnv(gym.vector.VectorEnv):
         self._seeded = False
 
     @property
-    def observation_names(self) -> list[str]:
-        """Name of each observation entry."""
-        return self._native.observation_names
-
-    @property
-    def action_level(self) -> str:
-        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
-        return self._native.action_level
-
-    @property
     def num_threads(self) -> int:
         """Threads stepping the envs."""
         return self._native.num_threads
-
-    @property
-    def config(self) -> dict[str, Any]:
-        """The full ``EnvConfig`` in use, as a nested dict."""
-        return self._native.config()
 
     def reset(
         self,
