@@ -22,6 +22,7 @@
 //! Units: metres, seconds, radians, kilograms. Inputs outside a formula's domain give
 //! `f64::INFINITY` (no finite bound exists), never NaN.
 
+use colav_env::math;
 use std::f64::consts::PI;
 
 /// Minimum distance to a static obstacle under CAA, eq. (7.4) (Lemma 7.1):
@@ -32,7 +33,7 @@ use std::f64::consts::PI;
 /// `r_o` obstacle radius R_o [m] (the inflated radius for the barycenter); `alpha0`
 /// α₀ [rad], domain (0, π/2); α₀ ≥ π/2 gives ∞.
 pub fn d_min(r_o: f64, alpha0: f64) -> f64 {
-    let c = alpha0.cos();
+    let c = math::cos(alpha0);
     if c <= 0.0 {
         f64::INFINITY
     } else {
@@ -100,7 +101,7 @@ fn t_eps_with(turns: f64, t_delta: f64, r_fp: f64, k_f: f64, epsilon: f64) -> f6
     // ε ∈ (0, ψ_fp] with ψ_fp read as r_fp/k_f (module doc); a larger ε is clamped to it,
     // which only lengthens the bound.
     let eps = epsilon.min(r_fp / k_f);
-    t_delta + PI / r_fp - 1.0 / k_f - turns * (k_f * eps / r_fp).ln() / k_f
+    t_delta + PI / r_fp - 1.0 / k_f - turns * math::ln(k_f * eps / r_fp) / k_f
 }
 
 /// Convergence time t_ε [s], eq. (7.36) (Lemma 7.4): the longest time the heading
@@ -164,7 +165,7 @@ pub fn alpha0_min(r_o: f64, d_safe: f64, epsilon: f64) -> f64 {
     } else {
         0.0
     };
-    ratio.acos() + epsilon
+    math::acos(ratio) + epsilon
 }
 
 /// Strict lower bound on the LOS lookahead distance Δ [m], eq. (7.42)/(7.47) (Theorem 1):

@@ -27,6 +27,7 @@
 //! radius plus the system radius of [`system_radius`] (SPEC 6), so the barycenter can be
 //! treated as a point.
 
+use colav_env::math;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use colav_env::geometry::{angle_of, cpa, unit, wrap_angle, Vec2};
@@ -78,7 +79,7 @@ pub fn clockwise_offset(from: f64, to: f64) -> f64 {
 /// treated as 0; d = 0 gives π/2.
 #[inline]
 pub fn alpha0_from_min_distance(delta: f64, reference_distance: f64) -> f64 {
-    delta.max(0.0).atan2(reference_distance.max(0.0))
+    math::atan2(delta.max(0.0), reference_distance.max(0.0))
 }
 
 /// Which distance replaces d_ca in (5.31) for a moving obstacle.
@@ -275,7 +276,7 @@ impl VisionCone {
         let half_angle = if distance <= radius {
             FRAC_PI_2
         } else {
-            (radius / distance).asin()
+            math::asin(radius / distance)
         };
         let alpha0 = alpha0.clamp(0.0, FRAC_PI_2);
         let bearing = angle_of(&rel);
@@ -370,8 +371,8 @@ pub fn compensate_edge(psi_alpha: f64, v_o: &Vec2, u_b: f64) -> CompensatedEdge 
     } else {
         v_perp.signum()
     };
-    let gamma_ca = arg.clamp(-1.0, 1.0).asin();
-    let u_alpha = u_b * gamma_ca.cos() - v_along;
+    let gamma_ca = math::asin(arg.clamp(-1.0, 1.0));
+    let u_alpha = u_b * math::cos(gamma_ca) - v_along;
     CompensatedEdge {
         course: wrap_angle(psi_alpha + gamma_ca),
         gamma_ca,
@@ -951,7 +952,7 @@ mod tests {
     #[test]
     fn safety_angle_from_minimum_distance() {
         // (5.28): δ = 150 m at d_ca = 300 m → atan(0.5).
-        assert!((alpha0_from_min_distance(150.0, 300.0) - 0.5f64.atan()).abs() < 1e-15);
+        assert!((alpha0_from_min_distance(150.0, 300.0) - math::atan(0.5f64)).abs() < 1e-15);
         assert_eq!(alpha0_from_min_distance(150.0, 0.0), FRAC_PI_2);
         // Static obstacle 300 m ahead on collision course: the along-track reading of
         // (5.31) reduces to (5.28), the printed one (d_CPA = 0) to π/2.
@@ -959,17 +960,17 @@ mod tests {
         let rel_vel = Vec2::new(-5.0, 0.0);
         let along = alpha0_dynamic(150.0, &rel_pos, &rel_vel, CpaReading::AlongTrack);
         let printed = alpha0_dynamic(150.0, &rel_pos, &rel_vel, CpaReading::AsPrinted);
-        assert!((along - 0.5f64.atan()).abs() < 1e-12);
+        assert!((along - math::atan(0.5f64)).abs() < 1e-12);
         assert!((printed - FRAC_PI_2).abs() < 1e-12);
         // 40 m lateral offset: d_CPA = 40, along-track 300.
         let rel_pos = Vec2::new(300.0, 40.0);
         let p = alpha0_dynamic(150.0, &rel_pos, &rel_vel, CpaReading::AsPrinted);
         let a = alpha0_dynamic(150.0, &rel_pos, &rel_vel, CpaReading::AlongTrack);
-        assert!((p - (150.0f64 / 40.0).atan()).abs() < 1e-12);
-        assert!((a - 0.5f64.atan()).abs() < 1e-12);
+        assert!((p - math::atan(150.0f64 / 40.0)).abs() < 1e-12);
+        assert!((a - math::atan(0.5f64)).abs() < 1e-12);
         // Diverging: the along-track reading uses the current distance.
         let d = alpha0_dynamic(150.0, &rel_pos, &-rel_vel, CpaReading::AlongTrack);
-        assert!((d - (150.0 / rel_pos.norm()).atan()).abs() < 1e-12);
+        assert!((d - math::atan(150.0 / rel_pos.norm())).abs() < 1e-12);
     }
 
     #[test]

@@ -7,6 +7,7 @@ use colav_baselines::mode::{CaaParams, Mode};
 use colav_baselines::reproduction::{run, thesis_scenarios, ReproResult};
 use colav_env::config::EnvConfig;
 use colav_env::episode::Collision;
+use colav_env::math;
 
 fn results() -> Vec<(ReproResult, bool, f64)> {
     let base = EnvConfig::default();
@@ -90,7 +91,7 @@ fn each_thesis_colregs_class_turns_the_prescribed_way() {
                 w[1].barycenter[0] - w[0].barycenter[0],
                 w[1].barycenter[1] - w[0].barycenter[1],
             ];
-            d[1].atan2(d[0])
+            math::atan2(d[1], d[0])
         })
         .collect();
     let spread = held.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
@@ -120,7 +121,7 @@ fn the_chapter_9_overtaking_experiment_passes_at_a_safe_distance() {
     let r = by_name(&all, "experiment_overtaking");
     assert_eq!(r.collision, Collision::None);
     assert!(
-        r.min_distance > 240.0 * (std::f64::consts::PI / 8.0).sin(),
+        r.min_distance > 240.0 * math::sin(std::f64::consts::PI / 8.0),
         "{} m",
         r.min_distance
     );

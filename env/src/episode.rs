@@ -63,6 +63,7 @@
 //! two hulls touching — or on reaching the last waypoint (along-track abreast of it).
 //! Truncated when the scenario's `duration` has elapsed.
 
+use crate::math;
 use rand::Rng;
 
 use crate::config::{ActionLevel, EnvConfig};
@@ -855,8 +856,8 @@ impl Episode {
         let course_err = wrap_angle(angle_of(&v_b) - gamma);
         put(self.view.errors.x, 500.0, -1.0, 1.0);
         put(self.view.errors.y, 500.0, -1.0, 1.0);
-        put(course_err.sin(), 1.0, -1.0, 1.0);
-        put(course_err.cos(), 1.0, -1.0, 1.0);
+        put(math::sin(course_err), 1.0, -1.0, 1.0);
+        put(math::cos(course_err), 1.0, -1.0, 1.0);
         put(v_b.norm() / self.u_d, 1.0, 0.0, 3.0);
         put((self.route.next_waypoint() - p_b).norm(), 1000.0, 0.0, 10.0);
         let (p1, p2) = (self.usvs[0].state.position(), self.usvs[1].state.position());
@@ -877,8 +878,8 @@ impl Episode {
                 put(s.u / self.u_d, 1.0, 0.0, 3.0);
                 put(s.v, 1.0, -3.0, 3.0);
                 put(s.r, 0.3, -3.0, 3.0);
-                put(h.sin(), 1.0, -1.0, 1.0);
-                put(h.cos(), 1.0, -1.0, 1.0);
+                put(math::sin(h), 1.0, -1.0, 1.0);
+                put(math::cos(h), 1.0, -1.0, 1.0);
             } else {
                 for _ in 0..5 {
                     put(0.0, 1.0, 0.0, 0.0);

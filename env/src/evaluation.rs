@@ -103,7 +103,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::ColregsEvalParams;
 use crate::error::{check_ordered, check_positive, check_range, ConfigError, Result};
-use crate::geometry::{angle_of, cpa, wrap_angle, Vec2};
+use crate::geometry::{angle_between, angle_of, cpa, cross, wrap_angle, Vec2};
 
 /// The situation of one encounter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -594,9 +594,7 @@ struct History {
     /// Largest |Δχ| and |ΔU| while outside the critical range.
     stand_on_course: f64,
     stand_on_speed: f64,
-    /// β and α at this sample.
-    bearing: f64,
-    aspect: f64,
+    /// Time [s] of this sample.
     t: f64,
 }
 
@@ -610,10 +608,48 @@ impl History {
         port_before: 0.0,
         stand_on_course: 0.0,
         stand_on_speed: 0.0,
-        bearing: 0.0,
-        aspect: 0.0,
         t: 0.0,
     };
+}
+
+/// The geometry of one sample, kept as vectors so the per-step update needs no `atan2`;
+/// the bearing β and aspect α are derived from it when a verdict is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Geometry {
+    /// Other minus own position [m].
+    rel: Vec2,
+    /// Own velocity direction (last one while at rest) [m/s, any length].
+    dir: Vec2,
+    /// The other's velocity direction (last one while at rest) [m/s, any length].
+    other_dir: Vec2,
+}
+
+impl Geometry {
+    const ZERO: Self = Self {
+        rel: Vec2::new(0.0, 0.0),
+        dir: Vec2::new(0.0, 0.0),
+        other_dir: Vec2::new(0.0, 0.0),
+    };
+
+    /// Relative bearing β [rad] of the other from own course, clockwise positive.
+    fn bearing(&self) -> f64 {
+        angle_between(&self.dir, &self.rel)
+    }
+
+    /// Aspect α [rad]: bearing of own ship from the other's course.
+    fn aspect(&self) -> f64 {
+        angle_between(&self.other_dir, &-self.rel)
+    }
+
+    /// Own ship is ahead of the other's beam (|α| < π/2) and on which side (α > 0), from
+    /// the signs of the dot and cross products: no `atan2`.
+    fn ahead_and_starboard_of_other(&self) -> (bool, bool) {
+        let to_own = -self.rel;
+        (
+            self.other_dir.dot(&to_own) > 0.0,
+            cross(&self.other_dir, &to_own) > 0.0,
+        )
+    }
 }
 
 /// The running judgement of one encounter (module doc): `Copy`, fixed size, no heap, so
@@ -637,12 +673,15 @@ pub struct EncounterEvaluator {
     situation: Situation,
     side: Side,
     r_collision: f64,
-    course0: f64,
+    /// Own velocity at the start (its direction is the reference course χ₀) [m/s].
+    v0: Vec2,
     speed0: f64,
-    other_course0: f64,
     dcpa0: f64,
-    last_course: f64,
-    last_other_course: f64,
+    /// This sample's geometry, and the one at the closest range so far.
+    now_geometry: Geometry,
+    cpa_geometry: Geometry,
+    /// Course change χ − χ₀ [rad] of the last sample (kept while at rest).
+    dchi: f64,
     /// Open excursion, if `in_excursion`.
     current: Excursion,
     in_excursion: bool,
@@ -651,7 +690,8 @@ pub struct EncounterEvaluator {
     r_min: f64,
     last_range: f64,
     diverging: bool,
-    prev_aspect: Option<f64>,
+    /// Whether the previous sample was ahead of the other's beam, and on its starboard.
+    prev_ahead: Option<(bool, bool)>,
     bow_crossing_range: Option<f64>,
 }
 
@@ -667,12 +707,12 @@ impl EncounterEvaluator {
         situation: Situation::None,
         side: Side::Starboard,
         r_collision: 0.0,
-        course0: 0.0,
+        v0: Vec2::new(0.0, 0.0),
         speed0: 0.0,
-        other_course0: 0.0,
         dcpa0: f64::INFINITY,
-        last_course: 0.0,
-        last_other_course: 0.0,
+        now_geometry: Geometry::ZERO,
+        cpa_geometry: Geometry::ZERO,
+        dchi: 0.0,
         current: Excursion::NONE,
         in_excursion: false,
         now: History::EMPTY,
@@ -680,7 +720,7 @@ impl EncounterEvaluator {
         r_min: f64::INFINITY,
         last_range: f64::INFINITY,
         diverging: false,
-        prev_aspect: None,
+        prev_ahead: None,
         bow_crossing_range: None,
     };
 
@@ -715,18 +755,18 @@ impl EncounterEvaluator {
             return Self::IDLE;
         }
         let rel = p_o - p;
-        let course0 = angle_of(v);
-        let other_course0 = angle_of(v_o);
         let mut ev = Self {
             situation,
             side: Side::of(situation, params),
             r_collision: params.r_collision,
-            course0,
+            v0: *v,
             speed0: v.norm(),
-            other_course0,
             dcpa0: cpa(&rel, &(v_o - v)).dcpa,
-            last_course: course0,
-            last_other_course: other_course0,
+            now_geometry: Geometry {
+                rel,
+                dir: *v,
+                other_dir: *v_o,
+            },
             ..Self::IDLE
         };
         ev.update(params, t, p, v, p_o, v_o);
@@ -768,14 +808,22 @@ impl EncounterEvaluator {
         let rel = p_o - p;
         let range = rel.norm();
         let speed = v.norm();
-        // A course is undefined at rest: keep the last one.
+        let g = &mut self.now_geometry;
+        g.rel = rel;
+        // A course is undefined at rest: keep the last one. One atan2 per sample: χ − χ₀
+        // from the velocity vectors; β and α wait for the verdict.
         if speed > 1e-6 {
-            self.last_course = angle_of(v);
+            g.dir = *v;
+            if self.v0.norm() <= 1e-6 {
+                // Started at rest: the first course sailed is the reference.
+                self.v0 = *v;
+            }
+            self.dchi = angle_between(&self.v0, v);
         }
         if v_o.norm() > 1e-6 {
-            self.last_other_course = angle_of(v_o);
+            g.other_dir = *v_o;
         }
-        let dchi = wrap_angle(self.last_course - self.course0);
+        let dchi = self.dchi;
         let du = speed - self.speed0;
         self.track_manoeuvre(params, range, t, dchi, du);
         let h = &mut self.now;
@@ -783,13 +831,12 @@ impl EncounterEvaluator {
             h.stand_on_course = h.stand_on_course.max(dchi.abs());
             h.stand_on_speed = h.stand_on_speed.max(du.abs());
         }
-        h.bearing = wrap_angle(angle_of(&rel) - self.last_course);
-        h.aspect = wrap_angle(angle_of(&(-rel)) - self.last_other_course);
         h.t = t;
         self.track_bow_crossing(params, range);
         if range < self.r_min {
             self.r_min = range;
             self.at_cpa = self.now;
+            self.cpa_geometry = self.now_geometry;
         }
         self.last_range = range;
         self.diverging = rel.dot(&(v_o - v)) > 0.0;
@@ -845,8 +892,10 @@ impl EncounterEvaluator {
 
     /// Records the first crossing of the other's bow line within `crossing_ahead_range`.
     fn track_bow_crossing(&mut self, params: &EvaluatorParams, range: f64) {
-        let aspect = self.now.aspect;
-        let Some(prev) = self.prev_aspect.replace(aspect) else {
+        let (ahead_now, starboard_now) = self.now_geometry.ahead_and_starboard_of_other();
+        let Some((ahead_prev, starboard_prev)) =
+            self.prev_ahead.replace((ahead_now, starboard_now))
+        else {
             return;
         };
         if self.situation == Situation::Static
@@ -855,8 +904,8 @@ impl EncounterEvaluator {
         {
             return;
         }
-        let ahead = prev.abs() < FRAC_PI_2 && aspect.abs() < FRAC_PI_2;
-        if ahead && (prev > 0.0) != (aspect > 0.0) {
+        // The aspect changed sign while own ship stayed ahead of the other's beam.
+        if ahead_prev && ahead_now && starboard_prev != starboard_now {
             self.bow_crossing_range = Some(range);
         }
     }
@@ -864,6 +913,7 @@ impl EncounterEvaluator {
     /// The verdict on the samples so far (final once `cpa_passed`).
     pub fn verdict(&self, params: &EvaluatorParams) -> Verdict {
         let h = &self.at_cpa;
+        let (bearing, aspect) = (self.cpa_geometry.bearing(), self.cpa_geometry.aspect());
         let r_min = self.r_min;
         let risk = self.is_started() && self.dcpa0 < params.r_safe;
         let required = risk && r_min < params.action_range && self.situation.gives_way();
@@ -898,11 +948,7 @@ impl EncounterEvaluator {
                 Situation::CrossingGiveWay | Situation::Overtaking
             );
         let p_ahead = if crossed_ahead { 1.0 } else { 0.0 };
-        let p_sts = if required && h.bearing > 0.0 {
-            1.0
-        } else {
-            0.0
-        };
+        let p_sts = if required && bearing > 0.0 { 1.0 } else { 0.0 };
         let stand_on = matches!(
             self.situation,
             Situation::CrossingStandOn | Situation::BeingOvertaken
@@ -964,7 +1010,7 @@ impl EncounterEvaluator {
         let late = required && h.apparent && h.judged.onset_range < params.action_range;
         let port_turn = starboard_rule && h.port_before >= params.apparent_course_change;
         let starboard_to_starboard =
-            required && self.situation == Situation::HeadOn && h.bearing > 0.0;
+            required && self.situation == Situation::HeadOn && bearing > 0.0;
         let stand_on_not_kept = stand_on
             && risk
             && (h.stand_on_course > params.stand_on_course_tolerance
@@ -996,8 +1042,8 @@ impl EncounterEvaluator {
             course_change: h.course_change,
             speed_reduction: h.speed_reduction,
             port_course_change: h.port_before,
-            bearing_at_cpa: h.bearing,
-            aspect_at_cpa: h.aspect,
+            bearing_at_cpa: bearing,
+            aspect_at_cpa: aspect,
             bow_crossing_range: bow_crossing,
             stand_on_course_change: h.stand_on_course,
             stand_on_speed_change: h.stand_on_speed,
@@ -1019,6 +1065,7 @@ impl EncounterEvaluator {
 mod tests {
     use super::*;
     use crate::geometry::unit;
+    use crate::math;
 
     fn cls(p_o: Vec2, course_o_deg: f64, speed_o: f64) -> Situation {
         classify(
@@ -1097,7 +1144,7 @@ mod tests {
                 unit(c1) * (u * DT)
             } else {
                 let w = dchi / DT;
-                Vec2::new(c2.sin() - c1.sin(), c1.cos() - c2.cos()) * (u / w)
+                Vec2::new(math::sin(c2) - math::sin(c1), math::cos(c1) - math::cos(c2)) * (u / w)
             };
             self.p += disp;
             self.course = wrap_angle(c2);

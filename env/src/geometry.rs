@@ -2,6 +2,7 @@
 //! and the closest point of approach (CPA) — computed here once for the baseline, the
 //! observation and the metrics alike.
 
+use crate::math;
 use std::f64::consts::{PI, TAU};
 
 /// A planar vector in NED, `[north, east]`.
@@ -25,27 +26,41 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// Unit vector of a NED angle [rad]: `[cos a, sin a]`.
 #[inline]
 pub fn unit(a: f64) -> Vec2 {
-    let (s, c) = a.sin_cos();
+    let (s, c) = math::sin_cos(a);
     Vec2::new(c, s)
 }
 
 /// NED angle [rad] of a vector (east over north, erratum E2): `atan2(v.y, v.x)`.
 #[inline]
 pub fn angle_of(v: &Vec2) -> f64 {
-    v.y.atan2(v.x)
+    math::atan2(v.y, v.x)
+}
+
+/// The z component of `a × b` (NED, so positive when `b` is clockwise of `a`).
+#[inline]
+pub fn cross(a: &Vec2, b: &Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Signed angle [rad] in [−π, π] from `a` to `b`, clockwise positive: the same as
+/// `wrap_angle(angle_of(b) − angle_of(a))` in one `atan2`, and independent of the lengths.
+/// Zero if either vector is zero.
+#[inline]
+pub fn angle_between(a: &Vec2, b: &Vec2) -> f64 {
+    math::atan2(cross(a, b), a.dot(b))
 }
 
 /// Rotates a vector given in a frame at angle `a` [rad] into NED: `R(a)·v` (3.2).
 #[inline]
 pub fn rotate(a: f64, v: &Vec2) -> Vec2 {
-    let (s, c) = a.sin_cos();
+    let (s, c) = math::sin_cos(a);
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// Rotates a NED vector into the frame at angle `a` [rad]: `R(a)ᵀ·v` (6.23).
 #[inline]
 pub fn rotate_into(a: f64, v: &Vec2) -> Vec2 {
-    let (s, c) = a.sin_cos();
+    let (s, c) = math::sin_cos(a);
     Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
 }
 
@@ -77,6 +92,28 @@ pub fn cpa(rel_pos: &Vec2, rel_vel: &Vec2) -> Cpa {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn angle_between_is_the_wrapped_difference_of_angles() {
+        for i in 0..400 {
+            for j in 0..40 {
+                let (a, b) = (-9.0 + 0.045 * f64::from(i), -3.0 + 0.153 * f64::from(j));
+                let (u, v) = (unit(a) * 2.5, unit(b) * 0.3);
+                let expected = wrap_angle(b - a);
+                let got = angle_between(&u, &v);
+                // Equal up to rounding, except that ±π may come out as either sign.
+                let diff = wrap_angle(got - expected).abs();
+                assert!(diff < 1e-12, "{a} {b}: {got} vs {expected}");
+                assert!((cross(&u, &v) - 0.75 * math::sin(b - a)).abs() < 1e-12);
+            }
+        }
+        assert_eq!(
+            angle_between(&Vec2::new(1.0, 0.0), &Vec2::new(0.0, 1.0)),
+            FRAC_PI_2
+        );
+        assert_eq!(angle_between(&Vec2::zeros(), &Vec2::new(0.0, 1.0)), 0.0);
+    }
 
     #[test]
     fn wrap_angle_lands_in_half_open_interval_and_keeps_the_angle() {

@@ -19,6 +19,7 @@ pub mod error;
 pub mod evaluation;
 pub mod geometry;
 pub mod guidance;
+pub mod math;
 pub mod model;
 pub mod plant;
 pub mod scenario;

@@ -92,6 +92,7 @@ mod tests {
     use crate::control::autopilot::velocity_control;
     use crate::control::refmodel::RefState;
     use crate::geometry::wrap_angle;
+    use crate::math;
     use crate::model::waterjet::KNOT;
     use rand::{Rng, SeedableRng};
 
@@ -171,8 +172,8 @@ mod tests {
         let ap = AutopilotParams::default();
         let (u0, r0, u_d, r_d) = (4.6, 0.0, 5.0, 0.02);
         for (t, ue, re) in track_fixed_references(u0, r0, u_d, r_d, 0.01) {
-            let ue_exact = (u0 - u_d) * (-ap.k_pu * t).exp();
-            let re_exact = (r0 - r_d) * (-ap.k_pr * t).exp();
+            let ue_exact = (u0 - u_d) * math::exp(-ap.k_pu * t);
+            let re_exact = (r0 - r_d) * math::exp(-ap.k_pr * t);
             assert!(
                 (ue - ue_exact).abs() <= 0.02 * (u0 - u_d).abs(),
                 "t {t}: {ue} vs {ue_exact}"

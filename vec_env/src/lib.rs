@@ -422,7 +422,8 @@ impl VecEnv {
                 self.has_final.par_chunks_mut(chunk),
                 self.stats.par_chunks_mut(chunk * STATS_LEN),
             );
-            self.pool.install(|| work.into_par_iter().for_each(run));
+            self.pool
+                .install(|| work.into_par_iter().with_max_len(1).for_each(run));
         }
         Ok(())
     }
@@ -460,7 +461,8 @@ impl VecEnv {
                 self.slots.par_chunks_mut(chunk),
                 out.par_chunks_mut(chunk * a),
             );
-            self.pool.install(|| work.into_par_iter().for_each(run));
+            self.pool
+                .install(|| work.into_par_iter().with_max_len(1).for_each(run));
         }
         Ok(())
     }
@@ -555,10 +557,12 @@ type Chunk<'a> = (
     &'a mut [f64],
 );
 
-/// Envs per rayon task: a few tasks per thread for load balance (episodes end at
-/// different times), never below 8 envs per task.
+/// Envs per rayon task: 16 tasks per thread, so a thread that finishes its share early
+/// steals whole tasks (episodes cost different amounts: resets, active encounters), never
+/// below 8 envs per task. Each task is its own rayon job (`with_max_len(1)` on the
+/// chunk iterators).
 fn chunk_size(n: usize, threads: usize) -> usize {
-    (n / (4 * threads.max(1))).max(8).min(n.max(1))
+    (n / (16 * threads.max(1))).max(8).min(n.max(1))
 }
 
 /// Draws the scenario of episode `episode` of the env seeded `seed` into `out` and

@@ -63,6 +63,7 @@ impl SecondOrder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     #[test]
     fn critically_damped_step_response_matches_closed_form() {
@@ -77,7 +78,7 @@ mod tests {
         for n in 1..=30_000 {
             f.step(&mut s, 1.0, h);
             let t = n as f64 * h;
-            let exact = 1.0 - (1.0 + f.omega * t) * (-f.omega * t).exp();
+            let exact = 1.0 - (1.0 + f.omega * t) * math::exp(-f.omega * t);
             worst = worst.max((s.x - exact).abs());
             assert!(s.x <= 1.0 + 1e-12, "no overshoot at ζ = 1");
         }

@@ -30,10 +30,11 @@
 //! the singular configuration `p₁ = p₂`, where the separation direction falls back to the
 //! desired formation offset (see [`separation`]).
 
+use crate::math;
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Matrix4x2, RowVector4, SMatrix, Vector4};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
-use crate::geometry::{angle_of, rotate, rotate_into, unit, wrap_angle, Vec2};
+use crate::geometry::{angle_between, rotate, rotate_into, unit, Vec2};
 
 /// Below this inter-vessel distance [m] the vessels count as coincident: the direction
 /// `(p₁−p₂)/‖p₁−p₂‖` of (6.15) is then dominated by rounding (or underflows to 0/0), so
@@ -278,7 +279,7 @@ pub fn jacobian_f_pinv() -> Matrix4x2<f64> {
 /// Rotated formation gain `Λ_f = R(γ_p)Λ_f^p` [1/s] (6.18): maps a path-frame error to a
 /// NED velocity, so along- and cross-track errors are penalised by their own gains.
 pub fn formation_gain(params: &NsbParams, gamma_p: f64) -> Matrix2<f64> {
-    let (s, c) = gamma_p.sin_cos();
+    let (s, c) = math::sin_cos(gamma_p);
     let [la, lc] = params.lambda_f_p;
     Matrix2::new(c * la, -s * lc, s * la, c * lc)
 }
@@ -434,16 +435,20 @@ pub struct SurgeHeading {
 ///   vectors (a normalised dot product, no angle to wrap): full speed straight ahead,
 ///   zero before a reversal, so the vessel slows down ahead of large turns.
 /// - (6.11b): `ψ_d = χ_NSB − atan2(v_i, max(u_d, crab_surge_floor))`: the crab angle that
-///   makes the velocity `R(ψ_d)[u_d, v_i]` point along `χ_NSB`. `atan2` keeps it finite at
+///   makes the velocity `R(ψ_d)[u_d, v_i]` point along `χ_NSB`, computed as the angle from
+///   `[u_d, v_i]` to the NSB velocity (one `atan2`). `atan2` keeps it finite at
 ///   `u_d = 0`; the floor keeps it from flipping by 180° there (see
 ///   [`NsbParams::crab_surge_floor`]).
 pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, velocity: &Vec2, sway: f64) -> SurgeHeading {
     let speed = v_nsb.norm();
     let own = velocity.norm();
-    let chi_nsb = if speed >= STANDSTILL_SPEED {
-        angle_of(v_nsb)
+    // The direction of χ_NSB (north if the vessel is at rest too, as atan2(0, 0) = 0).
+    let course = if speed >= STANDSTILL_SPEED {
+        *v_nsb
+    } else if own > 0.0 {
+        *velocity
     } else {
-        angle_of(velocity)
+        Vec2::new(1.0, 0.0)
     };
     // cos(χ_NSB − χ_i) from the two velocity vectors: no angle needed, and no wrap (E7).
     let cos_diff = if speed >= STANDSTILL_SPEED && own >= STANDSTILL_SPEED {
@@ -452,10 +457,12 @@ pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, velocity: &Vec2, sway: f6
         1.0
     };
     let surge = speed * 0.5 * (1.0 + cos_diff);
-    let crab = sway.atan2(surge.max(params.crab_surge_floor));
+    // ψ_d = χ_NSB − atan2(v_i, u) is the angle from the body velocity [u, v_i] to the
+    // course direction: one atan2, already wrapped (E7).
+    let body = Vec2::new(surge.max(params.crab_surge_floor), sway);
     SurgeHeading {
         surge,
-        heading: wrap_angle(chi_nsb - crab),
+        heading: angle_between(&body, &course),
     }
 }
 
@@ -467,6 +474,7 @@ mod tests {
     //! `Λ_o(d_o − d)`, barycenter exactly at `v_b,d`); no finite input yields NaN or inf.
 
     use super::*;
+    use crate::geometry::{angle_of, wrap_angle};
     use std::f64::consts::PI;
 
     /// SplitMix64: a seeded generator that does not depend on the `rand` API version.
@@ -496,7 +504,7 @@ mod tests {
                 return 0.0;
             }
             let sign = if self.uniform() < 0.5 { -1.0 } else { 1.0 };
-            sign * 10f64.powf(self.range(-300.0, 150.0))
+            sign * math::powf(10f64, self.range(-300.0, 150.0))
         }
     }
 
@@ -676,14 +684,14 @@ mod tests {
                 // ... hence the continuous exp(−λt) within a few per cent, while the error is
                 // still far above rounding.
                 if n % 1000 == 0 && n > 0 {
-                    let along = e0.x * (-la * t).exp();
+                    let along = e0.x * math::exp(-la * t);
                     assert!(
                         (e.x / along - 1.0).abs() < 0.02,
                         "along at t={t}: {} vs {along}",
                         e.x
                     );
                     if t <= 100.0 {
-                        let cross = e0.y * (-lc * t).exp();
+                        let cross = e0.y * math::exp(-lc * t);
                         assert!(
                             (e.y / cross - 1.0).abs() < 0.02,
                             "cross at t={t}: {} vs {cross}",
@@ -836,7 +844,7 @@ mod tests {
             // A 180° reversal: stop, with a finite heading (floored crab angle).
             let sh = surge_heading(&params, &v, &unit(chi + PI), 0.3);
             assert!(sh.surge.abs() < 1e-12, "{sh:?}");
-            let crab = 0.3f64.atan2(params.crab_surge_floor);
+            let crab = math::atan2(0.3f64, params.crab_surge_floor);
             assert!(wrap_angle(sh.heading - (chi - crab)).abs() < 1e-12);
             // The thesis' unguarded form (floor 0) is finite too: ±90° crab.
             let thesis = NsbParams {

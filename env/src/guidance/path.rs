@@ -24,6 +24,7 @@
 //! 2. `err = path_errors(&pp, &p_b)`, `chi_d = los_course(&pp, &err, mu)`;
 //! 3. `theta += dt * theta_dot(mean_along_speed, err.x, k_theta)`.
 
+use crate::math;
 use std::f64::consts::FRAC_PI_2;
 
 use serde::{Deserialize, Serialize};
@@ -569,7 +570,7 @@ impl WaypointRoute {
         let w = self.waypoints[self.next];
         let after = self.waypoints[self.next + 1];
         let turn = wrap_angle(angle_of(&(after - w)) - angle_of(&(w - self.leg_start)));
-        let tangent = params.r_c * (0.5 * turn.abs()).tan();
+        let tangent = params.r_c * math::tan(0.5 * turn.abs());
         tangent
             .min((w - self.leg_start).norm())
             .min((after - w).norm())
@@ -652,7 +653,7 @@ pub fn lookahead(err: &Vec2, mu: f64) -> f64 {
 #[inline]
 pub fn los_course(pp: &PathPoint, err: &Vec2, mu: f64) -> f64 {
     // atan2 with Δ > 0 is atan(y/Δ), and stays defined if a caller passes μ = 0 at err = 0.
-    wrap_angle(pp.gamma - err.y.atan2(lookahead(err, mu)))
+    wrap_angle(pp.gamma - math::atan2(err.y, lookahead(err, mu)))
 }
 
 /// Convergence function f_θ of the along-track error `x` [m] (dimensionless, in (−1, 1)).
@@ -1059,7 +1060,7 @@ mod tests {
         }
         // A point 100 m to starboard at Δ = 100√2 m: atan(1/√2).
         let rel = wrap_angle(los_course(&pp, &Vec2::new(0.0, 100.0), mu) - pp.gamma);
-        assert!((rel + (1.0 / 2.0_f64.sqrt()).atan()).abs() < 1e-12);
+        assert!((rel + math::atan(1.0 / 2.0_f64.sqrt())).abs() < 1e-12);
     }
 
     #[test]
@@ -1068,7 +1069,7 @@ mod tests {
         let v2 = unit(-0.2) * 4.0;
         let gamma = 0.1;
         let mean = 0.5 * (along_speed(&v1, gamma) + along_speed(&v2, gamma));
-        let expected = 0.5 * (5.0 * 0.3_f64.cos() + 4.0 * 0.3_f64.cos());
+        let expected = 0.5 * (5.0 * math::cos(0.3_f64) + 4.0 * math::cos(0.3_f64));
         assert!((mean - expected).abs() < 1e-12);
         assert_eq!(theta_dot(mean, 0.0, 1.0), mean);
         // Ahead of the path point, θ speeds up, by at most k_θ.

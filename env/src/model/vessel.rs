@@ -3,6 +3,7 @@
 
 use crate::error::{check_positive, check_range, Result};
 use crate::geometry::Vec2;
+use crate::math;
 
 /// Hydrodynamic and rigid-body coefficients (Appendix A, duplicated labels resolved as in
 /// SPEC 2.1). Damping coefficients follow Fossen's sign convention: a negative `X_u` is
@@ -98,20 +99,20 @@ impl VesselState {
     /// Velocity over ground in NED [m/s], (3.8a)–(3.8b).
     #[inline]
     pub fn velocity_ned(&self) -> Vec2 {
-        let (s, c) = self.psi.sin_cos();
+        let (s, c) = math::sin_cos(self.psi);
         Vec2::new(self.u * c - self.v * s, self.u * s + self.v * c)
     }
 
     /// Speed over ground U = ‖[u, v]‖ [m/s].
     #[inline]
     pub fn speed(&self) -> f64 {
-        self.u.hypot(self.v)
+        math::hypot(self.u, self.v)
     }
 
     /// Course χ = ψ + β_c [rad], with the crab angle β_c = atan2(v, u) of (4.5).
     #[inline]
     pub fn course(&self) -> f64 {
-        crate::geometry::wrap_angle(self.psi + self.v.atan2(self.u))
+        crate::geometry::wrap_angle(self.psi + math::atan2(self.v, self.u))
     }
 }
 
@@ -174,7 +175,7 @@ impl VesselParams {
         s.u += dt * du;
         s.v += dt * dv;
         s.r += dt * dr;
-        let (sin, cos) = s.psi.sin_cos();
+        let (sin, cos) = math::sin_cos(s.psi);
         s.x += dt * (s.u * cos - s.v * sin);
         s.y += dt * (s.u * sin + s.v * cos);
         s.psi = crate::geometry::wrap_angle(s.psi + dt * s.r);

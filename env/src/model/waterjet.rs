@@ -25,6 +25,7 @@
 
 use super::vessel::Tau;
 use crate::error::{check_ordered, check_positive, check_range, Result};
+use crate::math;
 
 /// Metres per second in one knot.
 pub const KNOT: f64 = 1852.0 / 3600.0;
@@ -216,7 +217,7 @@ impl WaterjetParams {
     #[inline]
     pub fn force(&self, s: &WaterjetState, u: f64) -> Tau {
         let t2 = 2.0 * self.thrust(s.rpm, u);
-        let (sin, cos) = s.nozzle.sin_cos();
+        let (sin, cos) = math::sin_cos(s.nozzle);
         let tau_v = t2 * sin;
         Tau {
             u: t2 * cos,
@@ -236,7 +237,7 @@ impl WaterjetParams {
     #[inline]
     pub fn allocate(&self, tau_u: f64, tau_r: f64, u: f64) -> Allocation {
         let tau_v = tau_r / self.l_x;
-        let raw = tau_v.abs().atan2(tau_u); // in [0, π]
+        let raw = math::atan2(tau_v.abs(), tau_u); // in [0, π]
         let mut saturated = raw > self.nozzle_max;
         let mag = raw.min(self.nozzle_max);
         let nozzle = if tau_v == 0.0 {
@@ -245,10 +246,11 @@ impl WaterjetParams {
             mag.copysign(tau_v)
         };
         let thrust = if saturated {
-            let (s, c) = nozzle.sin_cos();
+            let (s, c) = math::sin_cos(nozzle);
             0.5 * (tau_u * c + tau_v * s).max(0.0)
         } else {
-            0.5 * tau_u.hypot(tau_v)
+            // No overflow for forces below 1e150 N: sqrt is exact-rounded and cheaper than hypot.
+            0.5 * (tau_u * tau_u + tau_v * tau_v).sqrt()
         };
         let rpm_raw = self.rpm_for_thrust(thrust, u);
         let rpm = rpm_raw.clamp(self.rpm_min, self.rpm_max);

@@ -92,6 +92,7 @@
 //!
 //! [`SamplerParams::describe`] prints the same table with the current values.
 
+use crate::math;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 use std::fmt::Write as _;
@@ -324,7 +325,7 @@ fn uniform(rng: &mut impl Rng, r: [f64; 2]) -> f64 {
 /// and relative course `δ` [rad].
 #[inline]
 fn closing_fraction(delta: f64, f: f64) -> f64 {
-    (1.0 + f * f - 2.0 * f * delta.cos()).max(0.0).sqrt()
+    (1.0 + f * f - 2.0 * f * math::cos(delta)).max(0.0).sqrt()
 }
 
 impl SamplerParams {
@@ -909,7 +910,7 @@ mod tests {
 
     fn path_angle(spec: &ScenarioSpec) -> f64 {
         let w = spec.path.waypoints[1];
-        w[1].atan2(w[0])
+        math::atan2(w[1], w[0])
     }
 
     fn pos(o: &ObstacleSpec) -> Vec2 {

@@ -11,15 +11,20 @@
 //! encounters draw 2..=`max_obstacles` obstacles, so the benchmark samples a pool of 256
 //! traffic encounters with `max_obstacles = 4`, keeps those of 4, and gives every episode
 //! one of them (`ScenarioSource::Fixed`); `--sampler` uses the sampler directly instead
-//! (every kind, 1–4 obstacles). Each cell warms up, then steps for a fixed wall time.
-//! "CPUs busy" is the process's CPU time over the wall time of the cell: about the thread
+//! (every kind, 1–4 obstacles).
+//!
+//! Interleaved measurement: for each `num_envs`, one `VecEnv` per thread count is built and
+//! warmed up, then they take turns in slices of 0.25 s until each has stepped for the
+//! cell's wall time; a cell's figure is its steps over its own time. Host disturbances
+//! (this machine is shared) then fall on 1 and 2 threads alike, so the speed-up is
+//! comparable run to run, which back-to-back cells were not (1.4× to 1.8× on the same
+//! build). "CPUs busy" is the process's CPU time over the wall time of the cell: about the thread
 //! count on an idle machine; less means other processes took the cores (then the 2-thread
 //! figures and the speed-up are not meaningful). The parallel efficiency compares agent
 //! steps per CPU-second of 2 threads with 1 (1.00: no loss to threading), which stays
 //! meaningful on a shared machine.
 //!
-//! Options: `--quick` (0.3 s per cell), `--seconds S`, `--repeat R` (best of R
-//! measurements per cell: on a shared machine the best is the least disturbed),
+//! Options: `--quick` (0.3 s per cell), `--seconds S` (per cell, default 1.5),
 //! `--envs 1,64,…`, `--threads 1,2`, `--sampler`.
 
 use std::time::{Duration, Instant};
@@ -39,7 +44,6 @@ const POOL: usize = 256;
 
 struct Options {
     seconds: f64,
-    repeat: usize,
     envs: Vec<usize>,
     threads: Vec<usize>,
     sampler: bool,
@@ -66,7 +70,6 @@ fn usage(msg: &str) -> ! {
 fn options() -> Options {
     let mut o = Options {
         seconds: 1.5,
-        repeat: 1,
         envs: vec![1, 64, 1024, 4096, 16384],
         threads: vec![1, 2],
         sampler: false,
@@ -85,13 +88,6 @@ fn options() -> Options {
                     .ok()
                     .filter(|s: &f64| *s > 0.0)
                     .unwrap_or_else(|| usage("--seconds needs a positive number"))
-            }
-            "--repeat" => {
-                o.repeat = value()
-                    .parse()
-                    .ok()
-                    .filter(|r: &usize| *r > 0)
-                    .unwrap_or_else(|| usage("--repeat needs a whole number ≥ 1"))
             }
             "--envs" => o.envs = parse_list(&value(), "--envs"),
             "--threads" => o.threads = parse_list(&value(), "--threads"),
@@ -133,47 +129,86 @@ fn cpu_seconds() -> Option<f64> {
     Some((utime + stime) / 100.0)
 }
 
-/// One measured cell.
+/// Length [s] of one interleaved measurement slice.
+const SLICE: f64 = 0.25;
+
+/// One measured cell, accumulated over its slices.
+#[derive(Default)]
 struct Cell {
-    agent_steps_per_s: f64,
+    /// Batched steps taken.
     batched_steps: usize,
-    /// CPUs kept busy on average (CPU time / wall time); below the thread count when the
-    /// machine is shared or threads wait.
-    cpus: Option<f64>,
+    /// Agent steps taken (batched steps × `num_envs`).
+    agent_steps: usize,
+    /// Wall time [s] spent stepping.
+    seconds: f64,
+    /// CPU time [s] of the process while stepping (`None` where unknown).
+    cpu_seconds: Option<f64>,
 }
 
-/// Steps `v` for `seconds` after a warm-up; with `reference`, computes the reference
-/// actions every step and steps with them, else steps with zero actions.
-fn measure(v: &mut VecEnv, reference: bool, seconds: f64) -> Cell {
-    let mut actions = vec![0.0f32; v.num_envs() * v.action_dim()];
-    let mut one = |v: &mut VecEnv| {
-        if reference {
-            v.reference_actions(&mut actions)
-                .expect("buffer of the right length");
+impl Cell {
+    fn agent_steps_per_s(&self) -> f64 {
+        self.agent_steps as f64 / self.seconds
+    }
+
+    /// CPUs kept busy on average (CPU time / wall time); below the thread count when the
+    /// machine is shared or threads wait.
+    fn cpus(&self) -> Option<f64> {
+        self.cpu_seconds.map(|c| c / self.seconds)
+    }
+}
+
+/// One batched step of `v`: with `reference`, the reference actions are computed first
+/// and stepped with, else `actions` (zeros) are.
+fn one_step(v: &mut VecEnv, reference: bool, actions: &mut [f32]) {
+    if reference {
+        v.reference_actions(actions)
+            .expect("buffer of the right length");
+    }
+    v.step(actions).expect("finite actions of the right length");
+}
+
+/// Steps every env of `envs` (one per thread count) for `seconds` each, in turns of
+/// [`SLICE`], after a warm-up of each; returns one cell per env.
+fn measure_interleaved(envs: &mut [VecEnv], reference: bool, seconds: f64) -> Vec<Cell> {
+    let mut actions: Vec<Vec<f32>> = envs
+        .iter()
+        .map(|v| vec![0.0f32; v.num_envs() * v.action_dim()])
+        .collect();
+    let warm_up = Duration::from_secs_f64((seconds / 5.0).clamp(0.05, SLICE));
+    for (v, a) in envs.iter_mut().zip(&mut actions) {
+        let start = Instant::now();
+        while start.elapsed() < warm_up {
+            one_step(v, reference, a);
         }
-        v.step(&actions)
-            .expect("finite actions of the right length");
-    };
-    let warm_up = Duration::from_secs_f64((seconds / 5.0).max(0.05));
-    let start = Instant::now();
-    while start.elapsed() < warm_up {
-        one(v);
     }
-    let budget = Duration::from_secs_f64(seconds);
-    let cpu0 = cpu_seconds();
-    let start = Instant::now();
-    let mut steps = 0;
-    while steps == 0 || start.elapsed() < budget {
-        one(v);
-        steps += 1;
+    let mut cells: Vec<Cell> = envs.iter().map(|_| Cell::default()).collect();
+    let slice = SLICE.min(seconds);
+    while cells
+        .iter()
+        .any(|c| c.seconds < seconds || c.batched_steps == 0)
+    {
+        for ((v, a), cell) in envs.iter_mut().zip(&mut actions).zip(&mut cells) {
+            if cell.seconds >= seconds && cell.batched_steps > 0 {
+                continue;
+            }
+            let budget = Duration::from_secs_f64(slice.min(seconds - cell.seconds).max(1e-3));
+            let cpu0 = cpu_seconds();
+            let start = Instant::now();
+            let mut steps = 0;
+            while steps == 0 || start.elapsed() < budget {
+                one_step(v, reference, a);
+                steps += 1;
+            }
+            cell.seconds += start.elapsed().as_secs_f64();
+            cell.batched_steps += steps;
+            cell.agent_steps += steps * v.num_envs();
+            cell.cpu_seconds = match (cell.seconds > 0.0, cpu0.zip(cpu_seconds())) {
+                (true, Some((c0, c1))) => Some(cell.cpu_seconds.unwrap_or(0.0) + (c1 - c0)),
+                _ => None,
+            };
+        }
     }
-    let elapsed = start.elapsed().as_secs_f64();
-    let cpus = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / elapsed);
-    Cell {
-        agent_steps_per_s: (steps * v.num_envs()) as f64 / elapsed,
-        batched_steps: steps,
-        cpus,
-    }
+    cells
 }
 
 /// `12345678` → `12 345 678`.
@@ -212,9 +247,10 @@ fn main() {
     );
     println!("scenarios: {source_name}");
     println!(
-        "{} s per cell after a warm-up (best of {}); \"+ reference\" computes the reference \
-         policy's actions every step and steps with them, else zero actions",
-        o.seconds, o.repeat
+        "{} s per cell after a warm-up, thread counts interleaved in {SLICE} s slices; \
+         \"+ reference\" computes the reference policy's actions every step and steps with \
+         them, else zero actions",
+        o.seconds
     );
     println!();
     println!(
@@ -225,28 +261,29 @@ fn main() {
     let mut results = Vec::new();
     let mut bytes = None;
     for &n in &o.envs {
-        for &t in &o.threads {
-            let mut v = VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
-                .expect("valid setup");
-            v.reset(Some(0), None, None).expect("no seed list");
-            let best = |v: &mut VecEnv, reference: bool| {
-                (0..o.repeat)
-                    .map(|_| measure(v, reference, o.seconds))
-                    .max_by(|a, b| a.agent_steps_per_s.total_cmp(&b.agent_steps_per_s))
-                    .expect("at least one repetition")
-            };
-            let plain = best(&mut v, false);
-            let with_ref = best(&mut v, true);
+        let mut envs: Vec<VecEnv> = o
+            .threads
+            .iter()
+            .map(|&t| {
+                let mut v = VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
+                    .expect("valid setup");
+                v.reset(Some(0), None, None).expect("no seed list");
+                v
+            })
+            .collect();
+        let plain = measure_interleaved(&mut envs, false, o.seconds);
+        let with_ref = measure_interleaved(&mut envs, true, o.seconds);
+        for (((&t, v), plain), with_ref) in o.threads.iter().zip(&envs).zip(plain).zip(with_ref) {
             let b = v.bytes_per_env();
             bytes.get_or_insert((b, v.episode(0).clone(), v.policy(0).clone()));
-            let cpus = |c: &Cell| c.cpus.map_or("n/a".to_owned(), |x| format!("{x:.2}"));
+            let cpus = |c: &Cell| c.cpus().map_or("n/a".to_owned(), |x| format!("{x:.2}"));
             println!(
                 "| {n} | {t} | {} | {} | {} | {} | {} | {} | {b} |",
-                thousands(plain.agent_steps_per_s),
-                thousands(plain.agent_steps_per_s * substeps as f64),
+                thousands(plain.agent_steps_per_s()),
+                thousands(plain.agent_steps_per_s() * substeps as f64),
                 cpus(&plain),
-                thousands(with_ref.agent_steps_per_s),
-                thousands(with_ref.agent_steps_per_s * substeps as f64),
+                thousands(with_ref.agent_steps_per_s()),
+                thousands(with_ref.agent_steps_per_s() * substeps as f64),
                 cpus(&with_ref),
             );
             if plain.batched_steps < 5 || with_ref.batched_steps < 5 {
@@ -268,11 +305,11 @@ fn main() {
         println!("|---:|---:|---:|---:|---:|");
         // Agent steps per CPU-second, 2 threads over 1: what the speed-up would be over 2×
         // on two idle cores (time a worker spins or waits counts against it).
-        let efficiency = |a: &Cell, b: &Cell| match (a.cpus, b.cpus) {
+        let efficiency = |a: &Cell, b: &Cell| match (a.cpus(), b.cpus()) {
             (Some(ca), Some(cb)) if ca > 0.0 && cb > 0.0 => {
                 format!(
                     "{:.2}",
-                    (b.agent_steps_per_s / cb) / (a.agent_steps_per_s / ca)
+                    (b.agent_steps_per_s() / cb) / (a.agent_steps_per_s() / ca)
                 )
             }
             _ => "n/a".to_owned(),
@@ -282,8 +319,8 @@ fn main() {
             if let (Some(a), Some(b)) = (get(1), get(2)) {
                 println!(
                     "| {n} | {:.2}× | {:.2}× | {} | {} |",
-                    b.2.agent_steps_per_s / a.2.agent_steps_per_s,
-                    b.3.agent_steps_per_s / a.3.agent_steps_per_s,
+                    b.2.agent_steps_per_s() / a.2.agent_steps_per_s(),
+                    b.3.agent_steps_per_s() / a.3.agent_steps_per_s(),
                     efficiency(&a.2, &b.2),
                     efficiency(&a.3, &b.3),
                 );
