@@ -754,6 +754,7 @@ fn narrow_passage_side(ma: u8, mb: u8, inputs: &[CompensatedCone], min_gap: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use colav_env::geometry::cross;
 
     /// SplitMix64: a tiny deterministic generator, enough for seeded geometry loops.
     struct Rng(u64);
@@ -773,10 +774,6 @@ mod tests {
         fn vec(&mut self, r: f64) -> Vec2 {
             Vec2::new(self.uniform(-r, r), self.uniform(-r, r))
         }
-    }
-
-    fn cross(a: &Vec2, b: &Vec2) -> f64 {
-        a.x * b.y - a.y * b.x
     }
 
     fn line_distance(p: &Vec2, through: &Vec2, angle: f64) -> f64 {

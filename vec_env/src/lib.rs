@@ -139,11 +139,11 @@ struct Slot {
 }
 
 /// What a batched step shares read-only with every chunk.
-struct Shared<'a> {
-    cfg: &'a EnvConfig,
-    source: &'a ScenarioSource,
+struct Shared {
+    cfg: EnvConfig,
+    source: ScenarioSource,
     /// Reference-policy tuning of each fixed scenario (empty for the sampler).
-    policy_params: &'a [CaaParams],
+    policy_params: Vec<CaaParams>,
     autoreset: AutoresetMode,
     obs_dim: usize,
     act_dim: usize,
@@ -151,14 +151,10 @@ struct Shared<'a> {
 
 /// N episodes stepped in parallel into contiguous buffers.
 pub struct VecEnv {
-    cfg: EnvConfig,
-    source: ScenarioSource,
-    policy_params: Vec<CaaParams>,
-    autoreset: AutoresetMode,
+    /// Set-up, borrowed read-only by every chunk beside `&mut slots`.
+    shared: Shared,
     slots: Vec<Slot>,
     pool: rayon::ThreadPool,
-    obs_dim: usize,
-    act_dim: usize,
     obs: Vec<f32>,
     rewards: Vec<f32>,
     terminated: Vec<bool>,
@@ -269,14 +265,16 @@ impl VecEnv {
             final_obs: vec![0.0; num_envs * obs_dim],
             has_final: vec![false; num_envs],
             stats: vec![0.0; num_envs * STATS_LEN],
-            cfg,
-            source,
-            policy_params,
-            autoreset,
+            shared: Shared {
+                cfg,
+                source,
+                policy_params,
+                autoreset,
+                obs_dim,
+                act_dim,
+            },
             slots,
             pool,
-            obs_dim,
-            act_dim,
         })
     }
 
@@ -308,15 +306,8 @@ impl VecEnv {
                 });
             }
         }
-        let shared = Shared {
-            cfg: &self.cfg,
-            source: &self.source,
-            policy_params: &self.policy_params,
-            autoreset: self.autoreset,
-            obs_dim: self.obs_dim,
-            act_dim: self.act_dim,
-        };
-        let d = self.obs_dim;
+        let shared = &self.shared;
+        let d = self.shared.obs_dim;
         for (i, (slot, obs)) in self
             .slots
             .iter_mut()
@@ -335,8 +326,8 @@ impl VecEnv {
             } else {
                 slot.episode_index += 1;
             }
-            restart(&shared, slot);
-            slot.episode.observe(shared.cfg, obs);
+            restart(shared, slot);
+            slot.episode.observe(&shared.cfg, obs);
             self.rewards[i] = 0.0;
             self.terminated[i] = false;
             self.truncated[i] = false;
@@ -347,19 +338,19 @@ impl VecEnv {
 
     /// Checks an action batch (`num_envs × action_dim`, row-major) without stepping.
     pub fn validate_actions(&self, actions: &[f32]) -> Result<()> {
-        let expected = self.slots.len() * self.act_dim;
+        let expected = self.slots.len() * self.shared.act_dim;
         if actions.len() != expected {
             return Err(VecEnvError::ActionLength {
                 got: actions.len(),
                 expected,
                 num_envs: self.slots.len(),
-                dim: self.act_dim,
+                dim: self.shared.act_dim,
             });
         }
         if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
             return Err(VecEnvError::ActionNotFinite {
-                env: k / self.act_dim,
-                component: k % self.act_dim,
+                env: k / self.shared.act_dim,
+                component: k % self.shared.act_dim,
                 value: actions[k],
             });
         }
@@ -371,21 +362,14 @@ impl VecEnv {
     /// nothing is stepped. Results are in the buffers ([`VecEnv::observations`] etc.).
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
         self.validate_actions(actions)?;
-        let shared = Shared {
-            cfg: &self.cfg,
-            source: &self.source,
-            policy_params: &self.policy_params,
-            autoreset: self.autoreset,
-            obs_dim: self.obs_dim,
-            act_dim: self.act_dim,
-        };
+        let shared = &self.shared;
         let n = self.slots.len();
-        let (d, a) = (self.obs_dim, self.act_dim);
+        let (d, a) = (self.shared.obs_dim, self.shared.act_dim);
         let chunk = chunk_size(n, self.pool.current_num_threads());
         let run = |(slots, act, obs, rew, term, trunc, fobs, fin, st): Chunk<'_>| {
             for (k, slot) in slots.iter_mut().enumerate() {
                 step_one(
-                    &shared,
+                    shared,
                     slot,
                     &act[k * a..(k + 1) * a],
                     &mut obs[k * d..(k + 1) * d],
@@ -432,17 +416,17 @@ impl VecEnv {
     /// action_dim` into `out`, computed in parallel. Envs waiting for a next-step reset get
     /// zeros (their action is ignored).
     pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
-        let expected = self.slots.len() * self.act_dim;
+        let expected = self.slots.len() * self.shared.act_dim;
         if out.len() != expected {
             return Err(VecEnvError::ActionLength {
                 got: out.len(),
                 expected,
                 num_envs: self.slots.len(),
-                dim: self.act_dim,
+                dim: self.shared.act_dim,
             });
         }
-        let cfg = &self.cfg;
-        let a = self.act_dim;
+        let cfg = &self.shared.cfg;
+        let a = self.shared.act_dim;
         let n = self.slots.len();
         let chunk = chunk_size(n, self.pool.current_num_threads());
         let run = |(slots, out): (&mut [Slot], &mut [f32])| {
@@ -473,19 +457,19 @@ impl VecEnv {
     }
     /// Observation entries per env.
     pub fn observation_dim(&self) -> usize {
-        self.obs_dim
+        self.shared.obs_dim
     }
     /// Action components per env.
     pub fn action_dim(&self) -> usize {
-        self.act_dim
+        self.shared.act_dim
     }
     /// The configuration.
     pub fn config(&self) -> &EnvConfig {
-        &self.cfg
+        &self.shared.cfg
     }
     /// The autoreset mode.
     pub fn autoreset_mode(&self) -> AutoresetMode {
-        self.autoreset
+        self.shared.autoreset
     }
     /// Threads of the pool.
     pub fn num_threads(&self) -> usize {
@@ -639,10 +623,10 @@ fn reserve_for(list: &[ScenarioSpec], out: &mut ScenarioSpec) {
 }
 
 /// Starts the slot's next episode (its seed and episode index already set).
-fn restart(shared: &Shared<'_>, slot: &mut Slot) {
+fn restart(shared: &Shared, slot: &mut Slot) {
     let (rng, k) = draw_scenario(
-        shared.cfg,
-        shared.source,
+        &shared.cfg,
+        &shared.source,
         slot.seed,
         slot.episode_index,
         &mut slot.scenario,
@@ -652,15 +636,15 @@ fn restart(shared: &Shared<'_>, slot: &mut Slot) {
     }
     // The scenario was validated when the source was built (or is sampled valid), so this
     // cannot fail; should it, the episode keeps its previous scenario rather than panic.
-    let _ = slot.episode.reset(shared.cfg, &slot.scenario, rng);
-    slot.policy.reset(shared.cfg, &slot.episode);
+    let _ = slot.episode.reset(&shared.cfg, &slot.scenario, rng);
+    slot.policy.reset(&shared.cfg, &slot.episode);
     slot.needs_reset = false;
 }
 
 /// One env's step with autoreset, writing its rows of the output buffers.
 #[allow(clippy::too_many_arguments)]
 fn step_one(
-    shared: &Shared<'_>,
+    shared: &Shared,
     slot: &mut Slot,
     action: &[f32],
     obs: &mut [f32],
@@ -677,34 +661,34 @@ fn step_one(
     if slot.needs_reset && shared.autoreset == AutoresetMode::NextStep {
         slot.episode_index += 1;
         restart(shared, slot);
-        slot.episode.observe(shared.cfg, obs);
+        slot.episode.observe(&shared.cfg, obs);
         *reward = 0.0;
         *terminated = false;
         *truncated = false;
         return;
     }
-    let out = slot.episode.step(shared.cfg, action);
+    let out = slot.episode.step(&shared.cfg, action);
     if slot.needs_reset {
         // Disabled autoreset: the episode stays ended.
         *reward = 0.0;
         *terminated = out.terminated;
         *truncated = out.truncated;
-        slot.episode.observe(shared.cfg, obs);
+        slot.episode.observe(&shared.cfg, obs);
         return;
     }
     *reward = out.reward as f32;
     *terminated = out.terminated;
     *truncated = out.truncated;
-    slot.episode.observe(shared.cfg, obs);
+    slot.episode.observe(&shared.cfg, obs);
     if out.terminated || out.truncated {
-        stats::write(stats, shared.cfg, &slot.episode, &slot.policy);
+        stats::write(stats, &shared.cfg, &slot.episode, &slot.policy);
         *has_final = true;
         slot.needs_reset = true;
         if shared.autoreset == AutoresetMode::SameStep {
             final_obs.copy_from_slice(obs);
             slot.episode_index += 1;
             restart(shared, slot);
-            slot.episode.observe(shared.cfg, obs);
+            slot.episode.observe(&shared.cfg, obs);
         }
     }
 }
