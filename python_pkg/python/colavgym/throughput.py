@@ -24,7 +24,10 @@ physics step does much more than the plant (NSB guidance, obstacles, collision a
 bookkeeping, observation), so comparing the native env's physics steps with the numpy
 plant's is conservative for the native env. Ratios: native / SyncVectorEnv in agent steps
 at the SyncVectorEnv's ``N``; native / numpy in physics steps at the numpy ``N``.
-Targets (issue 7): ≥ 30× and ≥ 10×.
+Targets (issue 7): ≥ 30× and ≥ 10×. Below each ratio the report says where the time
+goes: a SyncVectorEnv env step split into the single env's Rust step (timed inside Rust)
+and the Python around it, with the Python time the 30× target would need; and the
+numpy ratio an env could reach if it ran nothing but the Rust plant on every thread.
 
 The numpy implementation lives in the test suite (it is a reference written as a user
 would, not part of the package): it is found as ``tests/numpy_plant.py`` of the source
@@ -141,6 +144,23 @@ def measure_sync(env_id: str, n: int, seconds: float) -> Measurement:
         k,
         t,
     )
+
+
+def measure_single_rust_us(env_id: str, seconds: float) -> float:
+    """Microseconds of Rust per step of one single env (``gymnasium.make(env_id)``): its
+    native episode step, timed inside Rust, without any Python around it."""
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    native = env.unwrapped._native
+    action = _action_bank(1, env.action_space.shape[0])[0]
+    steps, spent = 0, 0.0
+    while spent < seconds or steps < 1000:
+        spent += native._time_rust_steps(action, 500)
+        steps += 500
+    env.close()
+    return 1e6 * spent / steps
 
 
 def find_numpy_plant(path: str | os.PathLike[str] | None = None) -> Path | None:
@@ -273,10 +293,15 @@ def run(
         )
         rows.append(native[n])
     sync = numpy = rust = None
+    single_rust_us = None
     if sync_envs:
         say(f"measuring SyncVectorEnv, N = {sync_envs} …")
         sync = _best(lambda: measure_sync(env_id, sync_envs, seconds), repeat)
         rows.append(sync)
+        say("timing the Rust part of one single-env step …")
+        single_rust_us = min(
+            measure_single_rust_us(env_id, seconds / 2) for _ in range(max(repeat, 1))
+        )
     skipped = None
     if numpy_envs:
         if path is None:
@@ -298,10 +323,19 @@ def run(
     ratios: dict[str, Any] = {}
     if sync is not None:
         nat = native[sync_envs].agent_steps_per_s or 0.0
+        sync_us = 1e6 / (sync.agent_steps_per_s or 1.0)
+        native_us = 1e6 / nat if nat else float("inf")
         ratios["native_vs_sync"] = {
             "num_envs": sync_envs,
             "ratio": nat / (sync.agent_steps_per_s or 1.0),
             "target": TARGET_SYNC,
+            # Where a SyncVectorEnv env step's time goes [µs], and what the target needs.
+            "sync_us_per_env_step": sync_us,
+            "single_env_rust_us": single_rust_us,
+            "python_us_per_env_step": sync_us - (single_rust_us or 0.0),
+            "native_us_per_env_step": native_us,
+            "python_us_needed_for_target": TARGET_SYNC * native_us
+            - (single_rust_us or 0.0),
         }
     if numpy is not None and rust is not None:
         ratios["native_vs_numpy"] = {
@@ -309,6 +343,9 @@ def run(
             "ratio": native[numpy_envs].physics_steps_per_s / numpy.physics_steps_per_s,
             "target": TARGET_NUMPY,
         }
+        ratios["native_vs_numpy"]["plant_only_ceiling"] = (
+            threads * rust.physics_steps_per_s / numpy.physics_steps_per_s
+        )
         ratios["rust_plant_vs_numpy"] = {
             "num_envs": numpy_envs,
             "ratio": rust.physics_steps_per_s / numpy.physics_steps_per_s,
@@ -375,6 +412,22 @@ def format_table(result: dict[str, Any]) -> str:
             ok = "met" if r["ratio"] >= r["target"] else "MISSED"
             verdict = f"   target ≥ {r['target']:g}×: {ok}"
         out.append(f"{labels[key]} at N = {r['num_envs']}: {r['ratio']:.1f}×{verdict}")
+        if key == "native_vs_sync" and r.get("single_env_rust_us") is not None:
+            out.append(
+                f"  a SyncVectorEnv env step: {r['sync_us_per_env_step']:.1f} µs = "
+                f"{r['single_env_rust_us']:.1f} µs of Rust (the single env's native "
+                f"step) + {r['python_us_per_env_step']:.1f} µs of Python; the native "
+                f"env: {r['native_us_per_env_step']:.2f} µs per env step. "
+                f"{r['target']:g}× would need ≥ {r['python_us_needed_for_target']:.0f} "
+                "µs of Python per env step (a pure-Python env), so it cannot be met "
+                "over this package's own Rust-backed single env."
+            )
+        if key == "native_vs_numpy" and "plant_only_ceiling" in r:
+            out.append(
+                f"  ceiling: the Rust plant alone on {result['num_threads']} perfectly "
+                f"parallel thread(s) would give {r['plant_only_ceiling']:.1f}×; an env "
+                "step also runs guidance, obstacles, metrics and the observation."
+            )
     if result.get("skipped"):
         out.append(f"skipped: {result['skipped']}")
     return "\n".join(out)
