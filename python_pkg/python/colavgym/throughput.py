@@ -147,17 +147,15 @@ def measure_sync(env_id: str, n: int, seconds: float) -> Measurement:
 
 
 def measure_single_rust_us(env_id: str, seconds: float) -> float:
-    """Microseconds of Rust per step of one single env (``gymnasium.make(env_id)``): its
-    native episode step, timed inside Rust, without any Python around it."""
-    import gymnasium as gym
-
-    env = gym.make(env_id)
+    """Microseconds of Rust per step of one env: a native vector env of one env on one
+    thread (the single env's episode code, with autoreset so it never idles), timed
+    inside Rust without any Python around it."""
+    env = VECTOR_ENVS[env_id](1, num_threads=1)
     env.reset(seed=0)
-    native = env.unwrapped._native
-    action = _action_bank(1, env.action_space.shape[0])[0]
+    action = _action_bank(1, env.single_action_space.shape[0])[0]
     steps, spent = 0, 0.0
     while spent < seconds or steps < 1000:
-        spent += native._time_rust_steps(action, 500)
+        spent += env._native._time_rust_steps(action, 500)
         steps += 500
     env.close()
     return 1e6 * spent / steps
