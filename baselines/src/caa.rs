@@ -755,25 +755,17 @@ fn narrow_passage_side(ma: u8, mb: u8, inputs: &[CompensatedCone], min_gap: f64)
 mod tests {
     use super::*;
     use colav_env::geometry::cross;
+    use colav_env::EpisodeRng;
+    use rand::Rng;
 
-    /// SplitMix64: a tiny deterministic generator, enough for seeded geometry loops.
-    struct Rng(u64);
+    /// The seeded generator of these tests: the episodes' own (`episode_rng`).
+    fn seeded(seed: u64) -> EpisodeRng {
+        colav_env::episode_rng(seed, 0, 0)
+    }
 
-    impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [lo, hi).
-        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn vec(&mut self, r: f64) -> Vec2 {
-            Vec2::new(self.uniform(-r, r), self.uniform(-r, r))
-        }
+    /// A vector with both components uniform in [−r, r).
+    fn random_vec(rng: &mut EpisodeRng, r: f64) -> Vec2 {
+        Vec2::new(rng.random_range(-r..r), rng.random_range(-r..r))
     }
 
     fn line_distance(p: &Vec2, through: &Vec2, angle: f64) -> f64 {
@@ -782,12 +774,12 @@ mod tests {
 
     #[test]
     fn tangent_edges_are_tangent_to_the_inflated_circle() {
-        let mut rng = Rng(1);
+        let mut rng = seeded(1);
         for _ in 0..2000 {
-            let p_b = rng.vec(1000.0);
-            let p_o = rng.vec(1000.0);
-            let r = rng.uniform(0.0, 200.0);
-            let alpha0 = rng.uniform(0.0, 1.0);
+            let p_b = random_vec(&mut rng, 1000.0);
+            let p_o = random_vec(&mut rng, 1000.0);
+            let r = rng.random_range(0.0..200.0);
+            let alpha0 = rng.random_range(0.0..1.0);
             let c = VisionCone::new(&p_b, &p_o, r, alpha0);
             if c.inside() {
                 continue;
@@ -832,12 +824,12 @@ mod tests {
 
     #[test]
     fn compensated_edge_satisfies_the_vector_identity() {
-        let mut rng = Rng(2);
+        let mut rng = seeded(2);
         let mut checked = 0;
         for _ in 0..5000 {
-            let psi = rng.uniform(-PI, PI);
-            let u_b = rng.uniform(0.5, 9.0);
-            let v_o = rng.vec(8.0);
+            let psi = rng.random_range(-PI..PI);
+            let u_b = rng.random_range(0.5..9.0);
+            let v_o = random_vec(&mut rng, 8.0);
             let e = compensate_edge(psi, &v_o, u_b);
             assert!(e.course.is_finite() && e.gamma_ca.is_finite() && e.u_alpha.is_finite());
             let w = unit(e.course) * u_b - v_o;
@@ -888,13 +880,13 @@ mod tests {
     #[test]
     fn compensated_cone_is_the_set_of_collision_courses() {
         // For ‖v_o‖ < U_b: χ ∈ V_c ⇔ U_b e(χ) − v_o points into the extended cone.
-        let mut rng = Rng(3);
+        let mut rng = seeded(3);
         let mut inside = 0;
         for _ in 0..300 {
-            let p_o = rng.vec(800.0);
-            let u_b = rng.uniform(1.0, 8.0);
-            let v_o = unit(rng.uniform(-PI, PI)) * rng.uniform(0.0, 0.95 * u_b);
-            let vc = VisionCone::new(&Vec2::zeros(), &p_o, rng.uniform(5.0, 300.0), 0.4);
+            let p_o = random_vec(&mut rng, 800.0);
+            let u_b = rng.random_range(1.0..8.0);
+            let v_o = unit(rng.random_range(-PI..PI)) * rng.random_range(0.0..0.95 * u_b);
+            let vc = VisionCone::new(&Vec2::zeros(), &p_o, rng.random_range(5.0..300.0), 0.4);
             let cc = compensate(&vc, &v_o, u_b);
             assert!(cc.avoidable());
             for k in 0..720 {
@@ -1037,24 +1029,24 @@ mod tests {
 
     #[test]
     fn merging_covers_every_input_and_leaves_disjoint_cones() {
-        let mut rng = Rng(4);
+        let mut rng = seeded(4);
         for _ in 0..300 {
-            let n = 1 + (rng.next_u64() % 10) as usize;
+            let n = rng.random_range(1..=10usize);
             let mut cones = [static_cone(Vec2::new(1.0, 0.0), 0.0, 0.0); 10];
             for c in cones.iter_mut().take(n) {
                 let vc = VisionCone::new(
                     &Vec2::zeros(),
-                    &rng.vec(1500.0),
-                    rng.uniform(5.0, 150.0),
-                    rng.uniform(0.0, 0.6),
+                    &random_vec(&mut rng, 1500.0),
+                    rng.random_range(5.0..150.0),
+                    rng.random_range(0.0..0.6),
                 );
                 *c = compensate(
                     &vc,
-                    &(unit(rng.uniform(-PI, PI)) * rng.uniform(0.0, 4.0)),
+                    &(unit(rng.random_range(-PI..PI)) * rng.random_range(0.0..4.0)),
                     5.0,
                 );
             }
-            let m = merge_cones(&cones[..n], rng.uniform(0.0, 100.0));
+            let m = merge_cones(&cones[..n], rng.random_range(0.0..100.0));
             assert_eq!(m.truncated(), n > MAX_CONES);
             let used = n.min(MAX_CONES);
             let all: u32 = m.as_slice().iter().map(MergedCone::member_count).sum();

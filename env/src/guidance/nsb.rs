@@ -475,37 +475,27 @@ mod tests {
 
     use super::*;
     use crate::geometry::{angle_of, wrap_angle};
+    use crate::EpisodeRng;
+    use rand::Rng;
     use std::f64::consts::PI;
 
-    /// SplitMix64: a seeded generator that does not depend on the `rand` API version.
-    struct SplitMix(u64);
+    /// The seeded generator of these tests: the episodes' own (`episode_rng`).
+    fn seeded(seed: u64) -> EpisodeRng {
+        crate::episode_rng(seed, 0, 0)
+    }
 
-    impl SplitMix {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+    /// A vector with both components uniform in [−r, r).
+    fn random_vec(rng: &mut EpisodeRng, r: f64) -> Vec2 {
+        Vec2::new(rng.random_range(-r..r), rng.random_range(-r..r))
+    }
+
+    /// A value of random sign and log-uniform magnitude in [1e-300, 1e150], or 0.
+    fn wild(rng: &mut EpisodeRng) -> f64 {
+        if rng.random_bool(0.05) {
+            return 0.0;
         }
-        /// Uniform in [0, 1).
-        fn uniform(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.uniform()
-        }
-        fn vec(&mut self, r: f64) -> Vec2 {
-            Vec2::new(self.range(-r, r), self.range(-r, r))
-        }
-        /// A value of random sign and log-uniform magnitude in [1e-300, 1e150], or 0.
-        fn wild(&mut self) -> f64 {
-            if self.uniform() < 0.05 {
-                return 0.0;
-            }
-            let sign = if self.uniform() < 0.5 { -1.0 } else { 1.0 };
-            sign * math::powf(10f64, self.range(-300.0, 150.0))
-        }
+        let sign = if rng.random_bool(0.5) { -1.0 } else { 1.0 };
+        sign * math::powf(10f64, rng.random_range(-300.0..150.0))
     }
 
     fn assert_mat_eq<const R: usize, const C: usize>(
@@ -519,11 +509,11 @@ mod tests {
     }
 
     /// Random configuration with the vessels between 1 m and 80 m apart.
-    fn random_config(rng: &mut SplitMix) -> (Vec2, Vec2, f64, Vec2) {
-        let p1 = rng.vec(1000.0);
-        let dir = unit(rng.range(-PI, PI));
-        let p2 = p1 - dir * rng.range(1.0, 80.0);
-        (p1, p2, rng.range(-PI, PI), rng.vec(6.0))
+    fn random_config(rng: &mut EpisodeRng) -> (Vec2, Vec2, f64, Vec2) {
+        let p1 = random_vec(rng, 1000.0);
+        let dir = unit(rng.random_range(-PI..PI));
+        let p2 = p1 - dir * rng.random_range(1.0..80.0);
+        (p1, p2, rng.random_range(-PI..PI), random_vec(rng, 6.0))
     }
 
     #[test]
@@ -548,7 +538,7 @@ mod tests {
         let num = jb.transpose() * (jb * jb.transpose()).try_inverse().unwrap();
         assert_mat_eq(&num, &jacobian_b_pinv(), 1e-15, "J_b†");
 
-        let mut rng = SplitMix(1);
+        let mut rng = seeded(1);
         for _ in 0..1000 {
             let (p1, p2, _, _) = random_config(&mut rng);
             let j_o = jacobian_o(&p1, &p2).unwrap();
@@ -573,7 +563,7 @@ mod tests {
         assert_eq!(jacobian_b() * n_b, Matrix2x4::zeros());
 
         let params = NsbParams::default();
-        let mut rng = SplitMix(2);
+        let mut rng = seeded(2);
         for _ in 0..1000 {
             let (p1, p2, gamma, _) = random_config(&mut rng);
             let j_o = jacobian_o(&p1, &p2).unwrap();
@@ -596,7 +586,7 @@ mod tests {
         // v₁ = v_b,d + w_⊥ + ½Λ_o(d_o − d)e, v₂ = v_b,d − w_⊥ − ½Λ_o(d_o − d)e, where
         // w = R(γ)Λ_f^p σ̃_f^p and w_⊥ drops its component along e while active.
         let params = NsbParams::default();
-        let mut rng = SplitMix(3);
+        let mut rng = seeded(3);
         let mut active = 0;
         for _ in 0..2000 {
             let (p1, p2, gamma, v_bd) = random_config(&mut rng);
@@ -714,12 +704,12 @@ mod tests {
     fn inter_vessel_distance_rate_is_lambda_o_times_error_while_active() {
         // (6.14) with (6.7): d' = J_o v_d = Λ_o(d_o − d) whatever the lower tasks ask.
         let params = NsbParams::default();
-        let mut rng = SplitMix(4);
+        let mut rng = seeded(4);
         for _ in 0..2000 {
-            let p1 = rng.vec(1000.0);
-            let d = rng.range(1e-6, params.d_o * 0.999_999);
-            let p2 = p1 - unit(rng.range(-PI, PI)) * d;
-            let (gamma, v_bd) = (rng.range(-PI, PI), rng.vec(6.0));
+            let p1 = random_vec(&mut rng, 1000.0);
+            let d = rng.random_range(1e-6..params.d_o * 0.999_999);
+            let p2 = p1 - unit(rng.random_range(-PI..PI)) * d;
+            let (gamma, v_bd) = (rng.random_range(-PI..PI), random_vec(&mut rng, 6.0));
             let out = nsb_velocities(&params, &p1, &p2, gamma, &v_bd);
             assert!(out.collision_task_active);
             let sep = separation(&params, &p1, &p2, gamma);
@@ -746,11 +736,12 @@ mod tests {
         let out = nsb_velocities(&params, &p1, &p2, 0.3, &v_bd);
         assert!(!out.collision_task_active);
         assert_eq!((out.v1, out.v2), two_task(&p1, &p2, 0.3, &v_bd));
-        let mut rng = SplitMix(5);
+        let mut rng = seeded(5);
         for _ in 0..2000 {
-            let p1 = rng.vec(1000.0);
-            let p2 = p1 - unit(rng.range(-PI, PI)) * rng.range(params.d_o * 1.000_001, 500.0);
-            let (gamma, v_bd) = (rng.range(-PI, PI), rng.vec(6.0));
+            let p1 = random_vec(&mut rng, 1000.0);
+            let p2 = p1
+                - unit(rng.random_range(-PI..PI)) * rng.random_range(params.d_o * 1.000_001..500.0);
+            let (gamma, v_bd) = (rng.random_range(-PI..PI), random_vec(&mut rng, 6.0));
             let out = nsb_velocities(&params, &p1, &p2, gamma, &v_bd);
             assert!(!out.collision_task_active);
             let (v1, v2) = two_task(&p1, &p2, gamma, &v_bd);
@@ -795,17 +786,17 @@ mod tests {
     #[test]
     fn random_finite_inputs_never_give_nan_or_inf() {
         let params = NsbParams::default();
-        let mut rng = SplitMix(6);
+        let mut rng = seeded(6);
         let finite = |v: &Vec2| v.x.is_finite() && v.y.is_finite();
         for case in 0..10_000 {
-            let p1 = Vec2::new(rng.wild(), rng.wild());
+            let p1 = Vec2::new(wild(&mut rng), wild(&mut rng));
             let p2 = match case % 4 {
                 0 => p1,
-                1 => p1 + Vec2::new(rng.wild(), rng.wild()) * 1e-200,
-                _ => Vec2::new(rng.wild(), rng.wild()),
+                1 => p1 + Vec2::new(wild(&mut rng), wild(&mut rng)) * 1e-200,
+                _ => Vec2::new(wild(&mut rng), wild(&mut rng)),
             };
-            let gamma = rng.wild();
-            let v_bd = Vec2::new(rng.wild(), rng.wild());
+            let gamma = wild(&mut rng);
+            let v_bd = Vec2::new(wild(&mut rng), wild(&mut rng));
             let out = nsb_velocities(&params, &p1, &p2, gamma, &v_bd);
             assert!(
                 finite(&out.v1) && finite(&out.v2),
@@ -813,8 +804,8 @@ mod tests {
             );
             assert!(finite(&formation_error_p(&params, &p1, &p2, gamma)));
             for v in [out.v1, out.v2, nsb_velocity_single(&v_bd)] {
-                let course = rng.wild();
-                let sh = surge_heading(&params, &v, &unit(course), rng.wild());
+                let course = wild(&mut rng);
+                let sh = surge_heading(&params, &v, &unit(course), wild(&mut rng));
                 assert!(
                     sh.surge.is_finite() && sh.heading.is_finite(),
                     "case {case}: {sh:?}"
@@ -869,11 +860,11 @@ mod tests {
     fn crab_angle_points_the_velocity_along_the_nsb_course() {
         // (6.11b): with u = u_d and the current sway, R(ψ_d)[u_d, v] has course χ_NSB.
         let params = NsbParams::default();
-        let mut rng = SplitMix(7);
+        let mut rng = seeded(7);
         for _ in 0..1000 {
-            let v = unit(rng.range(-PI, PI)) * rng.range(1.0, 6.0);
-            let course = angle_of(&v) + rng.range(-1.5, 1.5);
-            let sway = rng.range(-0.8, 0.8);
+            let v = unit(rng.random_range(-PI..PI)) * rng.random_range(1.0..6.0);
+            let course = angle_of(&v) + rng.random_range(-1.5..1.5);
+            let sway = rng.random_range(-0.8..0.8);
             let sh = surge_heading(&params, &v, &unit(course), sway);
             assert!(sh.surge >= params.crab_surge_floor);
             let vel = rotate(sh.heading, &Vec2::new(sh.surge, sway));
@@ -989,12 +980,13 @@ mod tests {
             activation: InterVesselActivation::SetBased,
             ..thesis
         };
-        let mut rng = SplitMix(8);
+        let mut rng = seeded(8);
         let (mut released, mut held) = (0, 0);
         for _ in 0..2000 {
-            let p1 = rng.vec(1000.0);
-            let p2 = p1 - unit(rng.range(-PI, PI)) * rng.range(1e-3, thesis.d_o * 0.999);
-            let (gamma, v_bd) = (rng.range(-PI, PI), rng.vec(6.0));
+            let p1 = random_vec(&mut rng, 1000.0);
+            let p2 =
+                p1 - unit(rng.random_range(-PI..PI)) * rng.random_range(1e-3..thesis.d_o * 0.999);
+            let (gamma, v_bd) = (rng.random_range(-PI..PI), random_vec(&mut rng, 6.0));
             let a = nsb_velocities(&thesis, &p1, &p2, gamma, &v_bd);
             let b = nsb_velocities(&set, &p1, &p2, gamma, &v_bd);
             let sep = separation(&thesis, &p1, &p2, gamma);
