@@ -202,6 +202,20 @@ pub fn array2<'py, T: numpy::Element + Copy>(
     PyArray1::from_slice(py, data).reshape([rows, cols])
 }
 
+/// Rows `rows` (each `cols` long) of the row-major `data`, as a `(rows.len(), cols)` array.
+pub fn gather_rows<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    data: &[T],
+    cols: usize,
+    rows: &[usize],
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let mut out = Vec::with_capacity(rows.len() * cols);
+    for &r in rows {
+        out.extend_from_slice(&data[r * cols..(r + 1) * cols]);
+    }
+    array2(py, &out, rows.len(), cols)
+}
+
 /// A TOML table as a nested dict (datetimes become their TOML text).
 pub fn table_to_dict<'py>(py: Python<'py>, t: &toml::Table) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);

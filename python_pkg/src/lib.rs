@@ -29,7 +29,7 @@ mod plant;
 mod runner;
 mod state;
 
-use convert::{array2, bool_1d, copy_f32_2d, table};
+use convert::{array2, bool_1d, copy_f32_2d, gather_rows, table};
 use errors::{guard, Error};
 
 /// The action levels, in the order of the docs.
@@ -299,10 +299,11 @@ impl NativeVecEnv {
     /// One step of every env with `actions` (numpy float32, `(num_envs, action_dim)`,
     /// each in [-1, 1]; finite). Checked before anything is stepped. Returns `(obs,
     /// rewards f32, terminated, truncated, has_final, final_obs, stats)`, all copies:
-    /// `has_final[i]` marks an episode that ended in this step, whose statistics are
-    /// `stats[i]` (float64, `STAT_NAMES` columns) and, in same-step mode, whose final
-    /// observation is `final_obs[i]`; `final_obs` and `stats` are `None` when no episode
-    /// ended.
+    /// `has_final[i]` marks an episode that ended in this step. `stats` (float64,
+    /// `STAT_NAMES` columns) and `final_obs` (meaningful in same-step mode) have one row
+    /// per such env, in ascending env order (`numpy.flatnonzero(has_final)`): only the
+    /// ended rows are copied, not `num_envs` rows every step. Both are `None` when no
+    /// episode ended.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -334,14 +335,15 @@ impl NativeVecEnv {
         let out = out.inspect_err(|_| self.poisoned = true)?;
         out.map_err(Error::from)?;
         let e = &self.env;
-        // Most steps end no episode: skip the two largest copies then.
-        let (final_obs, stats) = if e.has_final().iter().any(|&f| f) {
-            (
-                Some(array2(py, e.final_observations(), n, d)?),
-                Some(array2(py, e.stats(), n, STATS_LEN)?),
-            )
-        } else {
+        // Copy the rows of the envs whose episode ended, and nothing when none did.
+        let ended: Vec<usize> = (0..n).filter(|&i| e.has_final()[i]).collect();
+        let (final_obs, stats) = if ended.is_empty() {
             (None, None)
+        } else {
+            (
+                Some(gather_rows(py, e.final_observations(), d, &ended)?),
+                Some(gather_rows(py, e.stats(), STATS_LEN, &ended)?),
+            )
         };
         Ok((
             array2(py, e.observations(), n, d)?,

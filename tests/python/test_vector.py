@@ -195,6 +195,36 @@ def test_episode_metrics_come_with_masks(rng: np.random.Generator) -> None:
     pytest.fail("no episode ended")
 
 
+def test_native_step_copies_only_the_rows_of_ended_envs(
+    rng: np.random.Generator,
+) -> None:
+    vec = gym.make_vec(
+        "colavgym/SingleUSV-v0",
+        num_envs=6,
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **SHORT,
+    )
+    vec.reset(seed=3)
+    native = vec.unwrapped._native
+    ended_total = 0
+    for _ in range(150):
+        obs, _r, term, trunc, has_final, final_obs, stats = native.step(
+            random_actions(rng, vec.action_space.shape)
+        )
+        if not has_final.any():
+            assert final_obs is None and stats is None
+            continue
+        m = int(has_final.sum())
+        ended_total += m
+        assert stats.shape == (m, len(colavgym.STAT_NAMES))
+        assert final_obs.shape == (m, obs.shape[1])
+        # Same-step mode: the ended envs' rows are their final observations, the
+        # observations returned are already the reset ones.
+        np.testing.assert_array_equal(has_final, term | trunc)
+        assert np.all(stats[:, colavgym.STAT_NAMES.index("length")] >= 1)
+    assert ended_total >= 6, "the rollout should end several episodes"
+
+
 def test_scenario_policy_table_tunes_the_reference_policy(tmp_path) -> None:
     """08_experiment_crossing sets d_ca = 240 m, suggestion 1, no circles in [policy]: the
     reference policy must enter collision avoidance later than with the defaults."""

@@ -109,7 +109,7 @@ class ColavEnv(_options.NativeProperties, gym.Env[np.ndarray, np.ndarray]):
             actions.reshape(1, -1)
         )
         info: dict[str, Any] = {}
-        if has_final[0]:
+        if stats is not None:  # one env: its row is row 0
             info["metrics"] = dict(zip(_native.STAT_NAMES, stats[0].tolist()))
         return obs[0], float(rew[0]), bool(term[0]), bool(trunc[0]), info
 

@@ -52,10 +52,11 @@ def run_encounters(
             env.reference_actions()
         )
         steps += 1
-        if rows is not None:
-            new = has_final & ~done
-            stats[new] = rows[new]
-            done |= new
+        if rows is not None:  # one row per env in has_final, in env order
+            ended = np.flatnonzero(has_final)
+            fresh = ~done[ended]
+            stats[ended[fresh]] = rows[fresh]
+            done[ended] = True
         if log is not None and done.mean() >= next_report:
             log(f"  {done.sum()}/{episodes} episodes ended ({steps} agent steps)")
             next_report = math.floor(done.mean() * 10 + 1) / 10

@@ -207,12 +207,13 @@ class ColavVectorEnv(_options.NativeProperties, gym.vector.VectorEnv):
         acts = _options.as_actions(actions, self.action_space.shape)
         obs, rew, term, trunc, has_final, final_obs, stats = self._native.step(acts)
         infos: dict[str, Any] = {}
-        if has_final.any():
-            metrics = _metrics(stats, has_final)
+        if stats is not None:
+            ended = np.flatnonzero(has_final)
+            metrics = _metrics(stats, ended, has_final)
             if self.autoreset_mode == AutoresetMode.SAME_STEP:
                 finals = np.full(self.num_envs, None, dtype=object)
-                for i in np.flatnonzero(has_final):
-                    finals[i] = final_obs[i]
+                for k, i in enumerate(ended):
+                    finals[i] = final_obs[k]
                 infos["final_obs"] = finals
                 infos["_final_obs"] = has_final.copy()
                 infos["final_info"] = {"metrics": metrics, "_metrics": has_final.copy()}
@@ -245,12 +246,16 @@ class ColavVectorEnv(_options.NativeProperties, gym.vector.VectorEnv):
         )
 
 
-def _metrics(stats: np.ndarray, mask: np.ndarray) -> dict[str, np.ndarray]:
-    """The per-stat arrays of the envs in ``mask`` (0 elsewhere), with ``_name`` masks."""
-    vals = np.where(mask[:, None], stats, 0.0)
+def _metrics(
+    stats: np.ndarray, ended: np.ndarray, mask: np.ndarray
+) -> dict[str, np.ndarray]:
+    """Per-stat arrays over all envs (0 where no episode ended), with ``_name`` masks,
+    from the ``stats`` rows of the ``ended`` envs (one row each, in that order)."""
+    vals = np.zeros((len(_native.STAT_NAMES), mask.shape[0]))
+    vals[:, ended] = stats.T
     out: dict[str, np.ndarray] = {}
     for k, name in enumerate(_native.STAT_NAMES):
-        out[name] = vals[:, k].copy()
+        out[name] = vals[k]
         out[f"_{name}"] = mask.copy()
     return out
 
