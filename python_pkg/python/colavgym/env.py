@@ -105,7 +105,7 @@ class ColavEnv(_options.NativeProperties, gym.Env[np.ndarray, np.ndarray]):
         ``info["metrics"]`` holds the episode statistics on the step an episode ends.
         """
         actions = _options.as_actions(action, self.action_space.shape, "action")
-        obs, rew, term, trunc, has_final, _final_obs, stats = self._native.step(
+        obs, rew, term, trunc, _has_final, _final_obs, stats = self._native.step(
             actions.reshape(1, -1)
         )
         info: dict[str, Any] = {}
