@@ -440,62 +440,72 @@ pub fn compensate(vision: &VisionCone, v_o: &Vec2, u_b: f64) -> CompensatedCone 
 
 /// The own courses (at speed `u_b` [m/s]) on collision course with an obstacle of velocity
 /// `v_o` [m/s]: the fallback of the baseline when Assumption 5.1 fails (‖v_o‖ > U_b, E6),
-/// where (5.10) has no solution. Found by scanning the circle in 5° steps and refining each
-/// edge of the run by bisection to 0.01°. The result is the arc of collision courses that
-/// contains `course` [rad] if `course` is one, else the widest arc; an empty arc (width 0)
-/// when no course collides. For a faster vessel coming up from astern the arc is centred
-/// on its track, and its edges lead across it.
+/// where (5.10) has no solution. The result is the arc of collision courses that contains
+/// `course` [rad] if `course` is one, else the widest arc; an empty arc (width 0) when no
+/// course collides. For a faster vessel coming up from astern the arc is centred on its
+/// track, and its edges lead across it.
+///
+/// Closed form: own velocity U_b·e(χ) is a collision course when U_b·e(χ) − v_o points
+/// into the extended cone, i.e. when the point U_b·e(χ) of the speed circle lies in the
+/// cone translated to the tip of v_o. The arcs of such courses can only begin or end where
+/// an edge ray v_o + t·e(ψ⁽ʲ⁾), t > 0, crosses the circle ‖x‖ = U_b:
+/// t² + 2t(v_o·e) + ‖v_o‖² − U_b² = 0, at most two crossings per edge (a tangent ray
+/// touches without crossing and bounds nothing). Each arc between consecutive crossings
+/// is classified by its midpoint with [`VisionCone::course_on_collision_course`], the
+/// predicate the rest of the baseline uses, so the arcs are exact and no arc, however
+/// narrow, is missed.
 pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64) -> Cone {
-    const STEPS: usize = 72;
-    let step = TAU / STEPS as f64;
-    let hit_at = |a: f64| vision.course_on_collision_course(course + a, u_b, v_o);
-    let hit = |k: usize| hit_at(k as f64 * step);
-    // Start the scan at a free course so that every run of collision courses is whole.
-    let Some(free) = (0..STEPS).find(|&k| !hit(k)) else {
-        return Cone::from_port(0.0, TAU);
-    };
-    let (mut best, mut best_len, mut run_start, mut run_len) = (None, 0usize, 0usize, 0usize);
-    let mut own: Option<(usize, usize)> = None;
-    for i in 1..=STEPS {
-        let k = free + i;
-        if i < STEPS && hit(k % STEPS) {
-            if run_len == 0 {
-                run_start = k;
+    let hit = |offset: f64| vision.course_on_collision_course(course + offset, u_b, v_o);
+    // Crossings, as clockwise offsets from `course` in [0, 2π).
+    let mut bounds = [0.0f64; 4];
+    let mut n = 0;
+    let c = v_o.norm_squared() - u_b * u_b;
+    for edge in [vision.edges.port(), vision.edges.starboard()] {
+        let e = unit(edge);
+        let b = v_o.dot(&e);
+        let disc = b * b - c;
+        if disc <= 0.0 {
+            continue;
+        }
+        let root = disc.sqrt();
+        for t in [-b - root, -b + root] {
+            if t > 0.0 {
+                bounds[n] = clockwise_offset(course, angle_of(&(v_o + e * t)));
+                n += 1;
             }
-            run_len += 1;
-        } else if run_len > 0 {
-            // A run holds `course` (k ≡ 0) when it wraps past index STEPS.
-            if run_start <= STEPS && run_start + run_len > STEPS {
-                own = Some((run_start, run_len));
-            }
-            if run_len > best_len {
-                best = Some((run_start, run_len));
-                best_len = run_len;
-            }
-            run_len = 0;
         }
     }
-    let Some((start, len)) = own.or(best) else {
-        return Cone::from_port(course, 0.0);
+    if n == 0 {
+        // The circle lies wholly inside or wholly outside the translated cone.
+        return if hit(0.0) {
+            Cone::from_port(0.0, TAU)
+        } else {
+            Cone::from_port(course, 0.0)
+        };
+    }
+    let bounds = &mut bounds[..n];
+    bounds.sort_by(f64::total_cmp);
+    // Arc k runs clockwise from bounds[k] to the next crossing; the last one wraps past
+    // 2π and is the one that holds `course` (offset 0).
+    let arc = |k: usize| {
+        let lo = bounds[k];
+        let hi = if k + 1 < n { bounds[k + 1] } else { bounds[0] + TAU };
+        (lo, hi)
     };
-    // Bisect each edge between the last free and the first colliding sample.
-    let edge = |free_at: f64, hit_at_: f64| {
-        let (mut a, mut b) = (free_at, hit_at_);
-        for _ in 0..9 {
-            let m = 0.5 * (a + b);
-            if hit_at(m) {
-                b = m;
-            } else {
-                a = m;
-            }
-        }
-        0.5 * (a + b)
+    let colliding = |(lo, hi): (f64, f64)| hi > lo && hit(0.5 * (lo + hi));
+    let own = arc(n - 1);
+    let chosen = if hit(0.0) && colliding(own) {
+        Some(own)
+    } else {
+        (0..n)
+            .map(arc)
+            .filter(|&a| colliding(a))
+            .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
     };
-    let first = start as f64 * step;
-    let last = (start + len - 1) as f64 * step;
-    let port = edge(first - step, first);
-    let starboard = edge(last + step, last);
-    Cone::from_port(course + port, starboard - port)
+    match chosen {
+        Some((lo, hi)) => Cone::from_port(course + lo, hi - lo),
+        None => Cone::from_port(course, 0.0),
+    }
 }
 
 /// Whether the passage between two obstacles is too narrow for the formation (5.6): the
@@ -1062,6 +1072,74 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The arcs of collision courses by brute force: the predicate on a 0.01° grid.
+    fn scanned_arcs(vision: &VisionCone, v_o: &Vec2, u_b: f64) -> Vec<(f64, f64)> {
+        const N: usize = 36_000;
+        let step = TAU / N as f64;
+        let hit = |k: usize| vision.course_on_collision_course(k as f64 * step, u_b, v_o);
+        let Some(free) = (0..N).find(|&k| !hit(k)) else {
+            return vec![(0.0, TAU)];
+        };
+        let mut arcs = Vec::new();
+        let mut start = None;
+        for i in 1..=N {
+            let k = free + i;
+            match (hit(k % N), start) {
+                (true, None) => start = Some(k),
+                (false, Some(s)) => {
+                    arcs.push((s as f64 * step, (k - s) as f64 * step));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        arcs
+    }
+
+    #[test]
+    fn collision_courses_match_a_fine_scan_of_the_predicate() {
+        let mut rng = seeded(11);
+        let mut split = 0;
+        for _ in 0..300 {
+            let p_o = random_vec(&mut rng, 600.0);
+            let radius = rng.random_range(10.0..60.0);
+            if p_o.norm() <= radius + 1.0 {
+                continue;
+            }
+            let vision = VisionCone::new(&Vec2::zeros(), &p_o, radius, THESIS_ALPHA0);
+            let u_b = rng.random_range(2.0..6.0);
+            let v_o = unit(rng.random_range(-PI..PI)) * rng.random_range(0.0..12.0);
+            let course = rng.random_range(-PI..PI);
+            let got = collision_courses(&vision, &v_o, u_b, course);
+            let arcs = scanned_arcs(&vision, &v_o, u_b);
+            split += usize::from(arcs.len() > 1);
+            let tol = 2e-4; // the scan's grid, 0.01°, plus rounding
+            if arcs.is_empty() {
+                assert_eq!(got.width(), 0.0);
+                continue;
+            }
+            if arcs.len() == 1 && arcs[0].1 >= TAU - tol {
+                assert!(got.width() >= TAU - tol, "{got:?}");
+                continue;
+            }
+            // The arc returned is one of the scanned arcs: the one holding `course` when
+            // that collides, else the widest.
+            let on = |a: &(f64, f64)| clockwise_offset(a.0, course) < a.1;
+            let expected = if vision.course_on_collision_course(course, u_b, &v_o) {
+                arcs.iter().find(|a| on(a)).copied()
+            } else {
+                arcs.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))
+            }
+            .expect("an arc");
+            assert!(
+                (got.width() - expected.1).abs() < tol
+                    && wrap_angle(got.port() - expected.0).abs() < tol,
+                "{got:?} vs scanned {expected:?} of {arcs:?}"
+            );
+        }
+        assert!(split > 0, "the sample should include split sets of collision courses");
     }
 
     #[test]
