@@ -489,7 +489,11 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
     // 2π and is the one that holds `course` (offset 0).
     let arc = |k: usize| {
         let lo = bounds[k];
-        let hi = if k + 1 < n { bounds[k + 1] } else { bounds[0] + TAU };
+        let hi = if k + 1 < n {
+            bounds[k + 1]
+        } else {
+            bounds[0] + TAU
+        };
         (lo, hi)
     };
     let colliding = |(lo, hi): (f64, f64)| hi > lo && hit(0.5 * (lo + hi));
@@ -1139,7 +1143,10 @@ mod tests {
                 "{got:?} vs scanned {expected:?} of {arcs:?}"
             );
         }
-        assert!(split > 0, "the sample should include split sets of collision courses");
+        assert!(
+            split > 0,
+            "the sample should include split sets of collision courses"
+        );
     }
 
     #[test]
