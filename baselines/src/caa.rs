@@ -397,6 +397,22 @@ pub struct CompensatedCone {
 }
 
 impl CompensatedCone {
+    /// The placeholder of an obstacle out of range: an empty arc (width 0), which holds
+    /// no course and which [`merge_cones`] leaves out.
+    pub fn empty() -> Self {
+        Self {
+            vision: VisionCone::new(&Vec2::zeros(), &Vec2::new(1.0, 0.0), 0.0, 0.0),
+            port: compensate_edge(0.0, &Vec2::zeros(), 1.0),
+            starboard: compensate_edge(0.0, &Vec2::zeros(), 1.0),
+            edges: Cone::from_port(0.0, 0.0),
+        }
+    }
+
+    /// Whether the arc is empty (see [`empty`](Self::empty)).
+    pub fn is_empty(&self) -> bool {
+        !self.edges.is_full() && self.edges.width() == 0.0
+    }
+
     /// Whether both edges are realisable (see [`CompensatedEdge::avoidable`]). When false
     /// the encounter is not avoidable by CAA at this speed and `edges` is only indicative.
     pub fn avoidable(&self) -> bool {
@@ -652,15 +668,23 @@ impl MergedCones {
 /// Merging repeats until no pair merges; a union reaching 2π is the full circle. Each merged
 /// edge is realisable if the member edge it comes from is. Pure and allocation-free; at most
 /// [`MAX_CONES`] inputs are used (see [`MergedCones::truncated`]).
+///
+/// Empty inputs (width 0, the placeholder of an obstacle out of range) hold no course and
+/// take no part: they are neither merged (an empty arc at 0 would otherwise "touch" any
+/// cone across north, and its placeholder circle could fake a narrow passage) nor listed,
+/// so no merged cone ever names an obstacle that is not in range.
 pub fn merge_cones(cones: &[CompensatedCone], min_gap: f64) -> MergedCones {
     let n = cones.len().min(MAX_CONES);
     let mut out = MergedCones {
         cones: [MergedCone::EMPTY; MAX_CONES],
-        len: n,
+        len: 0,
         truncated: cones.len() > MAX_CONES,
     };
-    for (i, (slot, c)) in out.cones.iter_mut().zip(cones).enumerate() {
-        *slot = if c.edges.is_full() {
+    for (i, c) in cones[..n].iter().enumerate() {
+        if c.is_empty() {
+            continue;
+        }
+        out.cones[out.len] = if c.edges.is_full() {
             MergedCone::full(1 << i)
         } else {
             MergedCone {
@@ -670,6 +694,7 @@ pub fn merge_cones(cones: &[CompensatedCone], min_gap: f64) -> MergedCones {
                 starboard_avoidable: c.starboard.avoidable,
             }
         };
+        out.len += 1;
     }
     'again: loop {
         for a in 0..out.len {
@@ -1076,6 +1101,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn empty_cones_of_obstacles_out_of_range_take_no_part_in_merging() {
+        // A real cone across north (obstacle 300 m dead ahead) and the empty placeholder,
+        // whose arc sits at 0 and would "touch" it.
+        let ahead = VisionCone::new(&Vec2::zeros(), &Vec2::new(300.0, 0.0), 40.0, THESIS_ALPHA0);
+        let real = compensate(&ahead, &Vec2::zeros(), 5.0);
+        assert!(real.contains(0.0) && CompensatedCone::empty().is_empty());
+        for cones in [
+            [real, CompensatedCone::empty()],
+            [CompensatedCone::empty(), real],
+        ] {
+            let m = merge_cones(&cones, 1e3);
+            assert_eq!(m.as_slice().len(), 1, "{m:?}");
+            let only = m.as_slice()[0];
+            let real_index = usize::from(cones[0].is_empty());
+            assert_eq!(only.members, 1 << real_index);
+            assert_eq!(only.edges, real.edges);
+        }
+        let none = merge_cones(&[CompensatedCone::empty(); 3], 1e3);
+        assert!(none.as_slice().is_empty() && none.containing(0.0).is_none());
     }
 
     /// The arcs of collision courses by brute force: the predicate on a 0.01° grid.

@@ -22,7 +22,7 @@
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::{Episode, MAX_OBSTACLES};
-use colav_env::geometry::{cpa, Vec2};
+use colav_env::geometry::cpa;
 use serde::{Deserialize, Serialize};
 
 use crate::caa::{
@@ -204,12 +204,7 @@ pub fn perceive(
     let course = colav_env::geometry::angle_of(&v_b);
     let r_sys = ep.system_radius(cfg);
     let min_gap = params.min_gap.unwrap_or_else(|| default_min_gap(r_sys));
-    let none = CompensatedCone {
-        vision: VisionCone::new(&Vec2::zeros(), &Vec2::new(1.0, 0.0), 0.0, 0.0),
-        port: crate::caa::compensate_edge(0.0, &Vec2::zeros(), 1.0),
-        starboard: crate::caa::compensate_edge(0.0, &Vec2::zeros(), 1.0),
-        edges: crate::caa::Cone::from_port(0.0, 0.0),
-    };
+    let none = CompensatedCone::empty();
     let mut cones = [none; MAX_OBSTACLES];
     let mut critical = [none; MAX_OBSTACLES];
     let blank = Assessment {
