@@ -80,6 +80,16 @@ pub struct CaaParams {
     pub alpha0: f64,
     /// Safety angle of the critical mode [rad] (thesis: 7π/24).
     pub critical_alpha0: f64,
+    /// While standing on (5.23), an obstacle within d_ca whose time to CPA is at most this
+    /// [s] also escalates to the critical mode (5.26), not only one within d_critical —
+    /// not in the thesis; 0 restores its distance-only rule. With the sweep-limited turn
+    /// rate (2.2°/s) d_critical = 150 m is too late at high closing speeds: at 8 m/s it
+    /// leaves 19 s, in which the formation turns about 40°, and 9.7 % of sampled crossing
+    /// stand-on encounters collided (4 000 encounters of `colavgym demo --episodes 4000
+    /// --seed 1000`); with 45 s, 0.6 % (all encounters 4.8 % → 3.3 %), and the
+    /// reproduction table is unchanged. COLREGs Rule 17(a)(ii) allows the stand-on vessel
+    /// to act once the give-way vessel is seen not to. Default 45 s.
+    pub stand_on_critical_time: f64,
     /// Desired minimum distance δ [m] from the obstacle boundary: when set, α₀ comes from
     /// (5.28)/(5.31) instead of `alpha0`.
     pub delta: Option<f64>,
@@ -110,6 +120,7 @@ impl Default for CaaParams {
             d_critical: 150.0,
             alpha0: THESIS_ALPHA0,
             critical_alpha0: THESIS_CRITICAL_ALPHA0,
+            stand_on_critical_time: 45.0,
             delta: None,
             delta_reading: CpaReading::AlongTrack,
             hysteresis_margin: 5.0,
@@ -142,6 +153,12 @@ impl CaaParams {
         if let Some(d) = self.delta {
             check_positive("policy.delta", d, 1e5)?;
         }
+        check_range(
+            "policy.stand_on_critical_time",
+            self.stand_on_critical_time,
+            0.0,
+            1e4,
+        )?;
         check_range("policy.hysteresis_margin", self.hysteresis_margin, 0.0, 1e5)?;
         check_range("policy.exit_angle_margin", self.exit_angle_margin, 0.0, 0.5)?;
         if let Some(g) = self.min_gap {
@@ -178,6 +195,9 @@ pub struct Perception {
     pub assessments: [Assessment; MAX_OBSTACLES],
     /// Number of obstacles of the episode.
     pub count: usize,
+    /// Obstacles within d_ca whose time to CPA is in (0, `stand_on_critical_time`] (bit
+    /// mask, bit i is obstacle i): critical while standing on.
+    pub urgent: u8,
     /// Barycenter course χ_b [rad].
     pub course: f64,
     /// Barycenter speed U_b [m/s].
@@ -216,6 +236,7 @@ pub fn perceive(
     let mut assessments = [blank; MAX_OBSTACLES];
     let obstacles = ep.obstacles();
     let mut unavoidable = false;
+    let mut urgent = 0u8;
     for (j, o) in obstacles.iter().enumerate() {
         let p_o = o.position();
         let v_o = o.velocity();
@@ -235,6 +256,11 @@ pub fn perceive(
             None => params.alpha0,
         };
         let in_critical = d <= params.d_critical + r_sys;
+        let tcpa = cpa(&rel_p, &rel_v).tcpa;
+        let is_urgent = in_range && tcpa > 0.0 && tcpa <= params.stand_on_critical_time;
+        if is_urgent {
+            urgent |= 1 << j;
+        }
         // Obstacles out of range get an empty cone (width 0 contains nothing).
         // Where Assumption 5.1 fails (the obstacle is too fast for U_b, E6) the compensated
         // cone is meaningless — it can cover every course — so its arc is replaced by the
@@ -254,13 +280,13 @@ pub fn perceive(
             cones[j] = c;
             unavoidable |= !ok;
         }
-        if in_critical {
+        if in_critical || is_urgent {
             critical[j] = cone(params.critical_alpha0.max(alpha0)).0;
         }
         assessments[j] = Assessment {
             encounter: classify(&v_b, &v_o, &params.colregs),
             critical: in_critical,
-            tcpa: cpa(&rel_p, &rel_v).tcpa,
+            tcpa,
             distance: d,
         };
     }
@@ -270,6 +296,7 @@ pub fn perceive(
         merged_critical: merge_cones(&critical[..n], min_gap),
         assessments,
         count: n,
+        urgent,
         course,
         speed,
         unavoidable,
@@ -366,8 +393,15 @@ impl ModeState {
         let may_escalate = self.mode == Mode::PathFollowing || self.action == Action::KeepCourse;
         if self.mode != Mode::Critical && may_escalate {
             if let Some(c) = per.merged.containing(steered) {
+                // Standing on, an obstacle close in time is critical too
+                // (`stand_on_critical_time`).
+                let urgent = if self.action == Action::KeepCourse {
+                    per.urgent
+                } else {
+                    0
+                };
                 let close = members(c, per.count)
-                    .filter(|&j| per.assessments[j].critical)
+                    .filter(|&j| per.assessments[j].critical || urgent & (1 << j) != 0)
                     .fold(0u8, |m, j| m | 1 << j);
                 if close != 0 {
                     let was_pf = self.mode == Mode::PathFollowing;

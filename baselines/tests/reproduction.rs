@@ -126,3 +126,65 @@ fn the_chapter_9_overtaking_experiment_passes_at_a_safe_distance() {
         r.min_distance
     );
 }
+
+/// Runs the thesis' stand-on scenario with `stand_on_critical_time` = `t_crit` [s]; returns
+/// (distance [m] and time to CPA [s] of the obstacle at the decision that escalated to the
+/// critical mode, the system radius [m], the closest barycenter distance [m]).
+fn stand_on_escalation(t_crit: f64) -> (f64, f64, f64, f64) {
+    use colav_baselines::policy::CaaNsbPolicy;
+    use colav_env::episode::{action_dim, Episode};
+    use colav_env::geometry::cpa;
+    let spec = thesis_scenarios()
+        .unwrap()
+        .into_iter()
+        .map(|(_, s)| s)
+        .find(|s| s.name == "stand_on_critical")
+        .unwrap();
+    let cfg = spec.config(&EnvConfig::default()).unwrap();
+    let mut params = CaaParams::from_table(&spec.policy).unwrap();
+    params.stand_on_critical_time = t_crit;
+    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
+    let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
+    let mut at_escalation = None;
+    while !ep.is_done() {
+        let (p_b, v_b) = (ep.barycenter(), ep.barycenter_velocity());
+        let o = &ep.obstacles()[0];
+        let (rel_p, rel_v) = (o.position() - p_b, o.velocity() - v_b);
+        let before = policy.mode();
+        policy.act(&cfg, &ep, &mut a);
+        if before != Mode::Critical && policy.mode() == Mode::Critical && at_escalation.is_none() {
+            assert_eq!(
+                before,
+                Mode::CollisionAvoidance,
+                "escalated from standing on"
+            );
+            at_escalation = Some((
+                rel_p.norm(),
+                cpa(&rel_p, &rel_v).tcpa,
+                ep.system_radius(&cfg),
+            ));
+        }
+        ep.step(&cfg, &a);
+    }
+    assert_eq!(ep.metrics().collision, Collision::None);
+    let (d, tcpa, r_sys) = at_escalation.expect("the critical mode is reached");
+    (d, tcpa, r_sys, ep.metrics().min_barycenter_obstacle)
+}
+
+#[test]
+fn standing_on_escalates_at_the_thesis_distance_or_earlier_by_time_to_cpa() {
+    let d_critical = CaaParams::default().d_critical;
+    // The thesis' rule: the first decision within d_critical + R_sys (the obstacle closes
+    // at about 8 m/s, so by at most ~8 m per 1 s decision).
+    let (d0, _, r_sys, closest0) = stand_on_escalation(0.0);
+    assert!(
+        d0 <= d_critical + r_sys && d0 > d_critical + r_sys - 10.0,
+        "{d0} m"
+    );
+    // Ours: the first decision with t_CPA ≤ 45 s (t_CPA falls by ~1 s per decision).
+    let (d45, tcpa45, _, closest45) = stand_on_escalation(45.0);
+    assert!(tcpa45 <= 45.0 && tcpa45 > 43.5, "{tcpa45} s");
+    assert!(d45 > d0, "earlier means farther: {d45} vs {d0} m");
+    assert!(closest45 > closest0, "{closest45} vs {closest0} m");
+}
