@@ -312,10 +312,19 @@ def test_throughput_measures_every_row_and_the_ratios() -> None:
         "native_vs_sync",
         "native_vs_numpy",
         "rust_plant_vs_numpy",
+        "python_overhead",
     }
     assert all(r["physics_steps_per_s"] > 0 for r in result["rows"])
+    # The Python layer cannot make a step faster than the Rust step it wraps, beyond
+    # timer noise on a tiny batch.
+    assert result["ratios"]["python_overhead"]["ratio"] > -0.5
+    sync = result["ratios"]["native_vs_sync"]
+    assert sync["python_us_per_env_step"] == pytest.approx(
+        sync["sync_us_per_env_step"] - sync["single_env_rust_us"]
+    )
     table = throughput.format_table(result)
     assert "target ≥ 30×" in table and "target ≥ 10×" in table
+    assert "target ≤ +15 %" in table
 
 
 def test_throughput_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:

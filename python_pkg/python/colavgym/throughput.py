@@ -24,7 +24,9 @@ physics step does much more than the plant (NSB guidance, obstacles, collision a
 bookkeeping, observation), so comparing the native env's physics steps with the numpy
 plant's is conservative for the native env. Ratios: native / SyncVectorEnv in agent steps
 at the SyncVectorEnv's ``N``; native / numpy in physics steps at the numpy ``N``.
-Targets (issue 7): ≥ 30× and ≥ 10×. Below each ratio the report says where the time
+Targets (issue 7): ≥ 30× and ≥ 10×. Also printed: the cost of the Python layer, the
+median ``ColavVectorEnv.step`` over the same step timed inside Rust at the largest native
+``N`` (target of issue 6: at most +15 %). Below each ratio the report says where the time
 goes: a SyncVectorEnv env step split into the single env's Rust step (timed inside Rust)
 and the Python around it, with the Python time the 30× target would need; and the
 numpy ratio an env could reach if it ran nothing but the Rust plant on every thread.
@@ -61,6 +63,8 @@ VECTOR_ENVS: dict[str, type[ColavVectorEnv]] = {
 #: Targets of issue 7.
 TARGET_SYNC = 30.0
 TARGET_NUMPY = 10.0
+#: Target of issue 6: VectorEnv.step at most 15 % slower than the Rust step alone.
+TARGET_PYTHON_OVERHEAD = 0.15
 
 
 class ThroughputError(ValueError):
@@ -144,6 +148,28 @@ def measure_sync(env_id: str, n: int, seconds: float) -> Measurement:
         k,
         t,
     )
+
+
+def measure_python_overhead(env_id: str, n: int, threads: int, seconds: float) -> float:
+    """Relative cost of the Python layer [fraction]: median time of
+    :meth:`ColavVectorEnv.step` over the median of the same native step timed inside Rust
+    (``_time_rust_steps``), in alternating blocks of 5 steps so both see the same host."""
+    env = VECTOR_ENVS[env_id](n, num_threads=threads)
+    env.reset(seed=0)
+    acts = _action_bank(n, env.single_action_space.shape[0])[0]
+    for _ in range(3):
+        env.step(acts)
+    py: list[float] = []
+    rust: list[float] = []
+    t_end = time.perf_counter() + seconds
+    while time.perf_counter() < t_end or len(py) < 5:
+        t0 = time.perf_counter()
+        for _ in range(5):
+            env.step(acts)
+        py.append(time.perf_counter() - t0)
+        rust.append(env._native._time_rust_steps(acts, 5))
+    env.close()
+    return float(np.median(py) / np.median(rust) - 1.0)
 
 
 def measure_single_rust_us(env_id: str, seconds: float) -> float:
@@ -292,6 +318,11 @@ def run(
         rows.append(native[n])
     sync = numpy = rust = None
     single_rust_us = None
+    overhead_n = max(native_envs, default=0)
+    overhead = None
+    if overhead_n:
+        say(f"timing the Python layer over the Rust step, N = {overhead_n} …")
+        overhead = measure_python_overhead(env_id, overhead_n, threads, seconds)
     if sync_envs:
         say(f"measuring SyncVectorEnv, N = {sync_envs} …")
         sync = _best(lambda: measure_sync(env_id, sync_envs, seconds), repeat)
@@ -319,6 +350,12 @@ def run(
         )
         rows.append(rust)
     ratios: dict[str, Any] = {}
+    if overhead is not None:
+        ratios["python_overhead"] = {
+            "num_envs": overhead_n,
+            "ratio": overhead,
+            "target": TARGET_PYTHON_OVERHEAD,
+        }
     if sync is not None:
         nat = native[sync_envs].agent_steps_per_s or 0.0
         sync_us = 1e6 / (sync.agent_steps_per_s or 1.0)
@@ -405,6 +442,13 @@ def format_table(result: dict[str, Any]) -> str:
         "rust_plant_vs_numpy": "Rust plant / numpy plant (physics steps/s)",
     }
     for key, r in result["ratios"].items():
+        if key == "python_overhead":
+            ok = "met" if r["ratio"] <= r["target"] else "MISSED"
+            out.append(
+                f"Python VectorEnv.step over the Rust step at N = {r['num_envs']}: "
+                f"{100 * r['ratio']:+.1f} %   target ≤ +{100 * r['target']:g} %: {ok}"
+            )
+            continue
         verdict = ""
         if r["target"] is not None:
             ok = "met" if r["ratio"] >= r["target"] else "MISSED"
