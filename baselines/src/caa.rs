@@ -469,7 +469,8 @@ pub fn compensate(vision: &VisionCone, v_o: &Vec2, u_b: f64) -> CompensatedCone 
 /// touches without crossing and bounds nothing). Each arc between consecutive crossings
 /// is classified by its midpoint with [`VisionCone::course_on_collision_course`], the
 /// predicate the rest of the baseline uses, so the arcs are exact and no arc, however
-/// narrow, is missed.
+/// narrow, is missed; neighbouring colliding arcs (split by a crossing that changes
+/// nothing, as on the coinciding edges of a full cone) are merged.
 pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64) -> Cone {
     let hit = |offset: f64| vision.course_on_collision_course(course + offset, u_b, v_o);
     // Crossings, as clockwise offsets from `course` in [0, 2π).
@@ -502,7 +503,7 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
     let bounds = &mut bounds[..n];
     bounds.sort_by(f64::total_cmp);
     // Arc k runs clockwise from bounds[k] to the next crossing; the last one wraps past
-    // 2π and is the one that holds `course` (offset 0).
+    // 2π and ends at the offset of `course` + 2π.
     let arc = |k: usize| {
         let lo = bounds[k];
         let hi = if k + 1 < n {
@@ -512,16 +513,51 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
         };
         (lo, hi)
     };
-    let colliding = |(lo, hi): (f64, f64)| hi > lo && hit(0.5 * (lo + hi));
-    let own = arc(n - 1);
-    let chosen = if hit(0.0) && colliding(own) {
-        Some(own)
-    } else {
-        (0..n)
-            .map(arc)
-            .filter(|&a| colliding(a))
-            .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
+    // Collision arcs, merged across crossings that do not change membership (the edges of
+    // a full cone, a ray through the circle's rim): runs of colliding arcs, zero-width
+    // arcs (repeated crossings) continuing the run they sit in.
+    let colliding = |k: usize| {
+        let (lo, hi) = arc(k);
+        hi > lo && hit(0.5 * (lo + hi))
     };
+    let free = |k: usize| {
+        let (lo, hi) = arc(k);
+        hi > lo && !colliding(k)
+    };
+    let Some(start) = (0..n).find(|&k| free(k)) else {
+        // No free course at all (the circle lies in the cone, crossings notwithstanding).
+        return Cone::from_port(0.0, TAU);
+    };
+    // Walk once round from the free arc, collecting runs as (lo, hi) clockwise offsets
+    // from `course` [rad], lifted by 2π after the wrap so they increase.
+    let mut own: Option<(f64, f64)> = None;
+    let mut widest: Option<(f64, f64)> = None;
+    let mut run: Option<(f64, f64)> = None;
+    for i in 1..=n {
+        let k = (start + i) % n;
+        let (mut lo, mut hi) = arc(k);
+        if k <= start {
+            // Arcs after the wrap: lift by 2π so the run's offsets increase.
+            lo += TAU;
+            hi += TAU;
+        }
+        if i < n && !free(k) {
+            if colliding(k) || run.is_some() {
+                run = Some(run.map_or((lo, hi), |(l, _)| (l, hi)));
+            }
+            continue;
+        }
+        if let Some((l, h)) = run.take() {
+            // `course` (offset 0) appears as 2π on the lifted walk.
+            if l <= TAU && TAU <= h {
+                own = Some((l, h));
+            }
+            if widest.is_none_or(|(wl, wh)| h - l > wh - wl) {
+                widest = Some((l, h));
+            }
+        }
+    }
+    let chosen = if hit(0.0) { own.or(widest) } else { widest };
     match chosen {
         Some((lo, hi)) => Cone::from_port(course + lo, hi - lo),
         None => Cone::from_port(course, 0.0),
@@ -1153,13 +1189,17 @@ mod tests {
     fn collision_courses_match_a_fine_scan_of_the_predicate() {
         let mut rng = seeded(11);
         let mut split = 0;
-        for _ in 0..300 {
-            let p_o = random_vec(&mut rng, 600.0);
+        for k in 0..400 {
+            // Every 4th case with the barycenter inside the inflated circle (a cone wider
+            // than π), every 10th with α₀ = π/2 (full cones then).
+            let p_o = random_vec(&mut rng, if k % 4 == 0 { 60.0 } else { 600.0 });
             let radius = rng.random_range(10.0..60.0);
-            if p_o.norm() <= radius + 1.0 {
-                continue;
-            }
-            let vision = VisionCone::new(&Vec2::zeros(), &p_o, radius, THESIS_ALPHA0);
+            let alpha0 = if k % 10 == 0 {
+                FRAC_PI_2
+            } else {
+                THESIS_ALPHA0
+            };
+            let vision = VisionCone::new(&Vec2::zeros(), &p_o, radius, alpha0);
             let u_b = rng.random_range(2.0..6.0);
             let v_o = unit(rng.random_range(-PI..PI)) * rng.random_range(0.0..12.0);
             let course = rng.random_range(-PI..PI);
