@@ -30,7 +30,7 @@
 use colav_env::math;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use colav_env::geometry::{angle_of, cpa, unit, wrap_angle, Vec2};
+use colav_env::geometry::{angle_of, cpa, cross, unit, wrap_angle, Vec2};
 
 /// Most obstacle cones [`merge_cones`] takes; further ones are ignored and flagged.
 pub const MAX_CONES: usize = 8;
@@ -359,7 +359,7 @@ pub fn compensate_edge(psi_alpha: f64, v_o: &Vec2, u_b: f64) -> CompensatedEdge 
     let u_b = u_b.max(0.0);
     let e = unit(psi_alpha);
     // ‖v_o‖ sin(χ_o − ψ_α) and ‖v_o‖ cos(χ_o − ψ_α), without forming χ_o.
-    let v_perp = e.x * v_o.y - e.y * v_o.x;
+    let v_perp = cross(&e, v_o);
     let v_along = e.dot(v_o);
     let assumption_5_1 = v_perp.abs() <= u_b;
     let arg = if assumption_5_1 {
@@ -513,23 +513,22 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
         };
         (lo, hi)
     };
-    // Collision arcs, merged across crossings that do not change membership (the edges of
-    // a full cone, a ray through the circle's rim): runs of colliding arcs, zero-width
-    // arcs (repeated crossings) continuing the run they sit in.
-    let colliding = |k: usize| {
+    // Each arc classified once by its midpoint: `None` for zero width (a repeated
+    // crossing), else whether it collides.
+    let mut state = [None; 4];
+    for (k, st) in state[..n].iter_mut().enumerate() {
         let (lo, hi) = arc(k);
-        hi > lo && hit(0.5 * (lo + hi))
-    };
-    let free = |k: usize| {
-        let (lo, hi) = arc(k);
-        hi > lo && !colliding(k)
-    };
-    let Some(start) = (0..n).find(|&k| free(k)) else {
+        *st = (hi > lo).then(|| hit(0.5 * (lo + hi)));
+    }
+    let Some(start) = (0..n).find(|&k| state[k] == Some(false)) else {
         // No free course at all (the circle lies in the cone, crossings notwithstanding).
         return Cone::from_port(0.0, TAU);
     };
-    // Walk once round from the free arc, collecting runs as (lo, hi) clockwise offsets
-    // from `course` [rad], lifted by 2π after the wrap so they increase.
+    // Collision arcs, merged across crossings that do not change membership (the edges of
+    // a full cone, a ray through the circle's rim): walk once round from the free arc,
+    // collecting runs of colliding arcs as (lo, hi) clockwise offsets from `course` [rad],
+    // lifted by 2π after the wrap so they increase; zero-width arcs continue the run they
+    // sit in.
     let mut own: Option<(f64, f64)> = None;
     let mut widest: Option<(f64, f64)> = None;
     let mut run: Option<(f64, f64)> = None;
@@ -537,12 +536,11 @@ pub fn collision_courses(vision: &VisionCone, v_o: &Vec2, u_b: f64, course: f64)
         let k = (start + i) % n;
         let (mut lo, mut hi) = arc(k);
         if k <= start {
-            // Arcs after the wrap: lift by 2π so the run's offsets increase.
             lo += TAU;
             hi += TAU;
         }
-        if i < n && !free(k) {
-            if colliding(k) || run.is_some() {
+        if i < n && state[k] != Some(false) {
+            if state[k] == Some(true) || run.is_some() {
                 run = Some(run.map_or((lo, hi), |(l, _)| (l, hi)));
             }
             continue;
@@ -829,14 +827,8 @@ fn narrow_passage_side(ma: u8, mb: u8, inputs: &[CompensatedCone], min_gap: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use colav_env::geometry::cross;
     use colav_env::EpisodeRng;
     use rand::Rng;
-
-    /// The seeded generator of these tests: the episodes' own (`episode_rng`).
-    fn seeded(seed: u64) -> EpisodeRng {
-        colav_env::episode_rng(seed, 0, 0)
-    }
 
     /// A vector with both components uniform in [−r, r).
     fn random_vec(rng: &mut EpisodeRng, r: f64) -> Vec2 {
@@ -849,7 +841,7 @@ mod tests {
 
     #[test]
     fn tangent_edges_are_tangent_to_the_inflated_circle() {
-        let mut rng = seeded(1);
+        let mut rng = colav_env::episode_rng(1, 0, 0);
         for _ in 0..2000 {
             let p_b = random_vec(&mut rng, 1000.0);
             let p_o = random_vec(&mut rng, 1000.0);
@@ -899,7 +891,7 @@ mod tests {
 
     #[test]
     fn compensated_edge_satisfies_the_vector_identity() {
-        let mut rng = seeded(2);
+        let mut rng = colav_env::episode_rng(2, 0, 0);
         let mut checked = 0;
         for _ in 0..5000 {
             let psi = rng.random_range(-PI..PI);
@@ -955,7 +947,7 @@ mod tests {
     #[test]
     fn compensated_cone_is_the_set_of_collision_courses() {
         // For ‖v_o‖ < U_b: χ ∈ V_c ⇔ U_b e(χ) − v_o points into the extended cone.
-        let mut rng = seeded(3);
+        let mut rng = colav_env::episode_rng(3, 0, 0);
         let mut inside = 0;
         for _ in 0..300 {
             let p_o = random_vec(&mut rng, 800.0);
@@ -1104,7 +1096,7 @@ mod tests {
 
     #[test]
     fn merging_covers_every_input_and_leaves_disjoint_cones() {
-        let mut rng = seeded(4);
+        let mut rng = colav_env::episode_rng(4, 0, 0);
         for _ in 0..300 {
             let n = rng.random_range(1..=10usize);
             let mut cones = [static_cone(Vec2::new(1.0, 0.0), 0.0, 0.0); 10];
@@ -1187,7 +1179,7 @@ mod tests {
 
     #[test]
     fn collision_courses_match_a_fine_scan_of_the_predicate() {
-        let mut rng = seeded(11);
+        let mut rng = colav_env::episode_rng(11, 0, 0);
         let mut split = 0;
         for k in 0..400 {
             // Every 4th case with the barycenter inside the inflated circle (a cone wider

@@ -11,8 +11,10 @@
 //!   our rule for conflicting classes). A cone of vessels that are only overtaking us
 //!   asks for no action, so no entry.
 //! - **Critical** (5.26): whenever the course being steered (χ_d, the avoidance course, or
-//!   the stand-on course) is inside a merged cone of an obstacle within d_critical. The
-//!   side is the shortest way out (5.27) of the cone built with the critical α₀.
+//!   the stand-on course) is inside a merged cone of an obstacle within d_critical — or,
+//!   while standing on, of one at most `stand_on_critical_time` from its CPA (ours, see
+//!   [`CaaParams::stand_on_critical_time`]). The side is the shortest way out (5.27) of
+//!   the cone built with the critical α₀.
 //! - **Exit** (5.13)–(5.15), E13: once the hysteresis t₁ + t_CPA(t₁) + margin has
 //!   elapsed, χ_d is inside no cone, and χ_d has passed the chosen edge of the cone that
 //!   holds the triggering obstacle (j = 1: wrap(χ_d − χ⁽¹⁾) ≤ 0; j = 2: wrap(χ_d − χ⁽²⁾) ≥ 0).

@@ -479,11 +479,6 @@ mod tests {
     use rand::Rng;
     use std::f64::consts::PI;
 
-    /// The seeded generator of these tests: the episodes' own (`episode_rng`).
-    fn seeded(seed: u64) -> EpisodeRng {
-        crate::episode_rng(seed, 0, 0)
-    }
-
     /// A vector with both components uniform in [−r, r).
     fn random_vec(rng: &mut EpisodeRng, r: f64) -> Vec2 {
         Vec2::new(rng.random_range(-r..r), rng.random_range(-r..r))
@@ -538,7 +533,7 @@ mod tests {
         let num = jb.transpose() * (jb * jb.transpose()).try_inverse().unwrap();
         assert_mat_eq(&num, &jacobian_b_pinv(), 1e-15, "J_b†");
 
-        let mut rng = seeded(1);
+        let mut rng = crate::episode_rng(1, 0, 0);
         for _ in 0..1000 {
             let (p1, p2, _, _) = random_config(&mut rng);
             let j_o = jacobian_o(&p1, &p2).unwrap();
@@ -563,7 +558,7 @@ mod tests {
         assert_eq!(jacobian_b() * n_b, Matrix2x4::zeros());
 
         let params = NsbParams::default();
-        let mut rng = seeded(2);
+        let mut rng = crate::episode_rng(2, 0, 0);
         for _ in 0..1000 {
             let (p1, p2, gamma, _) = random_config(&mut rng);
             let j_o = jacobian_o(&p1, &p2).unwrap();
@@ -586,7 +581,7 @@ mod tests {
         // v₁ = v_b,d + w_⊥ + ½Λ_o(d_o − d)e, v₂ = v_b,d − w_⊥ − ½Λ_o(d_o − d)e, where
         // w = R(γ)Λ_f^p σ̃_f^p and w_⊥ drops its component along e while active.
         let params = NsbParams::default();
-        let mut rng = seeded(3);
+        let mut rng = crate::episode_rng(3, 0, 0);
         let mut active = 0;
         for _ in 0..2000 {
             let (p1, p2, gamma, v_bd) = random_config(&mut rng);
@@ -704,7 +699,7 @@ mod tests {
     fn inter_vessel_distance_rate_is_lambda_o_times_error_while_active() {
         // (6.14) with (6.7): d' = J_o v_d = Λ_o(d_o − d) whatever the lower tasks ask.
         let params = NsbParams::default();
-        let mut rng = seeded(4);
+        let mut rng = crate::episode_rng(4, 0, 0);
         for _ in 0..2000 {
             let p1 = random_vec(&mut rng, 1000.0);
             let d = rng.random_range(1e-6..params.d_o * 0.999_999);
@@ -736,7 +731,7 @@ mod tests {
         let out = nsb_velocities(&params, &p1, &p2, 0.3, &v_bd);
         assert!(!out.collision_task_active);
         assert_eq!((out.v1, out.v2), two_task(&p1, &p2, 0.3, &v_bd));
-        let mut rng = seeded(5);
+        let mut rng = crate::episode_rng(5, 0, 0);
         for _ in 0..2000 {
             let p1 = random_vec(&mut rng, 1000.0);
             let p2 = p1
@@ -786,7 +781,7 @@ mod tests {
     #[test]
     fn random_finite_inputs_never_give_nan_or_inf() {
         let params = NsbParams::default();
-        let mut rng = seeded(6);
+        let mut rng = crate::episode_rng(6, 0, 0);
         let finite = |v: &Vec2| v.x.is_finite() && v.y.is_finite();
         for case in 0..10_000 {
             let p1 = Vec2::new(wild(&mut rng), wild(&mut rng));
@@ -860,7 +855,7 @@ mod tests {
     fn crab_angle_points_the_velocity_along_the_nsb_course() {
         // (6.11b): with u = u_d and the current sway, R(ψ_d)[u_d, v] has course χ_NSB.
         let params = NsbParams::default();
-        let mut rng = seeded(7);
+        let mut rng = crate::episode_rng(7, 0, 0);
         for _ in 0..1000 {
             let v = unit(rng.random_range(-PI..PI)) * rng.random_range(1.0..6.0);
             let course = angle_of(&v) + rng.random_range(-1.5..1.5);
@@ -980,7 +975,7 @@ mod tests {
             activation: InterVesselActivation::SetBased,
             ..thesis
         };
-        let mut rng = seeded(8);
+        let mut rng = crate::episode_rng(8, 0, 0);
         let (mut released, mut held) = (0, 0);
         for _ in 0..2000 {
             let p1 = random_vec(&mut rng, 1000.0);

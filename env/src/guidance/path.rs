@@ -681,7 +681,7 @@ pub fn along_speed(vel_ned: &Vec2, gamma: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::rotate;
+    use crate::geometry::{cross, rotate};
     use std::f64::consts::{FRAC_PI_4, PI};
 
     fn circle_params(r_c: f64) -> PathParams {
@@ -765,10 +765,7 @@ mod tests {
                     assert_eq!(pp.kappa, dir / r_c);
                     let d = (leg.point(theta + h).p - leg.point(theta - h).p) / (2.0 * h);
                     let t = unit(pp.gamma);
-                    assert!(
-                        (d.x * t.y - d.y * t.x).abs() < 1e-6,
-                        "not tangent at θ={theta}"
-                    );
+                    assert!(cross(&d, &t).abs() < 1e-6, "not tangent at θ={theta}");
                     assert!((d.dot(&t) - r_c * f_c).abs() < 1e-6, "speed {}", d.norm());
                 }
             }

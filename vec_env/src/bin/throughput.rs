@@ -183,12 +183,10 @@ fn measure_interleaved(envs: &mut [VecEnv], reference: bool, seconds: f64) -> Ve
     }
     let mut cells: Vec<Cell> = envs.iter().map(|_| Cell::default()).collect();
     let slice = SLICE.min(seconds);
-    while cells
-        .iter()
-        .any(|c| c.seconds < seconds || c.batched_steps == 0)
-    {
+    let done = |c: &Cell| c.seconds >= seconds && c.batched_steps > 0;
+    while !cells.iter().all(done) {
         for ((v, a), cell) in envs.iter_mut().zip(&mut actions).zip(&mut cells) {
-            if cell.seconds >= seconds && cell.batched_steps > 0 {
+            if done(cell) {
                 continue;
             }
             let budget = Duration::from_secs_f64(slice.min(seconds - cell.seconds).max(1e-3));
@@ -202,10 +200,9 @@ fn measure_interleaved(envs: &mut [VecEnv], reference: bool, seconds: f64) -> Ve
             cell.seconds += start.elapsed().as_secs_f64();
             cell.batched_steps += steps;
             cell.agent_steps += steps * v.num_envs();
-            cell.cpu_seconds = match (cell.seconds > 0.0, cpu0.zip(cpu_seconds())) {
-                (true, Some((c0, c1))) => Some(cell.cpu_seconds.unwrap_or(0.0) + (c1 - c0)),
-                _ => None,
-            };
+            cell.cpu_seconds = cpu0
+                .zip(cpu_seconds())
+                .map(|(c0, c1)| cell.cpu_seconds.unwrap_or(0.0) + (c1 - c0));
         }
     }
     cells
