@@ -596,6 +596,8 @@ struct History {
     stand_on_speed: f64,
     /// Time [s] of this sample.
     t: f64,
+    /// Its geometry (β and α are derived from it for the verdict).
+    geometry: Geometry,
 }
 
 impl History {
@@ -609,6 +611,7 @@ impl History {
         stand_on_course: 0.0,
         stand_on_speed: 0.0,
         t: 0.0,
+        geometry: Geometry::ZERO,
     };
 }
 
@@ -677,11 +680,6 @@ pub struct EncounterEvaluator {
     v0: Vec2,
     speed0: f64,
     dcpa0: f64,
-    /// This sample's geometry, and the one at the closest range so far.
-    now_geometry: Geometry,
-    cpa_geometry: Geometry,
-    /// Course change χ − χ₀ [rad] of the last sample (kept while at rest).
-    dchi: f64,
     /// Open excursion, if `in_excursion`.
     current: Excursion,
     in_excursion: bool,
@@ -710,9 +708,6 @@ impl EncounterEvaluator {
         v0: Vec2::new(0.0, 0.0),
         speed0: 0.0,
         dcpa0: f64::INFINITY,
-        now_geometry: Geometry::ZERO,
-        cpa_geometry: Geometry::ZERO,
-        dchi: 0.0,
         current: Excursion::NONE,
         in_excursion: false,
         now: History::EMPTY,
@@ -762,10 +757,13 @@ impl EncounterEvaluator {
             v0: *v,
             speed0: v.norm(),
             dcpa0: cpa(&rel, &(v_o - v)).dcpa,
-            now_geometry: Geometry {
-                rel,
-                dir: *v,
-                other_dir: *v_o,
+            now: History {
+                geometry: Geometry {
+                    rel,
+                    dir: *v,
+                    other_dir: *v_o,
+                },
+                ..History::EMPTY
             },
             ..Self::IDLE
         };
@@ -808,22 +806,22 @@ impl EncounterEvaluator {
         let rel = p_o - p;
         let range = rel.norm();
         let speed = v.norm();
-        let g = &mut self.now_geometry;
+        let g = &mut self.now.geometry;
         g.rel = rel;
-        // A course is undefined at rest: keep the last one. One atan2 per sample: χ − χ₀
-        // from the velocity vectors; β and α wait for the verdict.
+        // A course is undefined at rest: keep the last one.
         if speed > 1e-6 {
             g.dir = *v;
             if self.v0.norm() <= 1e-6 {
                 // Started at rest: the first course sailed is the reference.
                 self.v0 = *v;
             }
-            self.dchi = angle_between(&self.v0, v);
         }
         if v_o.norm() > 1e-6 {
             g.other_dir = *v_o;
         }
-        let dchi = self.dchi;
+        // One atan2 per sample: χ − χ₀ from the velocity vectors; β and α wait for the
+        // verdict.
+        let dchi = angle_between(&self.v0, &g.dir);
         let du = speed - self.speed0;
         self.track_manoeuvre(params, range, t, dchi, du);
         let h = &mut self.now;
@@ -836,7 +834,6 @@ impl EncounterEvaluator {
         if range < self.r_min {
             self.r_min = range;
             self.at_cpa = self.now;
-            self.cpa_geometry = self.now_geometry;
         }
         self.last_range = range;
         self.diverging = rel.dot(&(v_o - v)) > 0.0;
@@ -892,7 +889,7 @@ impl EncounterEvaluator {
 
     /// Records the first crossing of the other's bow line within `crossing_ahead_range`.
     fn track_bow_crossing(&mut self, params: &EvaluatorParams, range: f64) {
-        let (ahead_now, starboard_now) = self.now_geometry.ahead_and_starboard_of_other();
+        let (ahead_now, starboard_now) = self.now.geometry.ahead_and_starboard_of_other();
         let Some((ahead_prev, starboard_prev)) =
             self.prev_ahead.replace((ahead_now, starboard_now))
         else {
@@ -913,7 +910,7 @@ impl EncounterEvaluator {
     /// The verdict on the samples so far (final once `cpa_passed`).
     pub fn verdict(&self, params: &EvaluatorParams) -> Verdict {
         let h = &self.at_cpa;
-        let (bearing, aspect) = (self.cpa_geometry.bearing(), self.cpa_geometry.aspect());
+        let (bearing, aspect) = (h.geometry.bearing(), h.geometry.aspect());
         let r_min = self.r_min;
         let risk = self.is_started() && self.dcpa0 < params.r_safe;
         let required = risk && r_min < params.action_range && self.situation.gives_way();
