@@ -192,7 +192,8 @@ pub struct Perception {
     /// Merged compensated cones (normal α₀) of the obstacles within d_ca; member bit i is
     /// obstacle i of the episode.
     pub merged: MergedCones,
-    /// Merged cones with the critical α₀ of the obstacles within d_critical.
+    /// Merged cones with the critical α₀ of the obstacles within d_critical, and of the
+    /// `urgent` ones (which need them once standing on escalates).
     pub merged_critical: MergedCones,
     /// Per obstacle: its assessment (class, critical flag, TCPA, distance).
     pub assessments: [Assessment; MAX_OBSTACLES],
