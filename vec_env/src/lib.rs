@@ -35,8 +35,10 @@ use colav_env::{episode_rng, EpisodeRng};
 use rayon::prelude::*;
 use thiserror::Error;
 
+pub mod multi;
 pub mod stats;
 
+pub use multi::MultiAgentVecEnv;
 pub use stats::STATS_LEN;
 
 /// Errors of the vectorised env. Each names what was wrong, where and what was expected.
@@ -67,6 +69,21 @@ pub enum VecEnvError {
         /// Env index.
         env: usize,
         /// Component index.
+        component: usize,
+        /// The value.
+        value: f32,
+    },
+    /// An action component of one agent of a formation is NaN or infinite
+    /// ([`MultiAgentVecEnv`]).
+    #[error(
+        "action of formation {env} agent {agent:?} component {component} is {value}, expected a finite number in [-1, 1]"
+    )]
+    AgentActionNotFinite {
+        /// Formation index.
+        env: usize,
+        /// Agent name.
+        agent: &'static str,
+        /// Component index within the agent's action.
         component: usize,
         /// The value.
         value: f32,

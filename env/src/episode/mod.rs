@@ -18,6 +18,8 @@
 //! - [`reward`]: the reward terms (SPEC 7.3), weights in
 //!   [`RewardWeights`](crate::config::RewardWeights).
 //! - [`monitor`]: collision detection, [`EpisodeMetrics`] (SPEC 7.4), the evaluators.
+//! - [`agents`]: the formation as two agents — the per-vessel observation (its own field
+//!   tables) and the per-vessel reward terms, beside the single-agent ones.
 //!
 //! # Episode end
 //! Terminated on a collision ([`Collision`]) or on reaching the last waypoint
@@ -25,6 +27,7 @@
 //! Truncated when the scenario's `duration` has elapsed.
 
 pub mod action;
+pub mod agents;
 pub mod monitor;
 pub mod observation;
 pub mod reward;
@@ -279,7 +282,20 @@ impl Episode {
         &mut self,
         cfg: &EnvConfig,
         action: &[f32],
+        each: impl FnMut(&Episode),
+    ) -> StepOutcome {
+        self.step_measured(cfg, action, each, |_, _| {})
+    }
+
+    /// The step loop of [`Episode::step_observed`], calling `measured(&self, m)` after
+    /// every physics step whose state is sound with what the monitor measured (the
+    /// per-vessel rewards of [`agents`]), before `each`. Not called for a finished episode.
+    fn step_measured(
+        &mut self,
+        cfg: &EnvConfig,
+        action: &[f32],
         mut each: impl FnMut(&Episode),
+        mut measured: impl FnMut(&Episode, &monitor::Measured),
     ) -> StepOutcome {
         if self.is_done() {
             return StepOutcome {
@@ -292,7 +308,11 @@ impl Episode {
         let n = cfg.substeps();
         let mut reward = 0.0;
         for _ in 0..n {
-            reward += self.physics_step(cfg, &decoded) / n as f64;
+            let m = self.physics_step(cfg, &decoded);
+            if let Some(m) = &m {
+                measured(self, m);
+            }
+            reward += m.map_or(0.0, |m| reward::physics_step(&cfg.reward, self.u_d, &m)) / n as f64;
             each(self);
             if self.terminated {
                 break;
@@ -311,8 +331,9 @@ impl Episode {
         }
     }
 
-    /// One physics step; returns the per-step reward terms (before averaging).
-    fn physics_step(&mut self, cfg: &EnvConfig, action: &Decoded) -> f64 {
+    /// One physics step; returns what the monitor measured of the new state (the reward
+    /// terms' input), `None` on a numerical failure (reward 0).
+    fn physics_step(&mut self, cfg: &EnvConfig, action: &Decoded) -> Option<monitor::Measured> {
         let dt = cfg.dt;
         let p_b = self.barycenter();
         let pp = self
@@ -353,12 +374,12 @@ impl Episode {
             self.metrics.numerical = true;
             self.metrics.time = self.t;
             self.terminated = true;
-            return 0.0;
+            return None;
         }
         self.refresh_view(cfg);
         let measured = self.monitor(cfg, dt);
         self.check_end(measured.finished);
-        reward::physics_step(&cfg.reward, self.u_d, &measured)
+        Some(measured)
     }
 
     /// One physics step of `dt` \[s\] of the reactive obstacles, all from the state at the

@@ -93,6 +93,8 @@ macro_rules! obs_group {
     };
 }
 
+pub(super) use obs_group;
+
 obs_group! {
     /// The slots of the observation header.
     enum Header;
@@ -269,7 +271,8 @@ pub fn observation_layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
     v
 }
 
-/// The field tables as a markdown document (`docs/observation.md`).
+/// The field tables as a markdown document (`docs/observation.md`), the per-vessel
+/// tables of the multi-agent env ([`super::agents`]) in its last section.
 pub fn observation_markdown() -> String {
     let mut s = format!(
         "# Observation\n\n\
@@ -285,42 +288,57 @@ pub fn observation_markdown() -> String {
          |---|---|---|---|---|\n",
     );
     for group in ObsGroup::ALL {
-        let n = group.fields().len();
-        for (j, f) in group.fields().iter().enumerate() {
-            let index = match group.placeholder() {
-                None => format!("{}", group.entry(0, j)),
-                Some(p) => format!("{} + {n}{}", group.entry(0, j), &p[1..2]),
-            };
-            let unit = if f.unit == "1" {
-                String::new()
-            } else {
-                format!(" {}", f.unit)
-            };
-            let _ = writeln!(
-                s,
-                "| {index} | `{}` | {} | {}{unit} | [{}, {}] |",
-                f.name, f.meaning, f.scale, f.low, f.high
-            );
-        }
+        markdown_rows(&mut s, group.fields(), group.offset(), group.placeholder());
     }
+    s.push('\n');
+    s.push_str(&super::agents::agent_observation_markdown());
     s
 }
 
+/// Appends the markdown table rows of one group of `fields` whose block 0 starts at entry
+/// `offset`, repeated per block when `placeholder` (`{i}`, `{k}`) names the block index:
+/// the one rendering of a field table (this module's and the per-vessel one of
+/// [`super::agents`]).
+pub(super) fn markdown_rows(
+    s: &mut String,
+    fields: &[ObsField],
+    offset: usize,
+    placeholder: Option<&str>,
+) {
+    let n = fields.len();
+    for (j, f) in fields.iter().enumerate() {
+        let index = match placeholder {
+            None => format!("{}", offset + j),
+            Some(p) => format!("{} + {n}{}", offset + j, &p[1..2]),
+        };
+        let unit = if f.unit == "1" {
+            String::new()
+        } else {
+            format!(" {}", f.unit)
+        };
+        let _ = writeln!(
+            s,
+            "| {index} | `{}` | {} | {}{unit} | [{}, {}] |",
+            f.name, f.meaning, f.scale, f.low, f.high
+        );
+    }
+}
+
 /// Writes entries into the observation buffer, each scaled by its field.
-struct Writer<'a> {
-    out: &'a mut [f32],
+pub(super) struct Writer<'a> {
+    pub(super) out: &'a mut [f32],
 }
 
 impl Writer<'_> {
     #[inline]
-    fn put(&mut self, entry: usize, field: &ObsField, x: f64) {
+    pub(super) fn put(&mut self, entry: usize, field: &ObsField, x: f64) {
         if let Some(o) = self.out.get_mut(entry) {
             *o = field.scaled(x);
         }
     }
 
     #[inline]
-    fn zero(&mut self, first: usize, len: usize) {
+    pub(super) fn zero(&mut self, first: usize, len: usize) {
         let end = (first + len).min(self.out.len());
         if first < end {
             self.out[first..end].fill(0.0);
