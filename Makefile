@@ -13,7 +13,7 @@ FUZZ_CASES ?= 2000
 $(VENV)/.installed: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib
+	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib "pettingzoo>=1.24"
 	touch $@
 
 # Builds the colavgym package (Rust extension in release mode) into .venv.

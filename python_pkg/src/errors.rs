@@ -81,6 +81,7 @@ impl From<VecEnvError> for Error {
             VecEnvError::Config(_) => Kind::Config,
             VecEnvError::ActionLength { .. }
             | VecEnvError::ActionNotFinite { .. }
+            | VecEnvError::AgentActionNotFinite { .. }
             | VecEnvError::BatchLength { .. }
             | VecEnvError::Argument { .. } => Kind::InvalidInput,
             VecEnvError::ThreadPool(_) => Kind::Colav,

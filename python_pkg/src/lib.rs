@@ -27,6 +27,7 @@ use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 mod avoid;
 mod convert;
 mod errors;
+mod multi;
 mod plant;
 mod runner;
 mod state;
@@ -199,17 +200,21 @@ fn count(what: &str, v: i64, max: i64) -> errors::Result<usize> {
     Ok(v as usize)
 }
 
-#[pymethods]
-impl NativeVecEnv {
-    /// `num_envs` envs of `num_vessels` vessels. `config`: EnvConfig overrides (dict or
-    /// TOML text). Scenarios: `scenarios` (scenario file paths, chosen per episode) or
-    /// `sampler` (SamplerParams overrides, dict or TOML text), not both; the sampler with
-    /// its defaults when neither is given.
-    #[new]
-    #[pyo3(signature = (num_envs, *, num_vessels=2, config=None, sampler=None, scenarios=None, num_threads=1, autoreset_mode="next_step"))]
+/// The checked constructor arguments of a native env (`NativeVecEnv`,
+/// `NativeMultiVecEnv`): counts, config, scenario source and autoreset mode.
+struct Setup {
+    cfg: EnvConfig,
+    source: ScenarioSource,
+    num_envs: usize,
+    num_threads: usize,
+    mode: AutoresetMode,
+}
+
+impl Setup {
+    /// Checks the constructor arguments: `config` EnvConfig overrides (dict or TOML
+    /// text); `scenarios` (files) or `sampler` (SamplerParams overrides), not both.
     #[allow(clippy::too_many_arguments)]
     fn new(
-        py: Python<'_>,
         num_envs: i64,
         num_vessels: i64,
         config: Option<&Bound<'_, PyAny>>,
@@ -250,6 +255,50 @@ impl NativeVecEnv {
         } else {
             ScenarioSource::Fixed(specs.into_iter().map(|(_, s)| s).collect())
         };
+        Ok(Self {
+            cfg,
+            source,
+            num_envs,
+            num_threads,
+            mode,
+        })
+    }
+}
+
+#[pymethods]
+impl NativeVecEnv {
+    /// `num_envs` envs of `num_vessels` vessels. `config`: EnvConfig overrides (dict or
+    /// TOML text). Scenarios: `scenarios` (scenario file paths, chosen per episode) or
+    /// `sampler` (SamplerParams overrides, dict or TOML text), not both; the sampler with
+    /// its defaults when neither is given.
+    #[new]
+    #[pyo3(signature = (num_envs, *, num_vessels=2, config=None, sampler=None, scenarios=None, num_threads=1, autoreset_mode="next_step"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        num_envs: i64,
+        num_vessels: i64,
+        config: Option<&Bound<'_, PyAny>>,
+        sampler: Option<&Bound<'_, PyAny>>,
+        scenarios: Option<Vec<PathBuf>>,
+        num_threads: i64,
+        autoreset_mode: &str,
+    ) -> PyResult<Self> {
+        let Setup {
+            cfg,
+            source,
+            num_envs,
+            num_threads,
+            mode,
+        } = Setup::new(
+            num_envs,
+            num_vessels,
+            config,
+            sampler,
+            scenarios,
+            num_threads,
+            autoreset_mode,
+        )?;
         let layout = observation_layout(&cfg);
         let env = py
             .detach(|| {
@@ -704,6 +753,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<NativeVecEnv>()?;
     m.add_class::<runner::NativeRun>()?;
+    m.add_class::<multi::NativeMultiVecEnv>()?;
+    m.add_function(wrap_pyfunction!(multi::agent_observation_fields, m)?)?;
+    m.add(
+        "AGENTS",
+        pyo3::types::PyTuple::new(py, colav_env::episode::agents::AGENTS)?,
+    )?;
     m.add_function(wrap_pyfunction!(default_config, m)?)?;
     m.add_function(wrap_pyfunction!(default_sampler, m)?)?;
     m.add_function(wrap_pyfunction!(stat_columns, m)?)?;

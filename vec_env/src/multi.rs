@@ -114,7 +114,7 @@ impl MultiAgentVecEnv {
             if mask.is_some_and(|m| !m[i]) {
                 continue;
             }
-            observe_agents(cfg, &slot.episode, &mut self.obs[i * 2 * d..(i + 1) * 2 * d]);
+            slot.episode.observe_agents(cfg, &mut self.obs[i * 2 * d..(i + 1) * 2 * d]);
             for a in 0..NUM_AGENTS {
                 let k = i * NUM_AGENTS + a;
                 self.rewards[k] = 0.0;
@@ -328,14 +328,6 @@ struct Rows<'a> {
     final_returns: &'a mut [f64],
 }
 
-/// Both agents' observations of `ep` into `out` (`2 × agent_observation_dim`).
-fn observe_agents(cfg: &EnvConfig, ep: &Episode, out: &mut [f32]) {
-    let d = out.len() / NUM_AGENTS;
-    for (a, o) in out.chunks_mut(d).enumerate() {
-        ep.observe_agent(cfg, a, o);
-    }
-}
-
 /// One formation's step with autoreset (the logic of the single-agent `step_one`).
 fn step_formation(shared: &Shared, slot: &mut Slot, action: &[f32], r: Rows<'_>) {
     *r.has_final = false;
@@ -343,7 +335,7 @@ fn step_formation(shared: &Shared, slot: &mut Slot, action: &[f32], r: Rows<'_>)
     if slot.needs_reset && shared.autoreset == AutoresetMode::NextStep {
         slot.episode_index += 1;
         restart(shared, slot);
-        observe_agents(cfg, &slot.episode, r.obs);
+        slot.episode.observe_agents(cfg, r.obs);
         r.rewards.fill(0.0);
         r.terminated.fill(false);
         r.truncated.fill(false);
@@ -354,7 +346,7 @@ fn step_formation(shared: &Shared, slot: &mut Slot, action: &[f32], r: Rows<'_>)
     let out = slot.episode.step_agents(cfg, action, &mut per);
     r.terminated.fill(out.terminated);
     r.truncated.fill(out.truncated);
-    observe_agents(cfg, &slot.episode, r.obs);
+    slot.episode.observe_agents(cfg, r.obs);
     if slot.needs_reset {
         // Disabled autoreset: the episode stays ended.
         r.rewards.fill(0.0);
@@ -374,7 +366,7 @@ fn step_formation(shared: &Shared, slot: &mut Slot, action: &[f32], r: Rows<'_>)
             r.final_obs.copy_from_slice(r.obs);
             slot.episode_index += 1;
             restart(shared, slot);
-            observe_agents(cfg, &slot.episode, r.obs);
+            slot.episode.observe_agents(cfg, r.obs);
         }
     }
 }

@@ -42,9 +42,8 @@ use super::observation::{markdown_rows, obs_group, ObsEntry, ObsField, Writer};
 use super::{Episode, StepOutcome, MAX_OBSTACLES, MAX_VESSELS};
 use crate::config::{ActionLevel, EnvConfig};
 use crate::error::{ConfigError, Result};
-use crate::geometry::{angle_of, cpa, rotate, rotate_into, wrap_angle, Vec2};
+use crate::geometry::{cpa, Vec2};
 use crate::guidance::nsb::formation_error_p;
-use crate::guidance::path::path_errors;
 use crate::math;
 
 /// The agents' names, in vessel order: agent i acts on vessel i.
@@ -290,18 +289,43 @@ fn slot_offset(cfg: &EnvConfig, agent: usize) -> Vec2 {
     }
 }
 
+/// What both agents' observations and rewards share of one state: the path angle's sine
+/// and cosine, the barycenter and its path errors.
+struct Common {
+    /// sin γ_p, cos γ_p.
+    sin_cos_gamma: (f64, f64),
+    /// Barycenter p_b \[m\].
+    p_b: Vec2,
+    /// Barycenter path errors \[m\] (6.23).
+    errors: Vec2,
+}
+
 impl Episode {
-    /// Path errors `[along, cross]` \[m\] (6.23) of vessel `agent`'s lane point p_i −
-    /// R(γ_p)σ_i at the current path point; the vessel's own errors for one vessel. The
-    /// two lanes' errors average to the barycenter's.
-    pub fn agent_path_errors(&self, cfg: &EnvConfig, agent: usize) -> Vec2 {
-        let point = &self.view.point;
-        let p = self.usvs[agent].state.position();
-        if self.num_vessels == 2 {
-            path_errors(point, &(p - rotate(point.gamma, &slot_offset(cfg, agent))))
-        } else {
-            path_errors(point, &p)
+    fn common(&self) -> Common {
+        Common {
+            sin_cos_gamma: math::sin_cos(self.view.point.gamma),
+            p_b: self.barycenter(),
+            errors: self.view.errors,
         }
+    }
+
+    /// Path errors `[along, cross]` \[m\] of vessel `agent`'s lane point p_i − R(γ_p)σ_i:
+    /// the barycenter's errors (6.23) plus R(γ_p)ᵀ(p_i − p_b) − σ_i (path_errors is linear
+    /// in the position), so the two lanes' errors average to the barycenter's; the
+    /// vessel's own errors for one vessel.
+    pub fn agent_path_errors(&self, cfg: &EnvConfig, agent: usize) -> Vec2 {
+        self.lane_errors(cfg, agent, &self.common())
+    }
+
+    fn lane_errors(&self, cfg: &EnvConfig, agent: usize, c: &Common) -> Vec2 {
+        let (s, co) = c.sin_cos_gamma;
+        let d = self.usvs[agent].state.position() - c.p_b;
+        let sigma = if self.num_vessels == 2 {
+            slot_offset(cfg, agent)
+        } else {
+            Vec2::zeros()
+        };
+        c.errors + Vec2::new(co * d.x + s * d.y, -s * d.x + co * d.y) - sigma
     }
 
     /// Vessel `agent`'s offset from its formation slot in the frame the formation is held
@@ -325,54 +349,92 @@ impl Episode {
     /// entry is finite and within its field's range; an `agent` beyond the episode's
     /// vessels reads all zeros. Allocates nothing.
     pub fn observe_agent(&self, cfg: &EnvConfig, agent: usize, out: &mut [f32]) -> usize {
+        let slot = (self.num_vessels == 2).then(|| self.agent_slot_error(cfg, 0));
+        self.write_agent(cfg, agent, &self.common(), slot, out)
+    }
+
+    /// Both agents' observations, Odin's then Frigg's, into `out` (`2 ×
+    /// agent_observation_dim(cfg)` entries; [`Episode::observe_agent`] of each, computing
+    /// what they share once). Allocates nothing.
+    pub fn observe_agents(&self, cfg: &EnvConfig, out: &mut [f32]) {
+        let d = agent_observation_dim(cfg);
+        let c = self.common();
+        let slot = (self.num_vessels == 2).then(|| self.agent_slot_error(cfg, 0));
+        for (agent, o) in out.chunks_mut(d).take(MAX_VESSELS).enumerate() {
+            self.write_agent(cfg, agent, &c, slot, o);
+        }
+    }
+
+    /// [`Episode::observe_agent`] with the shared quantities `c` and Odin's slot error
+    /// `slot0` (`None` for one vessel) given.
+    fn write_agent(
+        &self,
+        cfg: &EnvConfig,
+        agent: usize,
+        c: &Common,
+        slot0: Option<Vec2>,
+        out: &mut [f32],
+    ) -> usize {
         let n = agent_observation_dim(cfg).min(out.len());
         let mut w = Writer { out: &mut out[..n] };
         if agent >= self.num_vessels {
             w.zero(0, n);
             return n;
         }
-        let gamma = self.view.point.gamma;
         let s = &self.usvs[agent].state;
         let (p_i, v_i) = (s.position(), self.velocities[agent]);
-        let heading = wrap_angle(s.psi - gamma);
-        let course = wrap_angle(angle_of(&v_i) - gamma);
-        let lane = self.agent_path_errors(cfg, agent);
+        let (sg, cg) = c.sin_cos_gamma;
+        let (sp, cp) = math::sin_cos(s.psi);
+        // R(a)ᵀ·v with a's sine and cosine given (geometry::rotate_into).
+        let into = |sa: f64, ca: f64, v: &Vec2| Vec2::new(ca * v.x + sa * v.y, -sa * v.x + ca * v.y);
+        // ψ_i − γ_p and χ_i − γ_p by their sines and cosines: the heading's from the
+        // angle-difference identities, the course's from the velocity in the path frame.
+        let (sin_h, cos_h) = (sp * cg - cp * sg, cp * cg + sp * sg);
+        let v_p = into(sg, cg, &v_i);
+        let speed = v_i.norm();
+        let (sin_c, cos_c) = if speed > 0.0 {
+            (v_p.y / speed, v_p.x / speed)
+        } else {
+            (0.0, 1.0)
+        };
+        let lane = self.lane_errors(cfg, agent, c);
         let mut own = |slot: Own, x: f64| w.put(AgentGroup::Own.entry(0, slot.index()), slot.field(), x);
         own(Own::Surge, s.u / self.u_d);
         own(Own::Sway, s.v);
         own(Own::YawRate, s.r);
-        own(Own::SinHeading, math::sin(heading));
-        own(Own::CosHeading, math::cos(heading));
+        own(Own::SinHeading, sin_h);
+        own(Own::CosHeading, cos_h);
         own(Own::AlongTrack, lane.x);
         own(Own::CrossTrack, lane.y);
-        own(Own::SinCourseError, math::sin(course));
-        own(Own::CosCourseError, math::cos(course));
-        own(Own::Speed, v_i.norm() / self.u_d);
+        own(Own::SinCourseError, sin_c);
+        own(Own::CosCourseError, cos_c);
+        own(Own::Speed, speed / self.u_d);
         own(
             Own::NextWaypointDistance,
             (self.route.next_waypoint() - p_i).norm(),
         );
         let group = AgentGroup::Partner;
-        if self.num_vessels == 2 {
-            let j = 1 - agent;
-            let q = &self.usvs[j].state;
-            let rel_p = q.position() - p_i;
-            let body_p = rotate_into(s.psi, &rel_p);
-            let body_v = rotate_into(s.psi, &(self.velocities[j] - v_i));
-            let dh = wrap_angle(q.psi - s.psi);
-            let slot = self.agent_slot_error(cfg, agent);
-            let mut put = |f: Partner, x: f64| w.put(group.entry(0, f.index()), f.field(), x);
-            put(Partner::Forward, body_p.x);
-            put(Partner::Starboard, body_p.y);
-            put(Partner::VelForward, body_v.x);
-            put(Partner::VelStarboard, body_v.y);
-            put(Partner::SinHeading, math::sin(dh));
-            put(Partner::CosHeading, math::cos(dh));
-            put(Partner::Distance, rel_p.norm());
-            put(Partner::SlotAlong, slot.x);
-            put(Partner::SlotCross, slot.y);
-        } else {
-            w.zero(group.offset(), PARTNER.len());
+        match slot0 {
+            Some(slot0) => {
+                let j = 1 - agent;
+                let q = &self.usvs[j].state;
+                let rel_p = q.position() - p_i;
+                let body_p = into(sp, cp, &rel_p);
+                let body_v = into(sp, cp, &(self.velocities[j] - v_i));
+                let (sin_dh, cos_dh) = math::sin_cos(q.psi - s.psi);
+                let slot = if agent == 0 { slot0 } else { -slot0 };
+                let mut put = |f: Partner, x: f64| w.put(group.entry(0, f.index()), f.field(), x);
+                put(Partner::Forward, body_p.x);
+                put(Partner::Starboard, body_p.y);
+                put(Partner::VelForward, body_v.x);
+                put(Partner::VelStarboard, body_v.y);
+                put(Partner::SinHeading, sin_dh);
+                put(Partner::CosHeading, cos_dh);
+                put(Partner::Distance, rel_p.norm());
+                put(Partner::SlotAlong, slot.x);
+                put(Partner::SlotCross, slot.y);
+            }
+            None => w.zero(group.offset(), PARTNER.len()),
         }
         let r = cfg.vessel_radius;
         let mut order = [0usize; MAX_OBSTACLES];
@@ -383,9 +445,9 @@ impl Episode {
             let o = &self.obstacles[j];
             let rel_p = o.position() - p_i;
             let rel_v = o.velocity() - v_i;
-            let bp = rotate_into(s.psi, &rel_p);
-            let bv = rotate_into(s.psi, &rel_v);
-            let c = cpa(&rel_p, &rel_v);
+            let bp = into(sp, cp, &rel_p);
+            let bv = into(sp, cp, &rel_v);
+            let cp_a = cpa(&rel_p, &rel_v);
             let mut put =
                 |f: AgentObstacle, x: f64| w.put(group.entry(k, f.index()), f.field(), x);
             put(AgentObstacle::Forward, bp.x);
@@ -397,8 +459,8 @@ impl Episode {
                 AgentObstacle::SurfaceDistance,
                 (rel_p.norm() - o.radius - r).max(0.0),
             );
-            put(AgentObstacle::Tcpa, c.tcpa);
-            put(AgentObstacle::Dcpa, c.dcpa);
+            put(AgentObstacle::Tcpa, cp_a.tcpa);
+            put(AgentObstacle::Dcpa, cp_a.dcpa);
             put(AgentObstacle::Present, 1.0);
         }
         for k in nearest.min(k_max)..k_max {
@@ -438,9 +500,10 @@ impl Episode {
     /// end terms), from what the monitor measured `m` and the current state.
     fn agent_physics_rewards(&self, cfg: &EnvConfig, m: &Measured) -> [f64; MAX_VESSELS] {
         let w = &cfg.reward;
+        let c = self.common();
         let mut out = [0.0; MAX_VESSELS];
         for (i, r) in out.iter_mut().enumerate().take(self.num_vessels) {
-            let y = self.agent_path_errors(cfg, i).y;
+            let y = self.lane_errors(cfg, i, &c).y;
             let mut x = w.progress * m.along_velocity / self.u_d;
             x -= w.cross_track * (y.abs() / w.cross_track_scale).min(1.0);
             if let Some(form) = m.formation {

@@ -24,18 +24,26 @@
 //! steps per CPU-second of 2 threads with 1 (1.00: no loss to threading), which stays
 //! meaningful on a shared machine.
 //!
+//! Multi-agent (issue 15): then the same comparison for [`MultiAgentVecEnv`] (N formations
+//! × 2 agents) against the single-agent `VecEnv` on the same work — the vessel level
+//! (the multi-agent env's default), the same scenarios, zero actions — interleaved the
+//! same way, at `--multiagent-envs` (default 4096) formations: formation steps/s (both
+//! agents; agent steps are twice that) and the ratio to the single-agent rate. Target:
+//! ≥ 150 k formation steps/s at N = 4096 and at most 10 % below the single agent.
+//!
 //! Options: `--quick` (0.3 s per cell), `--seconds S` (per cell, default 1.5),
-//! `--envs 1,64,…`, `--threads 1,2`, `--sampler`.
+//! `--envs 1,64,…`, `--threads 1,2`, `--sampler`, `--multiagent-envs 4096,…`,
+//! `--multiagent` (the multi-agent table only).
 
 use std::time::{Duration, Instant};
 
 use colav_baselines::policy::CaaNsbPolicy;
-use colav_env::config::EnvConfig;
+use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
 use colav_env::scenario::ScenarioSpec;
-use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv};
+use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv};
 
 /// Obstacles of every benchmark episode (issue 5).
 const OBSTACLES: usize = 4;
@@ -47,6 +55,8 @@ struct Options {
     envs: Vec<usize>,
     threads: Vec<usize>,
     sampler: bool,
+    multiagent_envs: Vec<usize>,
+    multiagent_only: bool,
 }
 
 fn parse_list(s: &str, what: &str) -> Vec<usize> {
@@ -62,7 +72,8 @@ fn parse_list(s: &str, what: &str) -> Vec<usize> {
 fn usage(msg: &str) -> ! {
     eprintln!(
         "throughput: {msg}\nusage: throughput [--quick] [--seconds S] [--repeat R] \
-         [--envs 1,64,1024] [--threads 1,2] [--sampler]"
+         [--envs 1,64,1024] [--threads 1,2] [--sampler] [--multiagent-envs 4096] \
+         [--multiagent]"
     );
     std::process::exit(2)
 }
@@ -73,6 +84,8 @@ fn options() -> Options {
         envs: vec![1, 64, 1024, 4096, 16384],
         threads: vec![1, 2],
         sampler: false,
+        multiagent_envs: vec![4096],
+        multiagent_only: false,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -92,12 +105,14 @@ fn options() -> Options {
             "--envs" => o.envs = parse_list(&value(), "--envs"),
             "--threads" => o.threads = parse_list(&value(), "--threads"),
             "--sampler" => o.sampler = true,
+            "--multiagent-envs" => o.multiagent_envs = parse_list(&value(), "--multiagent-envs"),
+            "--multiagent" => o.multiagent_only = true,
             "-h" | "--help" => usage("help"),
             other => usage(&format!("unknown argument {other:?}")),
         }
     }
-    if o.envs.contains(&0) || o.threads.contains(&0) {
-        usage("--envs and --threads must be at least 1");
+    if o.envs.contains(&0) || o.threads.contains(&0) || o.multiagent_envs.contains(&0) {
+        usage("--envs, --multiagent-envs and --threads must be at least 1");
     }
     o
 }
@@ -157,28 +172,66 @@ impl Cell {
     }
 }
 
-/// One batched step of `v`: with `reference`, the reference actions are computed first
-/// and stepped with, else `actions` (zeros) are.
-fn one_step(v: &mut VecEnv, reference: bool, actions: &mut [f32]) {
-    if reference {
-        v.reference_actions(actions)
-            .expect("buffer of the right length");
-    }
-    v.step(actions).expect("finite actions of the right length");
+/// A batch the benchmark steps: the single-agent or the multi-agent vector env.
+trait Batch {
+    fn num_envs(&self) -> usize;
+    /// Action values of one batched step.
+    fn action_len(&self) -> usize;
+    fn reference_actions(&mut self, out: &mut [f32]);
+    fn step(&mut self, actions: &[f32]);
 }
 
-/// Steps every env of `envs` (one per thread count) for `seconds` each, in turns of
-/// [`SLICE`], after a warm-up of each; returns one cell per env.
-fn measure_interleaved(envs: &mut [VecEnv], reference: bool, seconds: f64) -> Vec<Cell> {
+impl Batch for VecEnv {
+    fn num_envs(&self) -> usize {
+        VecEnv::num_envs(self)
+    }
+    fn action_len(&self) -> usize {
+        VecEnv::num_envs(self) * self.action_dim()
+    }
+    fn reference_actions(&mut self, out: &mut [f32]) {
+        VecEnv::reference_actions(self, out).expect("buffer of the right length");
+    }
+    fn step(&mut self, actions: &[f32]) {
+        VecEnv::step(self, actions).expect("finite actions of the right length");
+    }
+}
+
+impl Batch for MultiAgentVecEnv {
+    fn num_envs(&self) -> usize {
+        MultiAgentVecEnv::num_envs(self)
+    }
+    fn action_len(&self) -> usize {
+        MultiAgentVecEnv::num_envs(self) * 4
+    }
+    fn reference_actions(&mut self, out: &mut [f32]) {
+        MultiAgentVecEnv::reference_actions(self, out).expect("buffer of the right length");
+    }
+    fn step(&mut self, actions: &[f32]) {
+        MultiAgentVecEnv::step(self, actions).expect("finite actions of the right length");
+    }
+}
+
+/// One batched step of `v`: with `reference`, the reference actions are computed first
+/// and stepped with, else `actions` (zeros) are.
+fn one_step(v: &mut dyn Batch, reference: bool, actions: &mut [f32]) {
+    if reference {
+        v.reference_actions(actions);
+    }
+    v.step(actions);
+}
+
+/// Steps every env of `envs` (one per thread count, or per kind of batch) for `seconds`
+/// each, in turns of [`SLICE`], after a warm-up of each; returns one cell per env.
+fn measure_interleaved(envs: &mut [&mut dyn Batch], reference: bool, seconds: f64) -> Vec<Cell> {
     let mut actions: Vec<Vec<f32>> = envs
         .iter()
-        .map(|v| vec![0.0f32; v.num_envs() * v.action_dim()])
+        .map(|v| vec![0.0f32; v.action_len()])
         .collect();
     let warm_up = Duration::from_secs_f64((seconds / 5.0).clamp(0.05, SLICE));
     for (v, a) in envs.iter_mut().zip(&mut actions) {
         let start = Instant::now();
         while start.elapsed() < warm_up {
-            one_step(v, reference, a);
+            one_step(*v, reference, a);
         }
     }
     let mut cells: Vec<Cell> = envs.iter().map(|_| Cell::default()).collect();
@@ -194,7 +247,7 @@ fn measure_interleaved(envs: &mut [VecEnv], reference: bool, seconds: f64) -> Ve
             let start = Instant::now();
             let mut steps = 0;
             while steps == 0 || start.elapsed() < budget {
-                one_step(v, reference, a);
+                one_step(*v, reference, a);
                 steps += 1;
             }
             cell.seconds += start.elapsed().as_secs_f64();
@@ -243,6 +296,15 @@ fn main() {
         cfg.action_level, cfg.num_vessels, cfg.dt, cfg.decision_interval
     );
     println!("scenarios: {source_name}");
+    if !o.multiagent_only {
+        single_agent(&o, &cfg, &source);
+    }
+    multiagent(&o, &cfg, &source);
+}
+
+/// The single-agent table: every `num_envs` × thread count, plain and with the reference.
+fn single_agent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
+    let substeps = cfg.substeps();
     println!(
         "{} s per cell after a warm-up, thread counts interleaved in {SLICE} s slices; \
          \"+ reference\" computes the reference policy's actions every step and steps with \
@@ -268,8 +330,9 @@ fn main() {
                 v
             })
             .collect();
-        let plain = measure_interleaved(&mut envs, false, o.seconds);
-        let with_ref = measure_interleaved(&mut envs, true, o.seconds);
+        let mut batches: Vec<&mut dyn Batch> = envs.iter_mut().map(|v| v as _).collect();
+        let plain = measure_interleaved(&mut batches, false, o.seconds);
+        let with_ref = measure_interleaved(&mut batches, true, o.seconds);
         for (((&t, v), plain), with_ref) in o.threads.iter().zip(&envs).zip(plain).zip(with_ref) {
             let b = v.bytes_per_env();
             bytes.get_or_insert((b, v.episode(0).clone(), v.policy(0).clone()));
@@ -335,5 +398,51 @@ fn main() {
             episode + policy,
             (episode + policy) as f64 / 1024.0
         );
+    }
+}
+
+/// The multi-agent table: [`MultiAgentVecEnv`] against the single-agent [`VecEnv`] on the
+/// same work (vessel level, the same scenarios, zero actions), interleaved.
+fn multiagent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
+    let cfg = EnvConfig {
+        action_level: ActionLevel::Vessel,
+        ..cfg.clone()
+    };
+    println!();
+    println!(
+        "multi-agent: N formations × 2 agents (MultiAgentVecEnv) against the single-agent \
+         VecEnv, both at the vessel level with zero actions, interleaved in {SLICE} s slices, \
+         {} s per cell; a formation step is one agent step of both agents",
+        o.seconds
+    );
+    println!();
+    println!(
+        "| formations N | threads | single-agent env steps/s | multi-agent formation steps/s | \
+         agent steps/s | multi / single | CPUs busy (single, multi) |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    for &n in &o.multiagent_envs {
+        for &t in &o.threads {
+            let mut single = VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
+                .expect("valid setup");
+            single.reset(Some(0), None, None).expect("no seed list");
+            let mut multi =
+                MultiAgentVecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
+                    .expect("valid setup");
+            multi.reset(Some(0), None, None).expect("no seed list");
+            let mut batches: [&mut dyn Batch; 2] = [&mut single, &mut multi];
+            let cells = measure_interleaved(&mut batches, false, o.seconds);
+            let cpus = |c: &Cell| c.cpus().map_or("n/a".to_owned(), |x| format!("{x:.2}"));
+            let (s, m) = (&cells[0], &cells[1]);
+            println!(
+                "| {n} | {t} | {} | {} | {} | {:.3} | {}, {} |",
+                thousands(s.agent_steps_per_s()),
+                thousands(m.agent_steps_per_s()),
+                thousands(2.0 * m.agent_steps_per_s()),
+                m.agent_steps_per_s() / s.agent_steps_per_s(),
+                cpus(s),
+                cpus(m),
+            );
+        }
     }
 }
