@@ -4,8 +4,8 @@
 
 use colav_env::config::{ActionLevel, EnvConfig, RewardWeights};
 use colav_env::episode::agents::{
-    agent_observation_dim, agent_observation_layout, check_agent_config, AgentGroup, Own,
-    Partner, AGENTS,
+    agent_observation_dim, agent_observation_layout, check_agent_config, AgentGroup, Own, Partner,
+    AGENTS,
 };
 use colav_env::episode::{observation_dim, Collision, Episode};
 use colav_env::episode_rng;
@@ -103,7 +103,11 @@ fn the_layout_is_the_tables_and_every_entry_is_within_bounds() {
                 ep.observe_agent(&cfg, agent, &mut one);
                 assert_eq!(row, &one[..]);
                 for (x, e) in row.iter().zip(&layout) {
-                    assert!(x.is_finite() && e.low <= *x && *x <= e.high, "{}: {x}", e.name);
+                    assert!(
+                        x.is_finite() && e.low <= *x && *x <= e.high,
+                        "{}: {x}",
+                        e.name
+                    );
                 }
             }
             ep.step(&cfg, &random_action(&mut actions));
@@ -227,11 +231,17 @@ fn shared_terms_go_to_both_pair_terms_in_halves_own_terms_sum_to_the_team() {
             300,
         ) {
             assert_eq!(o, f);
-            assert!((o + f - team).abs() <= 1e-12 * (1.0 + team.abs()), "{o} {f} {team}");
+            assert!(
+                (o + f - team).abs() <= 1e-12 * (1.0 + team.abs()),
+                "{o} {f} {team}"
+            );
         }
         // Proximity of each hull: the agents' sum is the team's.
         for (team, [o, f]) in rewards_under(only(|w| w.proximity = 1.0), seed, 300) {
-            assert!((o + f - team).abs() <= 1e-12 * (1.0 + team.abs()), "{o} {f} {team}");
+            assert!(
+                (o + f - team).abs() <= 1e-12 * (1.0 + team.abs()),
+                "{o} {f} {team}"
+            );
         }
     }
 }

@@ -114,7 +114,8 @@ impl MultiAgentVecEnv {
             if mask.is_some_and(|m| !m[i]) {
                 continue;
             }
-            slot.episode.observe_agents(cfg, &mut self.obs[i * 2 * d..(i + 1) * 2 * d]);
+            slot.episode
+                .observe_agents(cfg, &mut self.obs[i * 2 * d..(i + 1) * 2 * d]);
             for a in 0..NUM_AGENTS {
                 let k = i * NUM_AGENTS + a;
                 self.rewards[k] = 0.0;

@@ -55,9 +55,24 @@ fn random_actions(rng: &mut ChaCha8Rng, out: &mut [f32]) {
 /// Every output buffer of formation rows `rows`, as bits.
 fn snapshot(v: &MultiAgentVecEnv, rows: std::ops::Range<usize>) -> Vec<Vec<u64>> {
     let d = 2 * v.agent_observation_dim();
-    let f32s = |x: &[f32], w: usize| x[rows.start * w..rows.end * w].iter().map(|v| v.to_bits() as u64).collect();
-    let bools = |x: &[bool], w: usize| x[rows.start * w..rows.end * w].iter().map(|&b| b as u64).collect();
-    let f64s = |x: &[f64], w: usize| x[rows.start * w..rows.end * w].iter().map(|v| v.to_bits()).collect();
+    let f32s = |x: &[f32], w: usize| {
+        x[rows.start * w..rows.end * w]
+            .iter()
+            .map(|v| v.to_bits() as u64)
+            .collect()
+    };
+    let bools = |x: &[bool], w: usize| {
+        x[rows.start * w..rows.end * w]
+            .iter()
+            .map(|&b| b as u64)
+            .collect()
+    };
+    let f64s = |x: &[f64], w: usize| {
+        x[rows.start * w..rows.end * w]
+            .iter()
+            .map(|v| v.to_bits())
+            .collect()
+    };
     vec![
         f32s(v.observations(), d),
         f32s(v.rewards(), 2),
@@ -96,7 +111,10 @@ fn bit_identical_for_any_thread_count_and_batch_split() {
             assert_eq!(snapshot(&one, 24..n), snapshot(&right, 0..16), "{mode:?}");
             ended += one.has_final().iter().filter(|&&f| f).count();
         }
-        assert!(ended > n, "only {ended} episodes ended: no autoreset exercised");
+        assert!(
+            ended > n,
+            "only {ended} episodes ended: no autoreset exercised"
+        );
     }
 }
 
@@ -138,9 +156,16 @@ fn each_formation_is_a_single_episode_driven_by_step_agents() {
                 *pending = ep.is_done();
             }
             ep.observe_agents(&cfg, &mut obs);
-            assert_eq!(&batch.observations()[i * 2 * d..(i + 1) * 2 * d], &obs[..], "formation {i}");
             assert_eq!(
-                batch.rewards()[2 * i..2 * i + 2].iter().map(|r| r.to_bits()).collect::<Vec<_>>(),
+                &batch.observations()[i * 2 * d..(i + 1) * 2 * d],
+                &obs[..],
+                "formation {i}"
+            );
+            assert_eq!(
+                batch.rewards()[2 * i..2 * i + 2]
+                    .iter()
+                    .map(|r| r.to_bits())
+                    .collect::<Vec<_>>(),
                 reward.iter().map(|r| r.to_bits()).collect::<Vec<_>>(),
                 "formation {i}"
             );
@@ -182,8 +207,14 @@ fn the_episodes_are_the_single_agent_envs_under_the_same_joint_actions() {
             for i in (0..n).filter(|&i| single.has_final()[i]) {
                 let s = colav_vec_env::STATS_LEN;
                 assert_eq!(
-                    multi.stats()[i * s..(i + 1) * s].iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                    single.stats()[i * s..(i + 1) * s].iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    multi.stats()[i * s..(i + 1) * s]
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<_>>(),
+                    single.stats()[i * s..(i + 1) * s]
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<_>>(),
                     "{level:?} formation {i}"
                 );
             }
@@ -210,9 +241,23 @@ fn a_bad_batch_names_the_formation_agent_and_component_and_steps_nothing() {
             ..
         }
     ));
-    assert!(e.to_string().contains("formation 3 agent \"frigg\" component 1"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("formation 3 agent \"frigg\" component 1"),
+        "{e}"
+    );
     let e = v.step(&actions[..19]).unwrap_err();
-    assert!(matches!(e, VecEnvError::ActionLength { got: 19, expected: 20, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            VecEnvError::ActionLength {
+                got: 19,
+                expected: 20,
+                ..
+            }
+        ),
+        "{e}"
+    );
     assert_eq!(snapshot(&v, 0..5), before);
     assert!(v.episode(0).metrics().agent_steps == 0);
 }

@@ -386,7 +386,8 @@ impl Episode {
         let (sg, cg) = c.sin_cos_gamma;
         let (sp, cp) = math::sin_cos(s.psi);
         // R(a)ᵀ·v with a's sine and cosine given (geometry::rotate_into).
-        let into = |sa: f64, ca: f64, v: &Vec2| Vec2::new(ca * v.x + sa * v.y, -sa * v.x + ca * v.y);
+        let into =
+            |sa: f64, ca: f64, v: &Vec2| Vec2::new(ca * v.x + sa * v.y, -sa * v.x + ca * v.y);
         // ψ_i − γ_p and χ_i − γ_p by their sines and cosines: the heading's from the
         // angle-difference identities, the course's from the velocity in the path frame.
         let (sin_h, cos_h) = (sp * cg - cp * sg, cp * cg + sp * sg);
@@ -398,7 +399,8 @@ impl Episode {
             (0.0, 1.0)
         };
         let lane = self.lane_errors(cfg, agent, c);
-        let mut own = |slot: Own, x: f64| w.put(AgentGroup::Own.entry(0, slot.index()), slot.field(), x);
+        let mut own =
+            |slot: Own, x: f64| w.put(AgentGroup::Own.entry(0, slot.index()), slot.field(), x);
         own(Own::Surge, s.u / self.u_d);
         own(Own::Sway, s.v);
         own(Own::YawRate, s.r);
@@ -448,8 +450,7 @@ impl Episode {
             let bp = into(sp, cp, &rel_p);
             let bv = into(sp, cp, &rel_v);
             let cp_a = cpa(&rel_p, &rel_v);
-            let mut put =
-                |f: AgentObstacle, x: f64| w.put(group.entry(k, f.index()), f.field(), x);
+            let mut put = |f: AgentObstacle, x: f64| w.put(group.entry(k, f.index()), f.field(), x);
             put(AgentObstacle::Forward, bp.x);
             put(AgentObstacle::Starboard, bp.y);
             put(AgentObstacle::VelForward, bv.x);
@@ -511,9 +512,7 @@ impl Episode {
             }
             let mut proximity = 0.0;
             for row in &m.surface[..m.num_obstacles] {
-                proximity += (1.0 - row[i].max(0.0) / w.proximity_range)
-                    .max(0.0)
-                    .powi(2);
+                proximity += (1.0 - row[i].max(0.0) / w.proximity_range).max(0.0).powi(2);
             }
             x -= w.proximity * proximity;
             if m.sweep_violation {

@@ -186,8 +186,8 @@ class NativeMultiAgentVecEnv:
         ``info["final_obs"]`` ``(m, 2, D)`` the final observations.
         """
         arr = _options.as_actions(actions, (self.num_envs, 2, AGENT_ACTION_DIM))
-        obs, rew, term, trunc, has_final, final_obs, stats, returns = (
-            self._native.step(arr.reshape(self.num_envs, 2 * AGENT_ACTION_DIM))
+        obs, rew, term, trunc, has_final, final_obs, stats, returns = self._native.step(
+            arr.reshape(self.num_envs, 2 * AGENT_ACTION_DIM)
         )
         info: dict[str, Any] = {"has_final": has_final}
         if stats is not None:
@@ -379,7 +379,9 @@ class FormationParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             joint[0, i * AGENT_ACTION_DIM : (i + 1) * AGENT_ACTION_DIM] = a
         return joint
 
-    def step(self, actions: dict[str, Any]) -> tuple[
+    def step(
+        self, actions: dict[str, Any]
+    ) -> tuple[
         dict[str, np.ndarray],
         dict[str, float],
         dict[str, bool],

@@ -223,10 +223,7 @@ fn one_step(v: &mut dyn Batch, reference: bool, actions: &mut [f32]) {
 /// Steps every env of `envs` (one per thread count, or per kind of batch) for `seconds`
 /// each, in turns of [`SLICE`], after a warm-up of each; returns one cell per env.
 fn measure_interleaved(envs: &mut [&mut dyn Batch], reference: bool, seconds: f64) -> Vec<Cell> {
-    let mut actions: Vec<Vec<f32>> = envs
-        .iter()
-        .map(|v| vec![0.0f32; v.action_len()])
-        .collect();
+    let mut actions: Vec<Vec<f32>> = envs.iter().map(|v| vec![0.0f32; v.action_len()]).collect();
     let warm_up = Duration::from_secs_f64((seconds / 5.0).clamp(0.05, SLICE));
     for (v, a) in envs.iter_mut().zip(&mut actions) {
         let start = Instant::now();
@@ -423,8 +420,9 @@ fn multiagent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
     println!("|---:|---:|---:|---:|---:|---:|---:|");
     for &n in &o.multiagent_envs {
         for &t in &o.threads {
-            let mut single = VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
-                .expect("valid setup");
+            let mut single =
+                VecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
+                    .expect("valid setup");
             single.reset(Some(0), None, None).expect("no seed list");
             let mut multi =
                 MultiAgentVecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
