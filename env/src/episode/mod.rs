@@ -308,11 +308,7 @@ impl Episode {
         let n = cfg.substeps();
         let mut reward = 0.0;
         for _ in 0..n {
-            let m = self.physics_step(cfg, &decoded);
-            if let Some(m) = &m {
-                measured(self, m);
-            }
-            reward += m.map_or(0.0, |m| reward::physics_step(&cfg.reward, self.u_d, &m)) / n as f64;
+            reward += self.physics_step(cfg, &decoded, &mut measured) / n as f64;
             each(self);
             if self.terminated {
                 break;
@@ -331,9 +327,15 @@ impl Episode {
         }
     }
 
-    /// One physics step; returns what the monitor measured of the new state (the reward
-    /// terms' input), `None` on a numerical failure (reward 0).
-    fn physics_step(&mut self, cfg: &EnvConfig, action: &Decoded) -> Option<monitor::Measured> {
+    /// One physics step; returns the per-step reward terms (before averaging), after
+    /// passing what the monitor measured to `measured` (not called on a numerical
+    /// failure, whose reward is 0).
+    fn physics_step(
+        &mut self,
+        cfg: &EnvConfig,
+        action: &Decoded,
+        measured: &mut impl FnMut(&Episode, &monitor::Measured),
+    ) -> f64 {
         let dt = cfg.dt;
         let p_b = self.barycenter();
         let pp = self
@@ -374,12 +376,13 @@ impl Episode {
             self.metrics.numerical = true;
             self.metrics.time = self.t;
             self.terminated = true;
-            return None;
+            return 0.0;
         }
         self.refresh_view(cfg);
-        let measured = self.monitor(cfg, dt);
-        self.check_end(measured.finished);
-        Some(measured)
+        let m = self.monitor(cfg, dt);
+        self.check_end(m.finished);
+        measured(self, &m);
+        reward::physics_step(&cfg.reward, self.u_d, &m)
     }
 
     /// One physics step of `dt` \[s\] of the reactive obstacles, all from the state at the

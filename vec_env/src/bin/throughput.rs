@@ -415,9 +415,10 @@ fn multiagent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
     println!();
     println!(
         "| formations N | threads | single-agent env steps/s | multi-agent formation steps/s | \
-         agent steps/s | multi / single | CPUs busy (single, multi) |"
+         agent steps/s | multi / single | CPUs busy (single, multi) | single per CPU-s | multi \
+         per CPU-s | multi / single per CPU-s |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &n in &o.multiagent_envs {
         for &t in &o.threads {
             let mut single =
@@ -432,14 +433,23 @@ fn multiagent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
             let cells = measure_interleaved(&mut batches, false, o.seconds);
             let cpus = |c: &Cell| c.cpus().map_or("n/a".to_owned(), |x| format!("{x:.2}"));
             let (s, m) = (&cells[0], &cells[1]);
+            // Steps per CPU-second: what the rate would be on idle cores, comparable on a
+            // shared machine where the wall-clock rates follow the load.
+            let per_cpu = |c: &Cell| c.cpu_seconds.map(|cpu| c.agent_steps as f64 / cpu);
+            let (sc, mc) = (per_cpu(s), per_cpu(m));
+            let show = |x: Option<f64>| x.map_or("n/a".to_owned(), thousands);
             println!(
-                "| {n} | {t} | {} | {} | {} | {:.3} | {}, {} |",
+                "| {n} | {t} | {} | {} | {} | {:.3} | {}, {} | {} | {} | {} |",
                 thousands(s.agent_steps_per_s()),
                 thousands(m.agent_steps_per_s()),
                 thousands(2.0 * m.agent_steps_per_s()),
                 m.agent_steps_per_s() / s.agent_steps_per_s(),
                 cpus(s),
                 cpus(m),
+                show(sc),
+                show(mc),
+                sc.zip(mc)
+                    .map_or("n/a".to_owned(), |(a, b)| format!("{:.3}", b / a)),
             );
         }
     }
