@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from colavgym import _native
 from colavgym import multiagent as ma
-from colavgym._native import ConfigError, InvalidInputError
+from colavgym._native import ColavError, ConfigError, InvalidInputError
 from pettingzoo.test import parallel_api_test, parallel_seed_test
 
 SHORT = {
@@ -193,3 +193,28 @@ def test_render_delegates_to_the_renderer() -> None:
     frame = env.render()
     assert frame is not None and frame.shape == (48, 64, 3) and frame.dtype == np.uint8
     assert frame.std() > 0
+
+
+def test_the_readme_recipe_runs() -> None:
+    import re
+    from pathlib import Path
+
+    readme = Path(__file__).resolve().parents[2] / "README.md"
+    blocks = re.findall(r"```python\n(.*?)```", readme.read_text(), re.S)
+    recipe = [b for b in blocks if "colavgym.multiagent" in b]
+    assert len(recipe) == 1
+    scope: dict = {}
+    exec(recipe[0], scope)
+    assert scope["obs"].shape == (4096, 2, scope["batch"].agent_observation_dim)
+    assert set(scope["rewards"].shape) == {4096, 2}
+
+
+def test_closed_envs_refuse_calls() -> None:
+    env = ma.parallel_env()
+    env.close()
+    with pytest.raises(ColavError, match=r"reset\(\) after close"):
+        env.reset(seed=0)
+    batch = ma.NativeMultiAgentVecEnv(2)
+    batch.close()
+    with pytest.raises(ColavError, match=r"step\(\) after close"):
+        batch.step(np.zeros((2, 2, 2), np.float32))

@@ -1,5 +1,6 @@
 //! colav-vec-env: N colavgym episodes stepped in parallel (rayon) into contiguous,
 //! preallocated batch buffers, with the CAA/NSB reference policy for every episode.
+//! [`MultiAgentVecEnv`] ([`multi`]) is the same batch as N formations × 2 agents.
 //!
 //! # Contract
 //! - **Determinism.** Env `i` of a batch seeded with `s` (or with `seeds[i]`) uses the

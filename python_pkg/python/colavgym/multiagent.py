@@ -110,6 +110,7 @@ class NativeMultiAgentVecEnv:
         **kwargs: Any,
     ) -> None:
         self._native, _ = _open(num_envs, num_threads, autoreset_mode, kwargs)
+        self._closed = False
         self.num_envs: int = self._native.num_envs
         #: One agent's observation space, ``Box`` of shape ``(D,)`` (both agents').
         self.agent_observation_space = spaces.Box(
@@ -170,7 +171,7 @@ class NativeMultiAgentVecEnv:
             seed = _options.check_seed(seed)
         if seeds is not None:
             seeds = [_options.check_seed(s, f"seeds[{i}]") for i, s in enumerate(seeds)]
-        return self._native.reset(seed=seed, seeds=seeds, mask=mask)
+        return self._use("reset").reset(seed=seed, seeds=seeds, mask=mask)
 
     def step(
         self, actions: Any
@@ -199,19 +200,28 @@ class NativeMultiAgentVecEnv:
     def reference_actions(self) -> np.ndarray:
         """The CAA/NSB reference policy's per-agent actions, ``(N, 2, 2)`` float32
         (formations waiting for a next-step reset get zeros)."""
-        return self._native.reference_actions()
+        return self._use("reference_actions").reference_actions()
 
     def state(self) -> np.ndarray:
         """The global state of every formation, ``(N, S)`` float32: the single-agent
         observation (``docs/observation.md``), computed on call."""
-        return self._native.states()
+        return self._use("state").states()
 
     def episode_state(self, index: int) -> dict[str, Any]:
         """Positions, obstacles, path and policy mode of formation ``index`` (plots)."""
-        return self._native.episode_state(index)
+        return self._use("episode_state").episode_state(index)
 
     def close(self) -> None:
-        """Releases nothing (the native batch is freed with the object); for symmetry."""
+        """Closes the batch: ``reset``, ``step`` and the rest raise ColavError afterwards
+        (closing twice is fine)."""
+        self._closed = True
+
+    def _use(self, what: str) -> _native.NativeMultiVecEnv:
+        if self._closed:
+            raise ColavError(
+                f"{ENV_NAME}: {what}() after close() (the batch is closed; make a new one)"
+            )
+        return self._native
 
 
 class FormationParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
