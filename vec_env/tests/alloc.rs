@@ -1,6 +1,7 @@
 //! No allocation per step: after warm-up, `VecEnv::step` (with autoresets) and
 //! `VecEnv::reference_actions` allocate nothing for the episodes, the policies and the
-//! batch buffers — on the serial path and on the rayon pool.
+//! batch buffers — on the serial path and on the rayon pool; nor do those of the
+//! multi-agent batch, `MultiAgentVecEnv`.
 //!
 //! A counting global allocator (this test binary only) counts every allocation made while
 //! a measurement is on, by thread: the calling thread, the pool's worker threads
@@ -24,11 +25,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use colav_env::config::EnvConfig;
+use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::SamplerParams;
 use colav_env::scenario::ScenarioSpec;
-use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, SERIAL_BELOW};
+use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, SERIAL_BELOW};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -169,18 +170,71 @@ fn run(
 ) -> (Counts, usize, usize) {
     let mut v = VecEnv::new(EnvConfig::default(), source, n, threads, mode).unwrap();
     v.reset(Some(42), None, None).unwrap();
+    let dim = v.action_dim();
+    measure(v, n, dim)
+}
+
+/// [`run`] of the multi-agent batch (vessel level, 2 agents × 2 components).
+fn run_multi(
+    n: usize,
+    threads: usize,
+    mode: AutoresetMode,
+    source: ScenarioSource,
+) -> (Counts, usize, usize) {
+    let cfg = EnvConfig {
+        action_level: ActionLevel::Vessel,
+        ..EnvConfig::default()
+    };
+    let mut v = MultiAgentVecEnv::new(cfg, source, n, threads, mode).unwrap();
+    v.reset(Some(42), None, None).unwrap();
+    measure(v, n, 4)
+}
+
+/// The batches [`measure`] steps.
+trait Batch {
+    fn reference_actions(&mut self, out: &mut [f32]);
+    fn step(&mut self, actions: &[f32]);
+    fn has_final(&self) -> &[bool];
+}
+
+impl Batch for VecEnv {
+    fn reference_actions(&mut self, out: &mut [f32]) {
+        VecEnv::reference_actions(self, out).unwrap();
+    }
+    fn step(&mut self, actions: &[f32]) {
+        VecEnv::step(self, actions).unwrap();
+    }
+    fn has_final(&self) -> &[bool] {
+        VecEnv::has_final(self)
+    }
+}
+
+impl Batch for MultiAgentVecEnv {
+    fn reference_actions(&mut self, out: &mut [f32]) {
+        MultiAgentVecEnv::reference_actions(self, out).unwrap();
+    }
+    fn step(&mut self, actions: &[f32]) {
+        MultiAgentVecEnv::step(self, actions).unwrap();
+    }
+    fn has_final(&self) -> &[bool] {
+        MultiAgentVecEnv::has_final(self)
+    }
+}
+
+/// The measurement of [`run`] on the batch `v` of `n` envs and `dim` action values per env.
+fn measure(mut v: impl Batch, n: usize, dim: usize) -> (Counts, usize, usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // Every buffer the loop uses exists before the measurement.
-    let mut actions = vec![0.0f32; n * v.action_dim()];
-    let mut body = |step: usize, v: &mut VecEnv| {
+    let mut actions = vec![0.0f32; n * dim];
+    let mut body = |step: usize, v: &mut dyn Batch| {
         if step % 2 == 0 {
-            v.reference_actions(&mut actions).unwrap();
+            v.reference_actions(&mut actions);
         } else {
             for a in actions.iter_mut() {
                 *a = rng.random_range(-1.0f32..1.0);
             }
         }
-        v.step(&actions).unwrap();
+        v.step(&actions);
         v.has_final().iter().filter(|&&f| f).count()
     };
     let warm: usize = (0..WARM_UP).map(|s| body(s, &mut v)).sum();
@@ -211,9 +265,27 @@ fn step_and_reference_actions_do_not_allocate_after_warm_up() {
         (64, 1, AutoresetMode::SameStep, 1),
         (64, 2, AutoresetMode::NextStep, 1),
     ];
-    for (n, threads, mode, source) in cases {
+    // The last two: the multi-agent batch.
+    let multi = [
+        (64, 2, AutoresetMode::NextStep, 0),
+        (64, 1, AutoresetMode::SameStep, 1),
+    ];
+    let runs = cases
+        .iter()
+        .map(|c| (c, false))
+        .chain(multi.iter().map(|c| (c, true)));
+    for (&(n, threads, mode, source), is_multi) in runs {
         let (name, source) = &sources[source];
-        let (c, ended, calls) = run(n, threads, mode, source.clone());
+        let (c, ended, calls) = if is_multi {
+            run_multi(n, threads, mode, source.clone())
+        } else {
+            run(n, threads, mode, source.clone())
+        };
+        let name = if is_multi {
+            format!("multi-agent {name}")
+        } else {
+            name.to_string()
+        };
         let pooled = threads > 1 && n >= SERIAL_BELOW;
         let line = format!(
             "N = {n}, {threads} thread(s), {mode:?}, {name}: {ended} autoresets in {MEASURED} \
