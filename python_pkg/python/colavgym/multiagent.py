@@ -187,7 +187,8 @@ class NativeMultiAgentVecEnv:
         ``info["final_obs"]`` ``(m, 2, D)`` the final observations.
         """
         arr = _options.as_actions(actions, (self.num_envs, 2, AGENT_ACTION_DIM))
-        obs, rew, term, trunc, has_final, final_obs, stats, returns = self._native.step(
+        native = self._use("step")
+        obs, rew, term, trunc, has_final, final_obs, stats, returns = native.step(
             arr.reshape(self.num_envs, 2 * AGENT_ACTION_DIM)
         )
         info: dict[str, Any] = {"has_final": has_final}
