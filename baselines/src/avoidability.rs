@@ -112,34 +112,18 @@ pub const FIELDS: [&str; 5] = [
     "min_clearance_m",
 ];
 
-/// When a manoeuvre begins. Named `encounter_start`, `dca_entry` in TOML and Python
-/// (`colav_env::vocabulary`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum ManoeuvreStart {
-    /// At t = 0, the encounter's own start.
-    EncounterStart,
-    /// At the first decision step of the reference run with an obstacle within d_ca of
-    /// the own system circle (‖p_o − p_b‖ ≤ d_ca + R_sys).
-    DcaEntry,
+colav_env::named_enum! {
+    ("start", "manoeuvre start", serde);
+    /// When a manoeuvre begins. Named `encounter_start`, `dca_entry` in TOML and Python
+    /// (`colav_env::vocabulary`).
+    pub enum ManoeuvreStart {
+        /// At t = 0, the encounter's own start.
+        EncounterStart,
+        /// At the first decision step of the reference run with an obstacle within d_ca of
+        /// the own system circle (‖p_o − p_b‖ ≤ d_ca + R_sys).
+        DcaEntry,
+    }
 }
-
-colav_env::named_enum!(ManoeuvreStart, "start", "manoeuvre start");
 
 /// The manoeuvres [`check`] tries (module table for the defaults and units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

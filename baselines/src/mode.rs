@@ -35,33 +35,21 @@ use crate::caa::{
 use crate::colregs::{classify, resolve, Action, Assessment, Blocked, ColregsParams, Rule};
 use colav_env::error::{check_positive, check_range, Result};
 
-/// Where the policy is. Its code (0 path following, 1 collision avoidance, 2 critical) is
-/// the CLI's `mode` column; names and codes: `colav_env::vocabulary`.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[strum(serialize_all = "snake_case")]
-pub enum Mode {
-    /// Following the waypoint path (mode 0).
-    #[default]
-    PathFollowing,
-    /// Collision-avoidance mode (mode 1).
-    CollisionAvoidance,
-    /// Critical mode (mode 2).
-    Critical,
+colav_env::named_enum! {
+    ("mode", "policy mode");
+    /// Where the policy is. Its code (0 path following, 1 collision avoidance, 2 critical) is
+    /// the CLI's `mode` column; names and codes: `colav_env::vocabulary`.
+    #[derive(Default)]
+    pub enum Mode {
+        /// Following the waypoint path (mode 0).
+        #[default]
+        PathFollowing,
+        /// Collision-avoidance mode (mode 1).
+        CollisionAvoidance,
+        /// Critical mode (mode 2).
+        Critical,
+    }
 }
-
-colav_env::named_enum!(Mode, "mode", "policy mode");
 
 /// Which path update is used in collision-avoidance mode (thesis 6.3.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -18,37 +18,22 @@ pub const MIN_DT: f64 = 1e-3;
 /// `step()` call is bounded work.
 pub const MAX_SUBSTEPS: usize = 10_000;
 
-/// Which layer the agent's action replaces (SPEC 7.1). Names and parsing:
-/// [`vocabulary`](crate::vocabulary).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    Default,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum ActionLevel {
-    /// `[course offset, speed factor]` ∈ [−1, 1]²: the barycenter velocity reference that
-    /// enters the NSB path task in place of LOS (6.32). The CAA baseline acts here.
-    #[default]
-    Guidance,
-    /// Per vessel `[surge, heading offset]` ∈ [−1, 1]² → autopilots; NSB bypassed.
-    Vessel,
-    /// Per vessel `[throttle, nozzle]` ∈ [−1, 1]² → water jets; autopilot bypassed.
-    Actuator,
+crate::named_enum! {
+    ("action_level", "action level", serde);
+    /// Which layer the agent's action replaces (SPEC 7.1). Names and parsing:
+    /// [`vocabulary`](crate::vocabulary).
+    #[derive(Default)]
+    pub enum ActionLevel {
+        /// `[course offset, speed factor]` ∈ [−1, 1]²: the barycenter velocity reference that
+        /// enters the NSB path task in place of LOS (6.32). The CAA baseline acts here.
+        #[default]
+        Guidance,
+        /// Per vessel `[surge, heading offset]` ∈ [−1, 1]² → autopilots; NSB bypassed.
+        Vessel,
+        /// Per vessel `[throttle, nozzle]` ∈ [−1, 1]² → water jets; autopilot bypassed.
+        Actuator,
+    }
 }
-
-crate::named_enum!(ActionLevel, "action_level", "action level");
 
 /// Scaling of the actions (SPEC 7.1). Each component is in [−1, 1]; 0 is the nominal
 /// value and ±1 the ends of the range, linearly on each side (so 0 is always nominal even

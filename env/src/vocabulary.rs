@@ -1,11 +1,11 @@
 //! Names, codes and parsing of the enums whose variants cross an interface — scenario
 //! files, Python, statistics rows — declared once per enum.
 //!
-//! Such an enum is fieldless and derives strum's `IntoStaticStr`, `EnumString`,
-//! `VariantArray`, `EnumCount` and `Display` with `#[strum(serialize_all = "snake_case")]`,
-//! the same names serde gives with `#[serde(rename_all = "snake_case")]` (each enum's tests
-//! check that the two agree). [`named_enum!`](crate::named_enum) then adds the inherent
-//! items every caller uses:
+//! Such an enum is fieldless and declared through [`named_enum!`](crate::named_enum), which
+//! writes its derive list once: strum's `IntoStaticStr`, `EnumString`, `VariantArray`,
+//! `EnumCount` and `Display` with snake_case names, the same names serde gives with
+//! `rename_all = "snake_case"` where the enum is also read from scenario files (a test
+//! checks that the two agree), and the inherent items every caller uses:
 //!
 //! - `ALL`: every variant in declaration order;
 //! - `code()`: the variant's index in `ALL` — the integer written into fixed-layout buffers
@@ -62,25 +62,59 @@ where
     })
 }
 
-/// Adds `ALL`, `code()`, `name()` and `parse()` (module doc of
-/// [`vocabulary`](crate::vocabulary)) to a fieldless enum that derives strum's
-/// `IntoStaticStr`, `EnumString`, `VariantArray` and `EnumCount`. `$field` is the parameter
-/// name parse errors give, `$what` what a name names ("situation").
+/// Declares a fieldless enum whose names cross an interface, or adds the items to one that
+/// exists, with `ALL`, `code()`, `name()` and `parse()` (module doc of
+/// [`vocabulary`](crate::vocabulary)).
+///
+/// The declaring form takes the parse error's field name, what a name names, and
+/// optionally `serde`, then the enum. It derives `Debug, Clone, Copy, PartialEq, Eq, Hash`
+/// and strum's `IntoStaticStr`, `EnumString`, `VariantArray`, `EnumCount`, `Display` with
+/// snake_case names (with `serde`: also `Serialize`, `Deserialize` with the same names).
+/// Further derives (`Default`) and per-variant renames (`#[strum(serialize = "…")]`,
+/// `#[serde(rename = "…")]`) go on the enum as usual. The calling crate depends on
+/// `strum` (and `serde` with the flag).
 ///
 /// ```
-/// #[derive(Debug, Clone, Copy, PartialEq, strum::IntoStaticStr, strum::EnumString,
-///          strum::VariantArray, strum::EnumCount)]
-/// #[strum(serialize_all = "snake_case")]
-/// enum Light { Red, AmberFlashing }
-/// colav_env::named_enum!(Light, "light", "light");
+/// colav_env::named_enum! {
+///     ("light", "light");
+///     /// A traffic light.
+///     #[derive(Default)]
+///     pub enum Light { #[default] Red, AmberFlashing }
+/// }
 /// assert_eq!(Light::ALL, [Light::Red, Light::AmberFlashing]);
 /// assert_eq!((Light::AmberFlashing.code(), Light::AmberFlashing.name()), (1, "amber_flashing"));
 /// assert_eq!(Light::parse("red"), Ok(Light::Red));
+/// assert_eq!(Light::AmberFlashing.to_string(), "amber_flashing");
 /// let e = Light::parse("blue").unwrap_err().to_string();
 /// assert_eq!(e, r#"light: unknown light "blue" (expected one of "red", "amber_flashing")"#);
 /// ```
+///
+/// The other form, `named_enum!(Type, "field", "what")`, only adds the items, to an enum
+/// that derives the strum traits itself (strum's `EnumDiscriminants` of
+/// [`Collision`](crate::episode::Collision), whose derive list strum writes).
 #[macro_export]
 macro_rules! named_enum {
+    (
+        ($field:literal, $what:literal $(, $serde:ident)?);
+        $(#[$meta:meta])*
+        $vis:vis enum $ty:ident {
+            $($(#[$vmeta:meta])* $variant:ident),+ $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(
+            Debug, Clone, Copy, PartialEq, Eq, Hash,
+            ::strum::IntoStaticStr, ::strum::EnumString, ::strum::VariantArray,
+            ::strum::EnumCount, ::strum::Display,
+        )]
+        $(#[derive($serde::Serialize, $serde::Deserialize)] #[serde(rename_all = "snake_case")])?
+        #[strum(serialize_all = "snake_case")]
+        $vis enum $ty {
+            $($(#[$vmeta])* $variant),+
+        }
+
+        $crate::named_enum!($ty, $field, $what);
+    };
     ($ty:ident, $field:literal, $what:literal) => {
         impl $ty {
             /// Every variant in declaration order; [`code`](Self::code) is the index.

@@ -99,33 +99,21 @@ pub enum VecEnvError {
 /// Result alias of colav-vec-env.
 pub type Result<T> = std::result::Result<T, VecEnvError>;
 
-/// Gymnasium's autoreset modes, named `next_step`, `same_step`, `disabled`
-/// (`colav_env::vocabulary`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[strum(serialize_all = "snake_case")]
-pub enum AutoresetMode {
-    /// Reset on the step after the end (Gymnasium's default).
-    #[default]
-    NextStep,
-    /// Reset within the ending step; final observation and info kept aside.
-    SameStep,
-    /// No automatic reset.
-    Disabled,
+colav_env::named_enum! {
+    ("autoreset_mode", "autoreset mode");
+    /// Gymnasium's autoreset modes, named `next_step`, `same_step`, `disabled`
+    /// (`colav_env::vocabulary`).
+    #[derive(Default)]
+    pub enum AutoresetMode {
+        /// Reset on the step after the end (Gymnasium's default).
+        #[default]
+        NextStep,
+        /// Reset within the ending step; final observation and info kept aside.
+        SameStep,
+        /// No automatic reset.
+        Disabled,
+    }
 }
-
-colav_env::named_enum!(AutoresetMode, "autoreset_mode", "autoreset mode");
 
 /// Where each episode's scenario comes from.
 // Built once per batch and never moved in the step loop: its size does not matter, and

@@ -23,43 +23,30 @@ pub struct CompensatedEdge {
     pub avoidable: bool,
 }
 
-/// Which formula gives the compensation angle γ_ca of an edge.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-pub enum Compensation {
-    /// (5.4), the vector identity U_b·e(χ) = u_α·e(ψ_α) + v_o (E6): correct, and what the
-    /// thesis' chapter-9 experiments ran. The default.
-    #[default]
-    #[serde(rename = "identity_5_4")]
-    #[strum(serialize = "identity_5_4")]
-    Identity,
-    /// (5.7) as printed: γ_ca = sgn(π − γ_vo)·asin(‖v_o‖ sin γ_vo / U_b) with γ_vo of
-    /// (5.8) taken in [0, 2π) makes γ_ca = |asin(…)| ≥ 0, measured in the triangle of
-    /// Figure 5.3 — away from the cone for edge 2, and (mirrored) for edge 1: every edge is
-    /// pushed outwards, whatever side the obstacle moves to, so the cone only widens. The
-    /// thesis' chapter-8 simulations ran this: it reproduces their overtaking case (a 44.7°
-    /// port turn, ideal pass 296 m, > 250 m) and their stand-on case (55.8 m with the
-    /// distance-only escalation), where (5.4) asks an 11.7° turn past the slower vessel.
-    /// Use it only to reproduce those numbers.
-    #[serde(rename = "as_printed_5_7")]
-    #[strum(serialize = "as_printed_5_7")]
-    AsPrinted,
+colav_env::named_enum! {
+    ("policy.compensation", "compensation", serde);
+    /// Which formula gives the compensation angle γ_ca of an edge.
+    #[derive(Default)]
+    pub enum Compensation {
+        /// (5.4), the vector identity U_b·e(χ) = u_α·e(ψ_α) + v_o (E6): correct, and what the
+        /// thesis' chapter-9 experiments ran. The default.
+        #[default]
+        #[serde(rename = "identity_5_4")]
+        #[strum(serialize = "identity_5_4")]
+        Identity,
+        /// (5.7) as printed: γ_ca = sgn(π − γ_vo)·asin(‖v_o‖ sin γ_vo / U_b) with γ_vo of
+        /// (5.8) taken in [0, 2π) makes γ_ca = |asin(…)| ≥ 0, measured in the triangle of
+        /// Figure 5.3 — away from the cone for edge 2, and (mirrored) for edge 1: every edge is
+        /// pushed outwards, whatever side the obstacle moves to, so the cone only widens. The
+        /// thesis' chapter-8 simulations ran this: it reproduces their overtaking case (a 44.7°
+        /// port turn, ideal pass 296 m, > 250 m) and their stand-on case (55.8 m with the
+        /// distance-only escalation), where (5.4) asks an 11.7° turn past the slower vessel.
+        /// Use it only to reproduce those numbers.
+        #[serde(rename = "as_printed_5_7")]
+        #[strum(serialize = "as_printed_5_7")]
+        AsPrinted,
+    }
 }
-
-colav_env::named_enum!(Compensation, "policy.compensation", "compensation");
 
 /// Velocity compensation of one edge, eqs. (5.1)–(5.10) by the vector identity of E6:
 /// find χ with U_b·e(χ) = u_α·e(ψ_α) + v_o and u_α > 0, i.e.

@@ -18,51 +18,33 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use serde::{Deserialize, Serialize};
-
 use crate::config::ColregsEvalParams;
 use crate::geometry::{angle_of, wrap_angle, Vec2};
 
-/// The COLREGs situation of one encounter, seen from own ship (the formation's
-/// barycenter). Its [`code`](Situation::code) is written into the statistics rows
-/// (`situation`), so variants are only ever appended.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    Default,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum Situation {
-    /// No encounter: not (yet) within the evaluation range.
-    #[default]
-    None,
-    /// The other is (nearly) still: land, a buoy, a drifting boat.
-    Static,
-    /// Reciprocal courses, other ahead (Rule 14): both turn to starboard.
-    HeadOn,
-    /// Crossing with the other on own starboard side (Rules 15–16): own ship gives way.
-    CrossingGiveWay,
-    /// Crossing with the other on own port side (Rules 15, 17): own ship stands on.
-    CrossingStandOn,
-    /// Own ship overtakes the other (Rule 13): own ship keeps clear.
-    Overtaking,
-    /// The other overtakes own ship (Rules 13, 17): own ship stands on.
-    BeingOvertaken,
+crate::named_enum! {
+    ("situation", "situation", serde);
+    /// The COLREGs situation of one encounter, seen from own ship (the formation's
+    /// barycenter). Its [`code`](Situation::code) is written into the statistics rows
+    /// (`situation`), so variants are only ever appended.
+    #[derive(Default)]
+    pub enum Situation {
+        /// No encounter: not (yet) within the evaluation range.
+        #[default]
+        None,
+        /// The other is (nearly) still: land, a buoy, a drifting boat.
+        Static,
+        /// Reciprocal courses, other ahead (Rule 14): both turn to starboard.
+        HeadOn,
+        /// Crossing with the other on own starboard side (Rules 15–16): own ship gives way.
+        CrossingGiveWay,
+        /// Crossing with the other on own port side (Rules 15, 17): own ship stands on.
+        CrossingStandOn,
+        /// Own ship overtakes the other (Rule 13): own ship keeps clear.
+        Overtaking,
+        /// The other overtakes own ship (Rules 13, 17): own ship stands on.
+        BeingOvertaken,
+    }
 }
-
-crate::named_enum!(Situation, "situation", "situation");
 
 impl Situation {
     /// The situations of an actual encounter: [`ALL`](Self::ALL) but

@@ -13,41 +13,26 @@ use crate::error::{check_positive, check_range, Result};
 use crate::geometry::{unit, wrap_angle, Vec2};
 use crate::model::target_ship::TargetShipState;
 
-/// How an obstacle moves. Names and parsing: [`vocabulary`](crate::vocabulary).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    Default,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum Behaviour {
-    /// Does not move (land, buoys): u_o = 0.
-    #[default]
-    Static,
-    /// Keeps course and speed, ignoring everyone (the thesis' simulations): r_o = a_o = 0.
-    ConstantVelocity,
-    /// Piecewise-constant random heading rate and acceleration, redrawn every
-    /// `maneuver_period` seconds, uniformly in the bounds of Assumption 3.4.
-    RandomManeuver,
-    /// A reactive target ship ([`crate::traffic`]): Nomoto heading dynamics steered by its
-    /// own rule-based COLREGs logic towards the own ship(s) and the other obstacles. The
-    /// episode steps it (not [`ObstacleState::step`]); its bounds are the ship's
-    /// (`traffic.small_craft`, `traffic.coaster`), not [`ObstacleParams`].
-    Colregs,
+crate::named_enum! {
+    ("behaviour", "obstacle behaviour", serde);
+    /// How an obstacle moves. Names and parsing: [`vocabulary`](crate::vocabulary).
+    #[derive(Default)]
+    pub enum Behaviour {
+        /// Does not move (land, buoys): u_o = 0.
+        #[default]
+        Static,
+        /// Keeps course and speed, ignoring everyone (the thesis' simulations): r_o = a_o = 0.
+        ConstantVelocity,
+        /// Piecewise-constant random heading rate and acceleration, redrawn every
+        /// `maneuver_period` seconds, uniformly in the bounds of Assumption 3.4.
+        RandomManeuver,
+        /// A reactive target ship ([`crate::traffic`]): Nomoto heading dynamics steered by its
+        /// own rule-based COLREGs logic towards the own ship(s) and the other obstacles. The
+        /// episode steps it (not [`ObstacleState::step`]); its bounds are the ship's
+        /// (`traffic.small_craft`, `traffic.coaster`), not [`ObstacleParams`].
+        Colregs,
+    }
 }
-
-crate::named_enum!(Behaviour, "behaviour", "obstacle behaviour");
 
 /// Bounds of the obstacle motion, Assumptions 3.4–3.5.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
