@@ -91,13 +91,11 @@ pub struct CaaParams {
     /// While standing on (5.23), an obstacle within d_ca whose time to CPA is at most this
     /// \[s\] also escalates to the critical mode (5.26), not only one within d_critical —
     /// not in the thesis; 0 restores its distance-only rule. With the sweep-limited turn
-    /// rate (2.2°/s) d_critical = 150 m is too late at high closing speeds: at 8 m/s it
-    /// leaves 19 s, in which the formation turns about 40°, and 9.7 % of sampled crossing
-    /// stand-on encounters collided (4 000 encounters of `colavgym demo --episodes 4000
-    /// --seed 1000`); with 45 s, 0.8 % (all encounters 4.8 % → 3.0 %), and the thesis'
-    /// stand-on scenario passes at about 130 m instead of below 80 m (the only row of
-    /// `docs/reproduction.md` that changes). COLREGs Rule 17(a)(ii) allows the stand-on
-    /// vessel to act once the give-way vessel is seen not to. Default 45 s.
+    /// rate (2.2°/s) d_critical = 150 m is too late at high closing speeds (at 8 m/s it
+    /// leaves 19 s, in which the formation turns about 40°). COLREGs Rule 17(a)(ii) allows
+    /// the stand-on vessel to act once the give-way vessel is seen not to. Default 45 s;
+    /// the collision rates that chose it are in `docs/decisions.md` ("Time-based stand-on
+    /// escalation").
     pub stand_on_critical_time: f64,
     /// Desired minimum distance δ \[m\] from the obstacle boundary: when set, α₀ comes from
     /// (5.28)/(5.31) instead of `alpha0`.
