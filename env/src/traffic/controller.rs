@@ -289,7 +289,9 @@ impl ColregsController {
             Compliance::Late { range } => (range, params.critical_range.min(range)),
             Compliance::Compliant => (f64::INFINITY, params.critical_range),
         };
-        // An encounter acted on is kept until its vessel is passed.
+        // An encounter acted on is kept until its vessel is passed; then the target is
+        // in transit again, still on the course and speed it altered to (the return to
+        // its route comes below, once that is clear of everyone).
         if let (Mode::GiveWay | Mode::InExtremis, Some(j)) = (self.mode, self.other) {
             if let Some(other) = others.get(usize::from(j)) {
                 if !self.passed(ship, handling, other, params) {
@@ -299,20 +301,21 @@ impl ColregsController {
                     return self.set_command();
                 }
             }
-            self.resume();
+            self.mode = Mode::Transit;
+            self.encounter = None;
+            self.other = None;
         }
         // Look: the most urgent vessel with risk of collision.
         let (p, v, h) = (ship.position(), ship.velocity(), ship.heading_unit());
+        let in_horizon = |g: &Prediction| {
+            let closing_speed = -g.rel.dot(&g.rel_vel) / g.rel.norm().max(1e-9);
+            let reach = (params.reaction_range + closing_speed * delay).min(late);
+            g.closing && g.range <= reach && g.tcpa <= params.reaction_time + delay
+        };
         let mut best: Option<(u8, f64, u16, Situation, Prediction)> = None;
         for (i, other) in others.iter().enumerate().take(usize::from(u16::MAX)) {
             let g = predict(&p, &v, ship.radius, other);
-            let closing_speed = -g.rel.dot(&g.rel_vel) / g.rel.norm().max(1e-9);
-            let reach = (params.reaction_range + closing_speed * delay).min(late);
-            let risk = g.closing
-                && g.range <= reach
-                && g.tcpa <= params.reaction_time + delay
-                && g.passing < params.safety_range;
-            if !risk {
+            if !(in_horizon(&g) && g.passing < params.safety_range) {
                 continue;
             }
             let enc = classify(&h, ship.u, &g.rel, &other.velocity, params);
@@ -329,7 +332,18 @@ impl ColregsController {
             }
         }
         let Some((priority, _, i, enc, g)) = best else {
-            return self.resume();
+            // No risk on the present course: back to the route course and speed, unless
+            // that turn would itself make a close-quarters situation with a vessel in the
+            // horizon — then the present course and speed are held until it clears.
+            let route_clear = others.iter().all(|other| {
+                !in_horizon(&predict(&p, &v, ship.radius, other))
+                    || plan(ship, handling, other, self.course, self.speed)
+                        .clear(params.safety_range)
+            });
+            if route_clear {
+                self.resume();
+            }
+            return self.set_command();
         };
         self.other = Some(i);
         self.encounter = Some(enc);
@@ -368,8 +382,11 @@ impl ColregsController {
                 };
             }
             1 => {
+                // An alteration still held from an earlier encounter is not taken back
+                // for this one (that would be a turn the other way): the new one starts
+                // from it when it is to the same side.
+                let held = self.side * self.alteration;
                 self.mode = Mode::GiveWay;
-                self.alteration = 0.0;
                 self.speed_factor = 1.0;
                 self.side = 1.0;
                 if either_side(enc) {
@@ -388,12 +405,13 @@ impl ColregsController {
                         self.side = -1.0;
                     }
                 }
+                self.alteration = (self.side * held).max(0.0);
                 self.plan_give_way(ship, handling, other, enc, params);
             }
             _ => {
+                // Rule 17(a)(i): keep course and speed — the ones it is on, even if it
+                // has not yet returned to its route after an earlier manoeuvre.
                 self.mode = Mode::StandOn;
-                self.alteration = 0.0;
-                self.speed_factor = 1.0;
             }
         }
         self.set_command();
@@ -490,7 +508,7 @@ impl ColregsController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::FRAC_PI_2;
+    use std::f64::consts::{FRAC_PI_2, PI};
 
     fn vessel(north: f64, east: f64, course: f64, speed: f64) -> VesselView {
         VesselView {
@@ -539,6 +557,104 @@ mod tests {
         good.decide(&ship, &TargetShipParams::small_craft(), &[], &params);
         assert_eq!(good.mode(), Mode::Transit, "the vessel is gone: resume");
         assert_eq!(good.command().course, 0.0);
+    }
+
+    /// A target that gave way to a head-on vessel, now passed behind it: the state after
+    /// the first decision, the ship on the altered course, and the passed vessel.
+    fn after_giving_way() -> (ColregsController, TargetShipState, VesselView) {
+        let params = TrafficParams::default();
+        let handling = TargetShipParams::small_craft();
+        let ship = TargetShipState::new(Vec2::zeros(), 0.0, 4.0, 5.0);
+        let mut c = ColregsController::new(0.0, 4.0, Compliance::Compliant);
+        c.decide(&ship, &handling, &[vessel(300.0, 0.0, PI, 4.0)], &params);
+        assert_eq!(c.mode(), Mode::GiveWay);
+        let altered = c.command().course;
+        assert!(altered >= params.alteration - 1e-12, "{altered}");
+        // Later: on the altered course, the head-on vessel 300 m astern and opening.
+        let ship = TargetShipState::new(Vec2::zeros(), altered, 4.0, 5.0);
+        let behind = unit(altered + PI) * 300.0;
+        let passed = VesselView {
+            position: behind,
+            velocity: unit(PI) * 4.0,
+            radius: 5.0,
+        };
+        (c, ship, passed)
+    }
+
+    #[test]
+    fn a_stand_on_target_keeps_the_course_it_is_on_not_its_route() {
+        // Rule 17(a)(i): having passed the vessel it gave way to, the target meets a
+        // crossing vessel on its port bow, on a collision course in 60 s: it stands on —
+        // on the course it is on. Returning to its route then would be a turn to port
+        // of the alteration, in front of a vessel that expects it to hold on.
+        let params = TrafficParams::default();
+        let handling = TargetShipParams::small_craft();
+        let (mut c, ship, passed) = after_giving_way();
+        let altered = c.command().course;
+        let v_b = unit(altered + FRAC_PI_2) * 4.0;
+        let p_b = ship.velocity() * 60.0 - v_b * 60.0;
+        let crossing = VesselView {
+            position: p_b,
+            velocity: v_b,
+            radius: 5.0,
+        };
+        c.decide(&ship, &handling, &[passed, crossing], &params);
+        assert_eq!(c.mode(), Mode::StandOn);
+        assert_eq!(c.other(), Some(1));
+        assert_eq!(c.encounter(), Some(Situation::CrossingStandOn));
+        assert_eq!(c.command().course, altered, "course kept");
+        assert_eq!(c.command().speed, 4.0, "speed kept");
+        // Once the crossing vessel is gone too, the route is resumed.
+        c.decide(&ship, &handling, &[passed], &params);
+        assert_eq!((c.mode(), c.command().course), (Mode::Transit, 0.0));
+    }
+
+    #[test]
+    fn the_route_is_resumed_only_when_the_way_back_is_clear() {
+        // Passed the head-on vessel, the target on its altered course passes a slow
+        // vessel fine on its port bow well clear; its route course (north) would run
+        // onto it. It holds the altered course until that vessel is passed.
+        let params = TrafficParams::default();
+        let handling = TargetShipParams::small_craft();
+        let (mut c, ship, passed) = after_giving_way();
+        let altered = c.command().course;
+        let slow = vessel(300.0, 0.0, FRAC_PI_2, 0.3);
+        let now = predict(&ship.position(), &ship.velocity(), ship.radius, &slow);
+        assert!(now.closing && now.passing >= params.safety_range, "{now:?}");
+        let route = plan(&ship, &handling, &slow, 0.0, 4.0);
+        assert!(!route.clear(params.safety_range), "{route:?}");
+        c.decide(&ship, &handling, &[passed, slow], &params);
+        assert_eq!(c.mode(), Mode::Transit);
+        assert_eq!(c.command().course, altered, "the way back is not clear");
+        // With the slow vessel astern and opening, it resumes.
+        let astern = vessel(-300.0, 0.0, PI, 0.3);
+        c.decide(&ship, &handling, &[passed, astern], &params);
+        assert_eq!(c.command().course, 0.0);
+    }
+
+    #[test]
+    fn giving_way_anew_never_takes_back_a_held_alteration() {
+        // Standing on with the alteration of the last encounter still held (previous
+        // test), the target must give way to a vessel crossing from starboard: its new
+        // alteration is not smaller than the one held — no turn to port.
+        let params = TrafficParams::default();
+        let handling = TargetShipParams::small_craft();
+        let (mut c, ship, passed) = after_giving_way();
+        let held = c.alteration();
+        let slow = vessel(300.0, 0.0, FRAC_PI_2, 0.3);
+        c.decide(&ship, &handling, &[passed, slow], &params);
+        assert_eq!(c.alteration(), held);
+        let v_d = unit(c.command().course - FRAC_PI_2) * 4.0;
+        let p_d = ship.velocity() * 80.0 - v_d * 80.0;
+        let from_starboard = VesselView {
+            position: p_d,
+            velocity: v_d,
+            radius: 5.0,
+        };
+        c.decide(&ship, &handling, &[passed, slow, from_starboard], &params);
+        assert_eq!(c.mode(), Mode::GiveWay);
+        assert_eq!(c.other(), Some(2));
+        assert!(c.alteration() >= held, "{} < {held}", c.alteration());
     }
 
     #[test]
