@@ -335,9 +335,7 @@ fn main() {
             "{:<62} {:>4} {:>11} {:>11} {:>10}",
             c,
             of.len(),
-            of.iter()
-                .filter(|r| r.1 == Situation::Overtaking)
-                .count(),
+            of.iter().filter(|r| r.1 == Situation::Overtaking).count(),
             of.iter().filter(|r| !r.2).count(),
             of.iter().filter(|r| !r.3).count()
         );

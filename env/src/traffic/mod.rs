@@ -40,7 +40,8 @@
 //!    knows his ship's handling, as the manoeuvring information posted on every bridge
 //!    gives it. An alteration once made is never reduced before the vessel is passed (no
 //!    back-and-forth a stand-on vessel could misread).
-//! 4. **Stands on** (Rule 17(a)(i)) otherwise: keeps course and speed.
+//! 4. **Stands on** (Rule 17(a)(i)) otherwise: keeps course and speed — the ones it is
+//!    on, also when it has not yet returned to its route after an earlier manoeuvre.
 //! 5. **Acts in extremis** (Rule 17(b)) as the stand-on vessel when the range is below
 //!    `critical_range` and the predicted passing range still is too (the give-way vessel
 //!    has not acted, or not enough): `max_alteration` to starboard, never to port for a
@@ -48,7 +49,10 @@
 //!    overtaker there) to the side that opens the passing range, starboard if both do.
 //! 6. **Resumes** its original course and speed once the vessel it yielded to is passed:
 //!    the range opens (the CPA is behind, time to CPA negative) and the original course
-//!    and speed, planned as above, are predicted to pass clear of it.
+//!    and speed, planned as above, are predicted to pass clear of it — and that turn back
+//!    is clear of every vessel in its horizon (else it holds the course and speed it is
+//!    on until it is). A new give-way manoeuvre never starts below an alteration still
+//!    held to the same side.
 //!
 //! It attends to one encounter at a time, the most urgent (in-extremis first, then
 //! give-way, then stand-on; the smallest time to CPA first), and keeps it until that
