@@ -211,34 +211,19 @@ impl TargetShipParams {
     }
 }
 
-/// The kind of a reactive target ship: which preset of `traffic` (the config) it sails
-/// with. Names: snake_case, as in scenario files (`ship = "coaster"`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum ShipKind {
-    /// [`TargetShipParams::small_craft`]: a 10 m motor boat, the kind a USV meets most.
-    #[default]
-    SmallCraft,
-    /// [`TargetShipParams::coaster`]: an 80 m short-sea cargo ship.
-    Coaster,
+crate::named_enum! {
+    ("ship", "target ship kind", serde);
+    /// The kind of a reactive target ship: which preset of `traffic` (the config) it sails
+    /// with. Names: snake_case, as in scenario files (`ship = "coaster"`).
+    #[derive(Default)]
+    pub enum ShipKind {
+        /// [`TargetShipParams::small_craft`]: a 10 m motor boat, the kind a USV meets most.
+        #[default]
+        SmallCraft,
+        /// [`TargetShipParams::coaster`]: an 80 m short-sea cargo ship.
+        Coaster,
+    }
 }
-
-crate::named_enum!(ShipKind, "ship", "target ship kind");
 
 impl TargetShipParams {
     /// These parameters with the Nomoto time constant `t` \[s\] and gain `k` [1/s]

@@ -2,8 +2,6 @@
 //! acts in extremis, resumes (the steps of the [`crate::traffic`] module doc). Pure
 //! apart from its own fixed-size state; allocation-free.
 
-use serde::{Deserialize, Serialize};
-
 use super::classify::{either_side, keeps_clear};
 use super::{classify, Compliance, TrafficParams, VesselView};
 use crate::evaluation::Situation;
@@ -14,37 +12,22 @@ use crate::model::target_ship::{TargetCommand, TargetShipParams, TargetShipState
 /// included), before a speed reduction is added.
 const ALTERATION_STEPS: usize = 6;
 
-/// What a target is doing.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum Mode {
-    /// On its original course and speed, no risk of collision (or returning to them).
-    #[default]
-    Transit,
-    /// Standing on for a give-way vessel (Rule 17(a)(i)): original course and speed.
-    StandOn,
-    /// Giving way (Rules 8, 13–16): altered to starboard (or either side), maybe slowed.
-    GiveWay,
-    /// Stand-on vessel acting in extremis (Rule 17(b)).
-    InExtremis,
+crate::named_enum! {
+    ("mode", "target mode", serde);
+    /// What a target is doing.
+    #[derive(Default)]
+    pub enum Mode {
+        /// On its original course and speed, no risk of collision (or returning to them).
+        #[default]
+        Transit,
+        /// Standing on for a give-way vessel (Rule 17(a)(i)): original course and speed.
+        StandOn,
+        /// Giving way (Rules 8, 13–16): altered to starboard (or either side), maybe slowed.
+        GiveWay,
+        /// Stand-on vessel acting in extremis (Rule 17(b)).
+        InExtremis,
+    }
 }
-
-crate::named_enum!(Mode, "mode", "target mode");
 
 /// The CPA of the target, moving with some velocity, and another vessel.
 #[derive(Debug, Clone, Copy)]

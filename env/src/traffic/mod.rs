@@ -281,46 +281,27 @@ impl Compliance {
         }
     }
 
-    /// Snake-case name, as in serde.
+    /// Snake-case name, as in serde: its [`ComplianceKind`]'s.
     pub fn name(&self) -> &'static str {
-        match self {
-            Compliance::Compliant => "compliant",
-            Compliance::Late { .. } => "late",
-            Compliance::Rogue => "rogue",
-        }
+        self.kind().name()
     }
 }
 
-/// The compliance of a reactive target by name, as scenario files give it
-/// (`compliance = "late"`, the range then `late_range`) and the statistics count it.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum ComplianceKind {
-    /// [`Compliance::Compliant`].
-    #[default]
-    Compliant,
-    /// [`Compliance::Late`].
-    Late,
-    /// [`Compliance::Rogue`].
-    Rogue,
+crate::named_enum! {
+    ("compliance", "target compliance", serde);
+    /// The compliance of a reactive target by name, as scenario files give it
+    /// (`compliance = "late"`, the range then `late_range`) and the statistics count it.
+    #[derive(Default)]
+    pub enum ComplianceKind {
+        /// [`Compliance::Compliant`].
+        #[default]
+        Compliant,
+        /// [`Compliance::Late`].
+        Late,
+        /// [`Compliance::Rogue`].
+        Rogue,
+    }
 }
-
-crate::named_enum!(ComplianceKind, "compliance", "target compliance");
 
 impl ComplianceKind {
     /// The [`Compliance`] of this kind, a late one looking within `late_range` \[m\].
