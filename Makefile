@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python lint fmt bench fuzz demo reproduce clean
+.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce clean
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 $(VENV)/.installed: Makefile
@@ -33,6 +33,20 @@ test-rust:
 
 test-python: install
 	$(PY) -m pytest -W error tests/python -q
+
+# The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
+# PettingZoo), installed once into .venv: the stamp makes reruns instant; it is redone when
+# pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
+TRAIN_EXTRAS := train rllib
+$(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
+	$(PY) -c 'import sys, tomllib; x = tomllib.load(open("python_pkg/pyproject.toml", "rb"))["project"]["optional-dependencies"]; print("\n".join(r for e in sys.argv[1:] for r in x[e]))' $(TRAIN_EXTRAS) > $(VENV)/train-requirements.txt
+	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
+	touch $@
+
+# The training integrations with the real libraries: tests/train (RLlib, Ray bench, the
+# README's recipes) and the tests of tests/python that skip without them (SB3).
+test-train: install $(VENV)/.train-installed
+	$(PY) -m pytest -W error tests/train tests/python/test_sb3.py -q
 
 # Needs the built extension for the stub check, so it does its own `install` first.
 lint: install

@@ -100,11 +100,17 @@ evaluator only scores, so the trajectories are the same), on the first
 :data:`colavgym.bench.sensitivity.SENSITIVITY_EPISODES`, so that ``--episodes 10000`` stays within
 two minutes); the title says which.
 
-Exit codes: 0 done, 1 a policy failed while running, 2 bad input (policy spec, suite,
-counts, output folder).
+Ray (``--ray [ADDRESS]``): the encounters run as blocks of Ray tasks, on a local Ray
+instance or the cluster at ``ADDRESS``, with the same ``episodes.csv`` as the local run;
+a block whose worker dies is run again (:mod:`~colavgym.bench.cluster`).
+
+Exit codes: 0 done, 1 a policy failed while running or the run could not finish (a Ray
+block whose workers kept dying), 2 bad input (policy spec, suite, counts, output folder,
+a Ray address that does not answer).
 
 The package, one concern per module: :mod:`~colavgym.bench.suites` (what the encounters
 are), :mod:`~colavgym.bench.runner` (running them, avoidability),
+:mod:`~colavgym.bench.cluster` (running them over Ray),
 :mod:`~colavgym.bench.progress`, :mod:`~colavgym.bench.figures` (the figures of a batch,
 shared with ``colavgym demo``), :mod:`~colavgym.bench.sensitivity`,
 :mod:`~colavgym.bench.table` (the printed table), :mod:`~colavgym.bench.output` (the
@@ -113,7 +119,7 @@ files), :mod:`~colavgym.bench.plots`, :mod:`~colavgym.bench.session` (one run of
 """
 
 from colavgym.bench.cli import add_arguments, main
-from colavgym.bench.errors import BenchError, PolicyFailure
+from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.figures import clearance, summarize
 from colavgym.bench.output import OUTPUT_FILES
 from colavgym.bench.progress import Progress
@@ -143,6 +149,7 @@ __all__ = [
     "PolicyFailure",
     "PolicyRun",
     "Progress",
+    "RunFailure",
     "Suite",
     "add_arguments",
     "clearance",

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from colavgym import _native
-from colavgym.bench.errors import BenchError, PolicyFailure
+from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.output import OUTPUT_FILES, check_out
 from colavgym.bench.runner import AVOIDABILITY_MAX
 from colavgym.bench.sensitivity import SENSITIVITY_EPISODES
@@ -122,6 +122,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="collided episodes checked per policy other than the baseline "
         f"(default {AVOIDABILITY_MAX}; the baseline's are all checked)",
     )
+    parser.add_argument(
+        "--ray",
+        nargs="?",
+        const=True,
+        default=None,
+        metavar="ADDRESS",
+        help="run the encounters over Ray: on the cluster at ADDRESS (HOST:PORT, "
+        "ray://HOST:PORT or auto), without ADDRESS on a local Ray instance; same "
+        "episodes.csv as the local run (colavgym.bench.cluster)",
+    )
     parser.add_argument("--no-plots", action="store_true", help="skip the figures")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
@@ -161,6 +171,7 @@ def _run(args: argparse.Namespace, out: Path) -> BenchResult:
         sensitivity_episodes=args.sensitivity_episodes if args.sensitivity else 0,
         avoidability=args.avoidability,
         avoidability_max=args.avoidability_max,
+        ray=args.ray,
     )
     result.summary["wall"] = time.perf_counter() - t0
     result.write(out, plots=_plots_wanted(args))
@@ -184,7 +195,7 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     except (BenchError, _native.InvalidInputError) as e:
         _log(f"colavgym bench: error: {e}")
         return 2
-    except (PolicyFailure, _native.ColavError) as e:
+    except (PolicyFailure, RunFailure, _native.ColavError) as e:
         _log(f"colavgym bench: error: {e}; {nothing}")
         return 1
     except OSError as e:

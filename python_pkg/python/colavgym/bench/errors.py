@@ -1,4 +1,4 @@
-"""The two ways a bench run fails, each with its exit code."""
+"""The ways a bench run fails, each with its exit code."""
 
 from __future__ import annotations
 
@@ -9,3 +9,7 @@ class BenchError(ValueError):
 
 class PolicyFailure(RuntimeError):
     """A policy failed while running (exit code 1)."""
+
+
+class RunFailure(RuntimeError):
+    """The run could not finish (exit code 1): a Ray block whose workers kept dying."""

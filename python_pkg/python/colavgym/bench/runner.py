@@ -5,15 +5,14 @@ Policies load as for ``colavgym run`` (:func:`colavgym.policies.load_policy`).""
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 import numpy as np
 
 from colavgym import stats as st
 from colavgym.bench.errors import BenchError, PolicyFailure
-from colavgym.bench.progress import Progress
 from colavgym.bench.suites import Suite
 from colavgym.policies import (
     Policy,
@@ -21,7 +20,7 @@ from colavgym.policies import (
     load_policy,
     wrap_callable,
 )
-from colavgym.vector import ColavVectorEnv
+from colavgym.vector import VECTOR_ENVS, ColavVectorEnv
 
 #: Collided episodes checked for avoidability per policy but the baseline (default).
 AVOIDABILITY_MAX = 200
@@ -33,6 +32,46 @@ AVOIDABILITY_COLUMNS = ("avoidable", "best_clearance")
 #: Makes a vector env of ``m`` slots on scenario file ``file`` (None: the suite's
 #: sampler), with optional EnvConfig overrides.
 EnvFactory = Callable[..., ColavVectorEnv]
+
+
+@dataclass(frozen=True)
+class EnvMaker:
+    """The bench's :data:`EnvFactory`: vector envs of ``env_id`` (autoreset disabled)
+    on the suite's sampler or one of its files, with the EnvConfig keywords ``kwargs``.
+    A plain value, so that it travels to a Ray worker and builds the same envs
+    there."""
+
+    env_id: str
+    suite: Suite
+    threads: int
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+    def __call__(
+        self, m: int, file: str | None, overrides: Mapping[str, Any] | None = None
+    ) -> ColavVectorEnv:
+        where = (
+            {"suite": self.suite.sampler_option()}
+            if file is None
+            else {"scenario": file}
+        )
+        return VECTOR_ENVS[self.env_id](
+            m,
+            num_threads=self.threads,
+            autoreset_mode="disabled",
+            **where,
+            **{**self.kwargs, **(overrides or {})},
+        )
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> EnvMaker:
+        """The same maker with ``overrides`` on top of its keywords."""
+        return replace(self, kwargs={**self.kwargs, **overrides})
+
+
+class Counter(Protocol):
+    """What counts the finished episodes: the progress bar, or a Ray worker's report
+    to it."""
+
+    def update(self, n: int) -> None: ...
 
 
 class Current:
@@ -107,15 +146,58 @@ def run_encounters(
     *,
     num_envs: int,
     seed: int,
-    progress: Progress,
+    progress: Counter,
 ) -> PolicyRun:
     """Runs encounters ``0..episodes-1`` of ``suite`` with ``policy`` (package docs)."""
-    names = list(st.NAMES)
-    rows = np.full((episodes, len(names)), np.nan)
     t0 = time.perf_counter()
+    rows, steps = run_block(
+        env_factory,
+        policy,
+        current,
+        suite,
+        0,
+        episodes,
+        num_envs=num_envs,
+        seed=seed,
+        progress=progress,
+    )
+    return policy_run(policy.name, rows, time.perf_counter() - t0, steps, current.used)
+
+
+def policy_run(
+    name: str, rows: np.ndarray, wall: float, steps: int, reference_used: bool
+) -> PolicyRun:
+    """The :class:`PolicyRun` of the statistics ``rows`` (one per encounter, the
+    columns of :data:`colavgym.stats.NAMES`)."""
+    return PolicyRun(
+        name,
+        {n: rows[:, k] for k, n in enumerate(st.NAMES)},
+        wall,
+        steps,
+        reference_used,
+    )
+
+
+def run_block(
+    env_factory: EnvFactory,
+    policy: Policy,
+    current: Current,
+    suite: Suite,
+    start: int,
+    stop: int,
+    *,
+    num_envs: int,
+    seed: int,
+    progress: Counter,
+) -> tuple[np.ndarray, int]:
+    """Runs the block of encounters ``start..stop-1`` of ``suite`` with ``policy``: the
+    statistics rows ``(stop - start, len(STAT_NAMES))`` in encounter order and the
+    batch steps taken. Encounter ``j`` has seed ``seed + j`` whatever the block, so a
+    split into blocks gives the same rows as one block (the policy being Markov)."""
+    rows = np.full((stop - start, len(st.NAMES)), np.nan)
     steps = 0
     current.used = False
-    for file, ids in _groups(suite, np.arange(episodes)):
+    for file, ids in _groups(suite, np.arange(start, stop)):
         if ids.size == 0:
             continue
         steps += _run_group(
@@ -125,15 +207,10 @@ def run_encounters(
             ids,
             seed,
             rows,
+            start,
             progress,
         )
-    return PolicyRun(
-        policy.name,
-        {n: rows[:, k] for k, n in enumerate(names)},
-        time.perf_counter() - t0,
-        steps,
-        current.used,
-    )
+    return rows, steps
 
 
 def _run_group(
@@ -143,9 +220,11 @@ def _run_group(
     ids: np.ndarray,
     seed: int,
     rows: np.ndarray,
-    progress: Progress,
+    offset: int,
+    progress: Counter,
 ) -> int:
-    """Runs the encounters ``ids`` on ``env``'s slots from a queue; fills ``rows``."""
+    """Runs the encounters ``ids`` on ``env``'s slots from a queue; fills row
+    ``j - offset`` of ``rows`` for encounter ``j``."""
     m = env.num_envs
     current.env = env
     slot = ids[:m].copy()  # encounter of each slot, -1 when idle
@@ -172,7 +251,7 @@ def _run_group(
             mine = enc >= 0
             if mine.any():
                 metrics = info["metrics"]
-                rows[enc[mine]] = np.column_stack(
+                rows[enc[mine] - offset] = np.column_stack(
                     [metrics[n][ended[mine]] for n in st.NAMES]
                 )
                 progress.update(int(mine.sum()))

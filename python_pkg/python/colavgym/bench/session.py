@@ -22,10 +22,12 @@ from colavgym.bench.errors import BenchError
 from colavgym.bench.figures import avoidability_figures, paired, summarize
 from colavgym.bench.plots import plot
 from colavgym.bench.progress import Progress
+from colavgym.bench.cluster import connect
 from colavgym.bench.runner import (
     AVOIDABILITY_ALL,
     AVOIDABILITY_MAX,
     Current,
+    EnvMaker,
     PolicyRun,
     check_avoidability,
     make_policy,
@@ -182,15 +184,18 @@ def run(
     sensitivity_episodes: int | None = SENSITIVITY_EPISODES,
     avoidability: bool = True,
     avoidability_max: int = AVOIDABILITY_MAX,
+    ray: bool | str | None = None,
 ) -> BenchResult:
     """Runs the bench: every policy on encounters ``0..episodes-1`` of ``suite``
     (package docs). Policies are names, ``MODULE:CALLABLE`` specs or callables;
     ``config``: EnvConfig overrides of every env. The sensitivity runs cover the first
     ``sensitivity_episodes`` encounters (all of them when ``episodes`` is smaller; none
     when 0 or None). ``avoidability``: check the collided episodes (every one of the
-    baseline, the first ``avoidability_max`` of the other policies). Raises BenchError
-    on bad input (before anything runs), PolicyFailure when a policy fails while
-    running."""
+    baseline, the first ``avoidability_max`` of the other policies). ``ray``: run the
+    encounters over Ray (:mod:`colavgym.bench.cluster`) — ``True`` on a local Ray
+    instance (or the one this process is connected to), a string on the cluster at that
+    address. Raises BenchError on bad input (before anything runs), PolicyFailure when a
+    policy fails while running, RunFailure when the run cannot finish."""
     labels = _labels(policies)
     s = resolve_suite(suite, scenario_dir)
     if episodes is None:
@@ -211,18 +216,7 @@ def run(
     if observed_obstacles is not None:
         kwargs["observed_obstacles"] = observed_obstacles
 
-    def factory(
-        m: int, file: str | None, overrides: Mapping[str, Any] | None = None
-    ) -> ColavVectorEnv:
-        where = {"suite": s.sampler_option()} if file is None else {"scenario": file}
-        return cls(
-            m,
-            num_threads=threads,
-            autoreset_mode="disabled",
-            **where,
-            **{**kwargs, **(overrides or {})},
-        )
-
+    factory = EnvMaker(env_id, s, threads, kwargs)
     try:
         probe = factory(1, None if s.sampled else s.files[0])
     except _native.ColavError as e:
@@ -243,38 +237,56 @@ def run(
     loaded = [load(k) for k in range(len(policies))]
     width = min(max(len(p.name) for p in loaded), 40)
 
-    def go(pol: Any, k: int, label: str, make: Any) -> PolicyRun:
-        bar = Progress(k, label, stream, enabled=progress)
+    def go(k: int, pol: Any, n: int, label: str, make: EnvMaker) -> PolicyRun:
+        bar = Progress(n, label, stream, enabled=progress)
         try:
-            return run_encounters(
-                make, pol, current, s, k, num_envs=num_envs, seed=seed, progress=bar
+            if cluster is None:
+                return run_encounters(
+                    make, pol, current, s, n, num_envs=num_envs, seed=seed, progress=bar
+                )
+            return cluster.run_encounters(
+                make,
+                policies[k],
+                pol.name,
+                s,
+                n,
+                num_envs=num_envs,
+                seed=seed,
+                action_dim=action_dim,
+                progress=bar,
             )
         finally:
             bar.close()
 
-    runs = [go(pol, episodes, f"{pol.name:<{width}}", factory) for pol in loaded]
-    t_avoid = time.perf_counter()
-    if avoidability:
-        check_avoidability(runs, factory, s, seed, avoidability_max)
-    t_avoid = time.perf_counter() - t_avoid
-    t_sens = time.perf_counter()
-    # The sensitivity re-runs: fresh policies, same encounters, scaled evaluator.
-    scaled = {
-        f: scale_overrides(env_config, f)
-        for f in SENSITIVITY_SCALES
-        if sens_k and f != 1.0
-    }
-    sens_stats: dict[str, dict[float, Mapping[str, np.ndarray]]] = {}
-    for k, r in enumerate(runs if sens_k else []):
-        sens_stats[r.name] = {1.0: r.stats}
-        for f, overrides in scaled.items():
-            sens_stats[r.name][f] = go(
-                load(k),
-                sens_k,
-                f"{labels[k]:<{width}} ×{f:g}",
-                lambda m, file, o=overrides: factory(m, file, o),
-            ).stats
-    t_sens = time.perf_counter() - t_sens
+    with connect(ray) as cluster:
+        runs = [
+            go(k, pol, episodes, f"{pol.name:<{width}}", factory)
+            for k, pol in enumerate(loaded)
+        ]
+        t_avoid = time.perf_counter()
+        if avoidability:
+            check_avoidability(runs, factory, s, seed, avoidability_max)
+        t_avoid = time.perf_counter() - t_avoid
+        t_sens = time.perf_counter()
+        # The sensitivity re-runs: fresh policies, same encounters, scaled evaluator.
+        scaled = {
+            f: scale_overrides(env_config, f)
+            for f in SENSITIVITY_SCALES
+            if sens_k and f != 1.0
+        }
+        sens_stats: dict[str, dict[float, Mapping[str, np.ndarray]]] = {}
+        for k, r in enumerate(runs if sens_k else []):
+            sens_stats[r.name] = {1.0: r.stats}
+            for f, overrides in scaled.items():
+                sens_stats[r.name][f] = go(
+                    k,
+                    load(k),
+                    sens_k,
+                    f"{labels[k]:<{width}} ×{f:g}",
+                    factory.with_overrides(overrides),
+                ).stats
+        t_sens = time.perf_counter() - t_sens
+        ray_summary = cluster.summary() if cluster is not None else None
     summary: dict[str, Any] = {
         "complete": True,
         "colavgym_version": _native.__version__,
@@ -289,6 +301,7 @@ def run(
         "episodes": episodes,
         "num_envs": min(num_envs, episodes),
         "num_threads": threads,
+        "ray": ray_summary,
         "seed": seed,
         "encounter_seed": "encounter j is the first episode of an env seeded seed + j",
         "config": {
