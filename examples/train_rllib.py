@@ -111,17 +111,21 @@ def single_agent_config(
 ) -> Any:
     """PPO on ``colavgym/Formation-v0``: the native vector env of ``envs_per_runner``
     episodes on each of ``env_runners`` runners (0: the driver samples itself)."""
-    return _ppo(
-        env_runners=env_runners,
-        envs_per_runner=envs_per_runner,
-        batch=batch,
-        minibatch=minibatch,
-        epochs=epochs,
-        hidden=hidden,
-        seed=seed,
-    ).environment(
-        ENV_ID, env_config={"num_threads": env_threads, **(env_config or {})}
-    ).env_runners(gym_env_vectorize_mode="vector_entry_point")
+    return (
+        _ppo(
+            env_runners=env_runners,
+            envs_per_runner=envs_per_runner,
+            batch=batch,
+            minibatch=minibatch,
+            epochs=epochs,
+            hidden=hidden,
+            seed=seed,
+        )
+        .environment(
+            ENV_ID, env_config={"num_threads": env_threads, **(env_config or {})}
+        )
+        .env_runners(gym_env_vectorize_mode="vector_entry_point")
+    )
 
 
 def multi_agent_config(

@@ -29,7 +29,9 @@ def test_blocks_give_the_rows_of_one_run() -> None:
     """The runner's half of the identity: the rows of blocks of encounters, stacked,
     are those of one run of them all (encounter j has seed S + j in any block)."""
     suite = bench.resolve_suite("colregs")
-    maker = runner.EnvMaker("colavgym/Formation-v0", suite, 1, {"decision_interval": 4.0})
+    maker = runner.EnvMaker(
+        "colavgym/Formation-v0", suite, 1, {"decision_interval": 4.0}
+    )
 
     def rows(start: int, stop: int) -> np.ndarray:
         cur = runner.Current()

@@ -53,8 +53,9 @@ def test_ray_csv_is_the_local_csv(ray_local: Any, tmp_path: Path, name: str) -> 
     # main run and two sensitivity scales per policy, each cut into blocks
     assert ray_summary["blocks"] >= 2 * 3 * 2
     for p in ("baseline", "zero"):
-        assert remote.summary["policies"][p]["sensitivity"] == (
-            local.summary["policies"][p]["sensitivity"]
+        assert (
+            remote.summary["policies"][p]["sensitivity"]
+            == (local.summary["policies"][p]["sensitivity"])
         )
 
 

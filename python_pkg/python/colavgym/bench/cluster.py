@@ -326,4 +326,3 @@ def _result(
                 f"{str(e).splitlines()[0] if str(e) else ''}"
             ) from None
         return None
-

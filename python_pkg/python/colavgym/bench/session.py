@@ -18,11 +18,11 @@ import numpy as np
 from colavgym import _native
 from colavgym import stats as st
 from colavgym.bench import output
+from colavgym.bench.cluster import connect
 from colavgym.bench.errors import BenchError
 from colavgym.bench.figures import avoidability_figures, paired, summarize
 from colavgym.bench.plots import plot
 from colavgym.bench.progress import Progress
-from colavgym.bench.cluster import connect
 from colavgym.bench.runner import (
     AVOIDABILITY_ALL,
     AVOIDABILITY_MAX,
