@@ -43,10 +43,12 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 
-# The training integrations with the real libraries: tests/train (RLlib, Ray bench, the
-# README's recipes) and the tests of tests/python that skip without them (SB3).
+# The training integrations with the real libraries: the tests of tests/python that skip
+# without them (SB3), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
-	$(PY) -m pytest -W error tests/train tests/python/test_sb3.py -q
+	$(PY) -m pytest -W error tests/python/test_sb3.py -q
+	$(PY) -m pytest tests/train -q
 
 # Needs the built extension for the stub check, so it does its own `install` first.
 lint: install
