@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python lint fmt bench fuzz demo reproduce clean
+.PHONY: install build test test-rust test-python lint fmt bench fuzz demo reproduce clean wheel test-wheel
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 $(VENV)/.installed: Makefile
@@ -72,6 +72,22 @@ demo: install
 	$(CARGO) run --release -p colav-env --example plant_demo
 	$(VENV)/bin/colavgym demo --out $(OUT)
 
+# The distributions, into dist/: an abi3 manylinux2014 wheel (glibc >= 2.17, any CPython
+# >= 3.10), linked by zig (maturin's `zig` extra brings the ziglang package) so that it
+# does not depend on this machine's glibc, and the sdist.
+DIST ?= dist
+wheel: $(VENV)/.installed
+	$(PY) -m pip install --quiet "maturin[zig]>=1.9,<2"
+	rm -f $(DIST)/colavgym-*.whl $(DIST)/colavgym-*.tar.gz
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --manifest-path python_pkg/Cargo.toml --out $(DIST)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin sdist --manifest-path python_pkg/Cargo.toml --out $(DIST)
+	@ls -l $(DIST)
+
+# The wheel as a user gets it: installed into a fresh virtualenv outside the repository,
+# run with the source tree hidden (tests/wheel; a few minutes, so not part of `test`).
+test-wheel: wheel
+	$(PY) -m pytest -W error tests/wheel -q -p no:cacheprovider
+
 clean:
 	$(CARGO) clean
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(OUT) $(DIST)

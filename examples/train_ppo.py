@@ -1,11 +1,14 @@
-"""Train Stable-Baselines3 PPO on ``colavgym/Formation-v0`` through the native vector env,
-then compare it with the reference policy in ``colavgym bench``.
+"""Train Stable-Baselines3 PPO on a colavgym env through the native vector env, then
+compare it with the reference policy in ``colavgym bench``.
 
-Needs the ``train`` extra (``pip install 'colavgym[train]'``: stable-baselines3, torch).
+Needs the ``train`` extra (``pip install 'colavgym[train]'``: stable-baselines3 with
+torch, tensorboard, and tqdm + rich for the progress bar; see the README for the CPU or
+CUDA torch build).
 
 Train (from the repository root)::
 
     python examples/train_ppo.py --steps 1000000 --num-envs 64 --out out/ppo
+    tensorboard --logdir out/ppo/tb
 
 Evaluate on the same seeded encounters as the baselines (``COLAVGYM_PPO`` names the run
 folder, default ``out/ppo``)::
@@ -16,21 +19,36 @@ folder, default ``out/ppo``)::
 By default the agent learns a *residual* on the reference (CAA/NSB) policy,
 ``action = clip(reference + scale·residual, -1, 1)``, and sees the reference action in its
 observation (:class:`colavgym.sb3.ResidualVectorEnv`); ``--direct`` learns the action
-itself. Episodes are sampled encounters of every kind (``--suite`` to change), stepped by
-:class:`colavgym.sb3.SB3VecEnv` with same-step autoreset; rewards are normalised for
-training only (SB3's ``VecNormalize``), so the saved policy needs no statistics.
+itself. Episodes are sampled encounters of every kind (``--suite`` to change) of
+``--env-id`` (``colavgym/Formation-v0`` or ``colavgym/SingleUSV-v0``), stepped by
+:class:`colavgym.sb3.SB3VecEnv` with same-step autoreset on ``--num-threads`` threads;
+rewards are normalised for training only (SB3's ``VecNormalize``), so the saved policy
+needs no statistics.
 
-Writes into ``--out``: ``model.zip`` (the SB3 model), ``policy.json`` (how to apply it:
-mode, scale, observe_reference, env id) and ``learning_curve.csv``: one row per finished
+Threads: torch runs on ``--torch-threads`` (default 1). PPO's minibatches are small, so
+more torch threads mostly contend with the env's threads: on a loaded 2-core machine 2
+torch threads ran PPO 10–30 times slower than 1.
+
+Writes into ``--out``: ``model.zip`` (the final SB3 model), ``policy.json`` (how to apply
+it: mode, scale, observe_reference, env id), ``learning_curve.csv`` (one row per finished
 training episode — ``timesteps`` (total env steps when it ended), ``episode``,
 ``return``, ``length``, ``collision``, ``success`` — summarised on stdout after every
-rollout (mean of the last 200 episodes).
+rollout, mean of the last 200 episodes, unless the progress bar is on), ``tb/``
+(TensorBoard: SB3's ``rollout/`` and ``train/`` scalars and ``eval/``), ``eval/`` and
+``best/`` (``EvalCallback`` every ``--eval-freq`` steps: ``--eval-episodes`` episodes on
+a separate native vector env with its own seeds, deterministic actions; the best model
+so far as ``best/best_model.zip``), ``checkpoints/`` (every ``--checkpoint-freq`` steps).
+``--no-progress-bar``, ``--no-tensorboard``, ``--eval-freq 0`` and
+``--checkpoint-freq 0`` turn those off.
+
+rl-zoo3 trains the same envs with its own script: ``examples/rl_zoo3/README.md``.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import json
 import os
 import sys
@@ -46,16 +64,24 @@ DEFAULT_RUN = Path("out") / "ppo"
 
 
 def make_env(
-    num_envs: int, *, direct: bool, scale: float, suite: str | None, seed: int
+    num_envs: int,
+    *,
+    direct: bool,
+    scale: float,
+    suite: str | None,
+    seed: int,
+    env_id: str = "colavgym/Formation-v0",
+    num_threads: int = 1,
 ) -> Any:
-    """The SB3 VecEnv over the native vector env (residual unless ``direct``)."""
+    """The SB3 VecEnv over the native vector env of ``env_id`` (residual unless
+    ``direct``), stepped on ``num_threads`` threads."""
     from colavgym.sb3 import SB3VecEnv
 
-    kwargs: dict[str, Any] = {"num_threads": min(2, os.cpu_count() or 1)}
+    kwargs: dict[str, Any] = {"num_threads": num_threads}
     if suite:
         kwargs["suite"] = suite.split(",")
     env = SB3VecEnv.make(
-        "colavgym/Formation-v0",
+        env_id,
         num_envs,
         residual=not direct,
         scale=scale,
@@ -66,7 +92,7 @@ def make_env(
     return env
 
 
-def _curve_callback(path: Path, log_every: int) -> Any:
+def _curve_callback(path: Path, log_every: int, quiet: bool = False) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class LearningCurve(BaseCallback):
@@ -103,7 +129,7 @@ def _curve_callback(path: Path, log_every: int) -> Any:
         def _on_rollout_end(self) -> None:
             self.rollouts += 1
             self.file.flush()
-            if self.recent and self.rollouts % log_every == 0:
+            if self.recent and self.rollouts % log_every == 0 and not quiet:
                 r = np.array(self.recent)
                 print(
                     f"{self.num_timesteps:>9} steps  {self.episodes:>6} episodes  "
@@ -120,11 +146,60 @@ def _curve_callback(path: Path, log_every: int) -> Any:
     return LearningCurve()
 
 
+def _callbacks(args: argparse.Namespace, out: Path, train_env: Any) -> list[Any]:
+    """The learning curve, ``EvalCallback`` on its own native vector env and
+    ``CheckpointCallback``, as ``args`` asks; frequencies in env steps."""
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    callbacks = [
+        _curve_callback(out / "learning_curve.csv", 1, quiet=args.progress_bar)
+    ]
+    # SB3 counts callback frequencies in vector-env steps: num_envs env steps each.
+    per_call = args.num_envs
+    if args.eval_freq > 0:
+        eval_envs = min(args.eval_episodes, args.num_envs)
+        eval_env = make_env(
+            eval_envs,
+            direct=args.direct,
+            scale=args.scale,
+            suite=args.suite,
+            seed=args.seed + 1_000_003,  # other encounters than the training ones
+            env_id=args.env_id,
+            num_threads=args.num_threads,
+        )
+        # The same wrappers as training (VecNormalize only scales rewards, and not here),
+        # so EvalCallback's statistics sync finds its counterpart.
+        eval_env = VecNormalize(
+            VecMonitor(eval_env), training=False, norm_obs=False, norm_reward=False
+        )
+        callbacks.append(
+            EvalCallback(
+                eval_env,
+                n_eval_episodes=args.eval_episodes,
+                eval_freq=max(1, args.eval_freq // per_call),
+                log_path=str(out / "eval"),
+                best_model_save_path=str(out / "best"),
+                deterministic=True,
+                verbose=0,
+            )
+        )
+    if args.checkpoint_freq > 0:
+        callbacks.append(
+            CheckpointCallback(
+                save_freq=max(1, args.checkpoint_freq // per_call),
+                save_path=str(out / "checkpoints"),
+                name_prefix="ppo",
+            )
+        )
+    return callbacks
+
+
 def train(args: argparse.Namespace) -> int:
     try:
         import torch
         from stable_baselines3 import PPO
-        from stable_baselines3.common.vec_env import VecNormalize
+        from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
     except ImportError:
         print(
             "train_ppo: stable-baselines3 is not installed (pip install "
@@ -132,7 +207,24 @@ def train(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
-    torch.set_num_threads(min(2, os.cpu_count() or 1))
+    missing = [
+        (flag, mod)
+        for flag, mod, wanted in (
+            ("--tensorboard", "tensorboard", args.tensorboard),
+            ("--progress-bar", "tqdm", args.progress_bar),
+            ("--progress-bar", "rich", args.progress_bar),
+        )
+        if wanted and importlib.util.find_spec(mod) is None
+    ]
+    if missing:
+        flag, mod = missing[0]
+        print(
+            f"train_ppo: {flag} needs {mod}, which is not installed (pip install "
+            f"'colavgym[train]', or pass --no-{flag[2:]})",
+            file=sys.stderr,
+        )
+        return 2
+    torch.set_num_threads(args.torch_threads)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     venv = make_env(
@@ -141,8 +233,12 @@ def train(args: argparse.Namespace) -> int:
         scale=args.scale,
         suite=args.suite,
         seed=args.seed,
+        env_id=args.env_id,
+        num_threads=args.num_threads,
     )
-    env = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=0.99)
+    # SB3VecEnv already reports `episode` infos; VecMonitor keeps EvalCallback's check
+    # for a Monitor quiet and matches the eval env's wrappers.
+    env = VecNormalize(VecMonitor(venv), norm_obs=False, norm_reward=True, gamma=0.99)
     model = PPO(
         "MlpPolicy",
         env,
@@ -160,10 +256,11 @@ def train(args: argparse.Namespace) -> int:
         },
         seed=args.seed,
         device="cpu",
+        tensorboard_log=str(out / "tb") if args.tensorboard else None,
         verbose=0,
     )
     meta = {
-        "env_id": "colavgym/Formation-v0",
+        "env_id": args.env_id,
         "mode": "direct" if args.direct else "residual",
         "scale": args.scale,
         "observe_reference": not args.direct,
@@ -176,11 +273,14 @@ def train(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     model.learn(
         total_timesteps=args.steps,
-        callback=_curve_callback(out / "learning_curve.csv", 1),
+        callback=_callbacks(args, out, env),
+        tb_log_name="ppo",
+        progress_bar=args.progress_bar,
     )
     model.save(out / "model.zip")
     print(
-        f"trained {args.steps} steps in {time.perf_counter() - t0:.0f} s; wrote "
+        f"trained {args.steps} steps in {time.perf_counter() - t0:.0f} s "
+        f"({args.steps / (time.perf_counter() - t0):,.0f} steps/s); wrote "
         f"{out / 'model.zip'}, {out / 'policy.json'}, {out / 'learning_curve.csv'}",
         flush=True,
     )
@@ -227,10 +327,66 @@ def policy(obs: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return load()(obs, reference)
 
 
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} (expected at least 1)")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} (expected 0 or more)")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
+    from colavgym import ENV_IDS
+
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--steps", type=int, default=1_000_000, help="env steps")
-    p.add_argument("--num-envs", type=int, default=64)
+    p.add_argument("--env-id", default="colavgym/Formation-v0", choices=ENV_IDS)
+    p.add_argument("--steps", type=_positive, default=1_000_000, help="env steps")
+    p.add_argument("--num-envs", type=_positive, default=64)
+    p.add_argument(
+        "--num-threads",
+        type=_positive,
+        default=1,
+        help="threads stepping the native vector env (default 1)",
+    )
+    p.add_argument(
+        "--torch-threads",
+        type=_positive,
+        default=1,
+        help="torch.set_num_threads (default 1: faster for PPO's small minibatches)",
+    )
+    p.add_argument(
+        "--tensorboard",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="log to OUT/tb (default on)",
+    )
+    p.add_argument(
+        "--progress-bar",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="SB3's progress bar (default on; off prints a line per rollout)",
+    )
+    p.add_argument(
+        "--eval-freq",
+        type=_non_negative,
+        default=100_000,
+        metavar="STEPS",
+        help="evaluate every STEPS env steps (default 100000; 0: never)",
+    )
+    p.add_argument("--eval-episodes", type=_positive, default=64)
+    p.add_argument(
+        "--checkpoint-freq",
+        type=_non_negative,
+        default=250_000,
+        metavar="STEPS",
+        help="save OUT/checkpoints/ every STEPS env steps (default 250000; 0: never)",
+    )
     p.add_argument(
         "--n-steps", type=int, default=256, help="PPO rollout length per env"
     )

@@ -16,7 +16,7 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{observation_layout, CollisionKind, ObsGroup, MAX_OBSTACLES};
 use colav_env::evaluation::Situation;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{embedded, ScenarioSpec};
 use colav_vec_env::stats::STAT_NAMES;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, STATS_LEN};
 use numpy::{PyArray1, PyArray2};
@@ -241,7 +241,7 @@ impl NativeVecEnv {
         }
         let specs = files
             .iter()
-            .map(|f| ScenarioSpec::from_file(f).map(|s| (f.display().to_string(), s)))
+            .map(|f| embedded::load(f))
             .collect::<Result<Vec<_>, _>>()
             .map_err(Error::from)?;
         let cfg = build_config(num_vessels, &overrides, &specs)?;
@@ -619,12 +619,12 @@ fn stat_columns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         .collect()
 }
 
-/// Reads and validates a scenario file, its `[config]` and its `[policy]` tables;
-/// returns it as a dict (TOML's structure).
+/// Reads and validates a scenario (a file path or a built-in name such as
+/// `thesis/05_head_on`), its `[config]` and its `[policy]` tables; returns it as a dict
+/// (TOML's structure).
 #[pyfunction]
 fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
-    let spec = ScenarioSpec::from_file(&path).map_err(Error::from)?;
-    let file = path.display();
+    let (file, spec) = embedded::load(&path).map_err(Error::from)?;
     let base = EnvConfig {
         num_vessels: spec.num_vessels,
         ..EnvConfig::default()
@@ -635,8 +635,32 @@ fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let t: toml::Table = spec
         .to_toml_string()
         .parse()
-        .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Error::internal(format!("{file}: {e}")))?;
     convert::table_to_dict(py, &t)
+}
+
+/// The built-in scenarios ([`embedded::EMBEDDED`]) as `(name, description)` pairs, in
+/// order (`colavgym scenarios`).
+#[pyfunction]
+fn builtin_scenarios() -> PyResult<Vec<(&'static str, String)>> {
+    embedded::EMBEDDED
+        .iter()
+        .map(|e| Ok((e.name, e.spec().map_err(Error::from)?.description)))
+        .collect()
+}
+
+/// The TOML text of the built-in scenario `name`; an unknown name is a ConfigError
+/// listing the built-in ones.
+#[pyfunction]
+fn builtin_scenario_text(name: &str) -> PyResult<&'static str> {
+    match embedded::get(name) {
+        Some(e) => Ok(e.text),
+        None => Err(Error::config(format!(
+            "scenario {name:?} is not built in (expected one of {})",
+            embedded::names().collect::<Vec<_>>().join(", ")
+        ))
+        .into()),
+    }
 }
 
 /// `config` (EnvConfig overrides or a whole config, dict or TOML text, over the
@@ -711,7 +735,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(avoid::default_avoidability_grid, m)?)?;
     m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(runner::reproduction, m)?)?;
-    m.add_function(wrap_pyfunction!(runner::thesis_scenario_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(_panic, m)?)?;
     m.add_function(wrap_pyfunction!(scaled_evaluator_config, m)?)?;
     m.add_function(wrap_pyfunction!(_sample_kind, m)?)?;

@@ -17,7 +17,7 @@ use colav_baselines::reproduction::{self as repro, ReproRow};
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
 use colav_env::guidance::nsb::formation_error_p;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{embedded, ScenarioSpec};
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use pyo3::prelude::*;
@@ -147,7 +147,8 @@ fn opt(apply: bool, v: f64) -> Option<f64> {
 
 #[pymethods]
 impl NativeRun {
-    /// Scenario file `scenario` under the defaults, its `[config]`, then `config`
+    /// Scenario `scenario` (a file path or a built-in name such as `thesis/05_head_on`)
+    /// under the defaults, its `[config]`, then `config`
     /// (EnvConfig overrides, a dict or TOML text) and `action_level`; the episode's RNG is
     /// `episode_rng(seed, 0, 0)`, the reference policy is tuned by the file's `[policy]`.
     #[new]
@@ -158,8 +159,7 @@ impl NativeRun {
         seed: u64,
         config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let file = scenario.display().to_string();
-        let spec = ScenarioSpec::from_file(&scenario).map_err(Error::from)?;
+        let (file, spec) = embedded::load(&scenario).map_err(Error::from)?;
         let mut overrides = match config {
             Some(c) if !c.is_none() => table(c, "config")?,
             _ => toml::Table::new(),
@@ -485,14 +485,9 @@ fn result_dict<'py>(
     Ok(d)
 }
 
-/// The folder of the thesis reproduction scenario files (in the source tree).
-#[pyfunction]
-pub fn thesis_scenario_dir() -> String {
-    repro::thesis_scenario_dir().display().to_string()
-}
-
 /// Runs the thesis reproduction set (`colav_baselines::repro::run` on every
-/// `*.toml` of `scenario_dir`, default the thesis folder, under the default config) and
+/// `*.toml` of `scenario_dir`, default the built-in set `thesis/`, under the default
+/// config) and
 /// returns `(document, results)`: the Markdown of docs/reproduction.md and one dict per
 /// scenario (file, name, table columns, difference note, per-agent-step samples).
 #[pyfunction]

@@ -8,6 +8,8 @@ them; bad input is an error naming the culprit with nothing written; the statist
 
 from __future__ import annotations
 
+import re
+
 import json
 import math
 import os
@@ -612,8 +614,12 @@ def test_throughput_measures_every_row_and_the_ratios() -> None:
     assert all(r["physics_steps_per_s"] > 0 for r in result["rows"])
     # How the measured ratios compare is a timing question: benchmarks/, `make bench`.
     table = throughput.format_table(result)
-    assert "target ≥ 30×" in table and "target ≥ 10×" in table
-    assert "target ≤ +15 %" in table
+    # Figures and ratios only: no verdict against a target of the project's own.
+    assert "native / SyncVectorEnv (agent steps/s) at N = 4:" in table
+    assert "Python VectorEnv.step over the Rust step at N = 8:" in table
+    for word in ("target", "MISSED", "met"):
+        assert not re.search(rf"\b{word}\b", table), word
+    assert all("target" not in r for r in result["ratios"].values())
 
 
 def test_throughput_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:

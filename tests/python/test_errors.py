@@ -100,15 +100,10 @@ def test_single_env_bad_actions() -> None:
     env.step(np.zeros(2, np.float32))
 
 
-def test_unknown_reset_option() -> None:
+def test_reset_options_not_a_dict() -> None:
     vec = _vec()
-    with pytest.raises(InvalidInputError, match="'seeds'") as e:
-        vec.reset(options={"seeds": [1, 2, 3]})
-    assert isinstance(e.value, ValueError) and "reset_mask" in str(e.value)
-    env = gym.make("colavgym/Formation-v0")
-    with pytest.raises(InvalidInputError, match="unknown reset option"):
-        env.reset(options={"reset_mask": np.ones(1, bool)})
-    env.reset(options={})
+    with pytest.raises(InvalidInputError, match=r"options = \[1\] \(expected a dict"):
+        vec.reset(options=[1])  # type: ignore[arg-type]
     _still_works(vec)
 
 

@@ -75,7 +75,9 @@ _COMMON = """
         ``gymnasium.make("{env_id}", **kwargs)`` with
 
         - ``action_level``: ``"guidance"`` (default), ``"vessel"`` or ``"actuator"``.
-        - ``scenario``: a scenario file (TOML) or a list of them; their ``[config]`` applies.
+        - ``scenario``: a scenario file (TOML) or a built-in scenario by name (e.g.
+          ``"thesis/05_head_on"``; ``colavgym scenarios`` lists them), or a list of them;
+          their ``[config]`` applies.
         - ``suite``: ``"all"`` (default), an encounter kind, a list of kinds, or a dict of
           sampler parameters (``colavgym.default_sampler()``).
         - ``observed_obstacles``: K, the obstacles in the observation (0–{max_k}).
@@ -83,17 +85,22 @@ _COMMON = """
         - any ``EnvConfig`` field by name, nested as dicts, e.g. ``dt=0.05`` or
           ``usv={{"autopilot": {{"k_f": 0.4}}}}`` (``colavgym.default_config()`` lists them).
         - ``render_mode="rgb_array"``, ``render_size=(width, height)`` (default 400×400),
-          ``render_span`` (metres across the view, default 800).
+          ``render_span`` (metres across the view, default 800), ``render_overlay``
+          (default ``True``: time, mode and closest obstacle distance on the frame).
 
-        An unknown keyword raises ``colavgym.ConfigError`` naming it; precedence is
-        defaults, then the scenario's ``[config]``, then the keywords.
+        An unknown keyword raises ``TypeError`` naming it and the accepted ones; a bad
+        value raises ``colavgym.ConfigError``. Precedence is defaults, then the
+        scenario's ``[config]``, then the keywords. ``reset(options=...)`` uses no
+        options (the vector env: ``reset_mask``); other keys are ignored with one
+        warning per key.
 
     Vectorized environment
         ``gymnasium.make_vec("{env_id}", num_envs=N, num_threads=T)`` builds the native
         ``{vector_class}`` (not a ``SyncVectorEnv``): all N episodes are stepped in Rust on
         T threads with the GIL released, env i seeded with ``seed + i``, bit-identical to
         N single envs. ``autoreset_mode`` is next-step by default (``"same_step"`` and
-        ``"disabled"`` too). Both envs have ``reference_action()``: the CAA/NSB baseline's
+        ``"disabled"`` too). ``render()`` draws the envs of ``render_indices`` (default
+        env 0 only). Both envs have ``reference_action()``: the CAA/NSB baseline's
         action for the current state.
 
     Version History

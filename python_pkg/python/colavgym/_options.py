@@ -2,9 +2,11 @@
 
 Turns ``action_level=..., scenario=..., suite=..., observed_obstacles=..., reward=...``
 and any ``EnvConfig`` field given by name into the arguments of
-:class:`colavgym._native.NativeVecEnv`, and checks reset seeds and options. Every
-problem raises :class:`colavgym.ConfigError` or :class:`colavgym.InvalidInputError`
-naming the argument and what is accepted.
+:class:`colavgym._native.NativeVecEnv`, and checks reset seeds and options. A keyword
+that is none of these is a ``TypeError`` (Python's "unexpected keyword argument", which
+other libraries probe for) listing the accepted ones; a bad value raises
+:class:`colavgym.ConfigError` or :class:`colavgym.InvalidInputError` naming the argument
+and what is accepted.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from dataclasses import dataclass, fields
 from typing import Any, ClassVar
 
 import numpy as np
+from gymnasium import logger as gym_logger
 
 from colavgym import _native
 from colavgym._native import ColavError, ConfigError, InvalidInputError
@@ -40,6 +43,7 @@ class EnvOptions:
     render_mode: str | None = None
     render_size: tuple[int, int] = (400, 400)
     render_span: float | None = None
+    render_overlay: bool = True
 
 
 #: The names of :class:`EnvOptions`.
@@ -88,9 +92,12 @@ def _config_overrides(
     overrides: dict[str, Any] = {}
     for key, value in config.items():
         if key not in known:
-            raise ConfigError(
-                f"{owner}: unknown keyword argument {key!r} (expected one of "
-                f"{', '.join(ENV_ARGUMENTS)}, or an EnvConfig field: {', '.join(known)})"
+            # TypeError, worded as Python's own: libraries probe constructors this way
+            # (TorchRL retries without `frameskip` on "unexpected keyword argument").
+            raise TypeError(
+                f"{owner}: __init__() got an unexpected keyword argument {key!r} "
+                f"(accepted: {', '.join(ENV_ARGUMENTS)}, or an EnvConfig field: "
+                f"{', '.join(known)})"
             )
         if key == "num_vessels":
             raise ConfigError(
@@ -229,21 +236,37 @@ def check_seed(seed: Any, what: str = "seed") -> int:
     return value
 
 
-def check_no_options(
-    options: Mapping[str, Any] | None, accepted: Sequence[str] = ()
+def reset_options(
+    options: Mapping[str, Any] | None,
+    accepted: Sequence[str] = (),
+    *,
+    owner: str = "colavgym env",
+    warned: set[str] | None = None,
 ) -> dict[str, Any]:
-    """A copy of ``options``; any key outside ``accepted`` is an InvalidInputError."""
+    """The ``reset(options=...)`` keys of ``accepted``; ``options`` that is not a dict is
+    an InvalidInputError.
+
+    Other keys are ignored with a warning through Gymnasium's logger, once per key and
+    env (``warned`` holds the keys already warned about): API checkers of other libraries
+    pass options an env does not know, which Gymnasium's own envs ignore too.
+    """
     if options is None:
         return {}
     if not isinstance(options, Mapping):
         raise InvalidInputError(f"options = {options!r} (expected a dict or None)")
-    unknown = sorted(str(k) for k in options if k not in accepted)
+    unknown = sorted(repr(k) for k in options if k not in accepted)
+    if warned is not None:
+        unknown = [k for k in unknown if k not in warned]
+        warned.update(unknown)
     if unknown:
-        expected = ", ".join(repr(a) for a in accepted) if accepted else "no options"
-        raise InvalidInputError(
-            f"unknown reset option(s) {', '.join(repr(k) for k in unknown)} (expected {expected})"
+        expected = ", ".join(repr(a) for a in accepted) if accepted else "none"
+        # As an argument, not the format: a key may hold a '%'.
+        gym_logger.warn(
+            "%s",
+            f"{owner}: reset option(s) {', '.join(unknown)} ignored (accepted: {expected})",
+            stacklevel=3,
         )
-    return dict(options)
+    return {k: v for k, v in options.items() if k in accepted}
 
 
 def as_actions(
@@ -325,15 +348,22 @@ class NativeBacked:
             )
         size = render_size(options.render_size, self.env_id)
         span = render_span(options.render_span, self.env_id)
+        if not isinstance(options.render_overlay, (bool, np.bool_)):
+            raise ConfigError(
+                f"{self.env_id}: render_overlay = {options.render_overlay!r} (expected "
+                "True or False)"
+            )
         self._native = _native.NativeVecEnv(
             num_envs, num_threads=num_threads, autoreset_mode=autoreset_mode, **args
         )
         self._lock = threading.Lock()
         self._closed = False
         self._seeded = False
+        self._warned_options: set[str] = set()
         self.render_mode = options.render_mode
         self.render_size = size
         self.render_span = span
+        self.render_overlay = bool(options.render_overlay)
 
     @contextlib.contextmanager
     def _use(self, what: str) -> Iterator[Any]:

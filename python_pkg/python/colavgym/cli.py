@@ -16,8 +16,14 @@ Subcommands
     :mod:`colavgym.policies` for the protocol). ``--plot`` draws the thesis-style figure. The
     metrics follow the statistics' convention (:mod:`colavgym.stats`): ``collision`` and
     ``situation`` are codes, ``collision_name`` and ``situation_name`` their names.
-``reproduce --out DIR``
-    Runs the thesis reproduction set, writes ``DIR/reproduction.md`` (the document of
+``scenarios [--show NAME]``
+    Lists the scenarios built into the package (the thesis reproduction set
+    ``thesis/...`` and examples ``examples/...``) with their descriptions; ``--show``
+    prints one's TOML, a starting point for a scenario file of your own. Every
+    ``--scenario`` (and the envs' ``scenario=``) takes these names as well as file paths.
+``reproduce --out DIR [--scenarios DIR]``
+    Runs the thesis reproduction set (built in; ``--scenarios`` runs a folder of
+    scenario files instead), writes ``DIR/reproduction.md`` (the document of
     docs/reproduction.md) and, per scenario, ``DIR/<name>.png`` and ``DIR/<name>.csv``.
 ``demo [--out DIR] [--episodes N] [--no-sensitivity] [--sensitivity-episodes K]``
     ``reproduce`` into ``DIR``, then ``N`` (default 1000) sampled encounters of every kind
@@ -103,7 +109,13 @@ def add_run_arguments(run: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "Run one scenario file to its end; write one CSV row per physics step and print "
         "the episode metrics as one JSON line."
     )
-    run.add_argument("--scenario", required=True, metavar="FILE.toml")
+    run.add_argument(
+        "--scenario",
+        required=True,
+        metavar="FILE.toml|NAME",
+        help="a scenario file, or a built-in scenario such as thesis/05_head_on "
+        "(colavgym scenarios lists them)",
+    )
     run.add_argument(
         "--policy",
         default="baseline",
@@ -136,9 +148,21 @@ def add_reproduce_arguments(rep: argparse.ArgumentParser) -> argparse.ArgumentPa
     rep.add_argument(
         "--scenarios",
         metavar="DIR",
-        help="folder of scenario files (default: the thesis set of the source tree)",
+        help="folder of scenario files (default: the built-in thesis set)",
     )
     return rep
+
+
+def add_scenarios_arguments(sc: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The options of ``colavgym scenarios``."""
+    sc.description = (
+        "List the scenarios built into the package; any --scenario and the envs' "
+        "scenario= take their names."
+    )
+    sc.add_argument(
+        "--show", metavar="NAME", help="print the TOML of the built-in scenario NAME"
+    )
+    return sc
 
 
 def add_demo_arguments(demo: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -187,6 +211,9 @@ def commands() -> dict[str, Command]:
     return {
         "run": Command(
             "run one scenario and write its trajectory", add_run_arguments, cmd_run
+        ),
+        "scenarios": Command(
+            "list the built-in scenarios", add_scenarios_arguments, cmd_scenarios
         ),
         "reproduce": Command(
             "run the thesis reproduction set", add_reproduce_arguments, cmd_reproduce
@@ -552,6 +579,25 @@ def _need_matplotlib() -> None:
         require_matplotlib()
     except MissingMatplotlib as e:
         raise CliError(str(e), code=2) from None
+
+
+# ---------------------------------------------------------------------- scenarios
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """``colavgym scenarios``."""
+    if args.show is not None:
+        try:
+            text = _native.builtin_scenario_text(args.show)
+        except _native.ConfigError as e:
+            raise CliError(str(e), code=2) from None
+        sys.stdout.write(text)
+        return 0
+    listing = _native.builtin_scenarios()
+    width = max(len(name) for name, _ in listing)
+    for name, description in listing:
+        print(f"{name.ljust(width)}  {description}")
+    return 0
 
 
 # ---------------------------------------------------------------------- reproduce

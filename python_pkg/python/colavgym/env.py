@@ -48,9 +48,12 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
         """Starts a new episode; ``seed`` restarts the episode sequence from that seed.
 
         Without a seed the env continues its own sequence (the first unseeded reset draws
-        a seed from ``np_random``). No reset options are accepted.
+        a seed from ``np_random``). No reset options are used: any key is ignored with
+        one warning per key through Gymnasium's logger.
         """
-        _options.check_no_options(options)
+        _options.reset_options(
+            options, owner=self.env_id, warned=self._warned_options
+        )
         if seed is not None:
             seed = _options.check_seed(seed)
         super().reset(seed=seed)
@@ -105,7 +108,7 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
         w, h = self.render_size
         with self._use("render") as native:
             state = native.episode_state(0)
-        return render_frame(state, w, h, self.render_span)
+        return render_frame(state, w, h, self.render_span, self.render_overlay)
 
     def close(self) -> None:
         """Closes the env: ``reset``, ``step`` and the rest raise ColavError afterwards

@@ -13,7 +13,10 @@ the right:
 - the extended vision cone (5.11) of every obstacle that triggered the reference
   policy's current encounter (orange wedge from the barycenter);
 - a frame whose colour is the policy's mode: green path following, orange collision
-  avoidance, red critical; a faint 100 m grid.
+  avoidance, red critical; a faint 100 m grid;
+- with ``overlay`` (the default), a text line at the top: the episode time [s], the
+  policy's mode and the current closest barycenter–obstacle centre distance [m]
+  (:func:`overlay_text`), in a 3×5 pixel font scaled to the frame.
 
 Every primitive is a vectorised mask over its bounding box, so a 400×400 frame costs
 about a millisecond.
@@ -22,6 +25,7 @@ about a millisecond.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -215,16 +219,79 @@ def _clip(
     return r0 + t0 * dr, c0 + t0 * dc, r0 + t1 * dr, c0 + t1 * dc
 
 
+#: The overlay's glyphs: 5 rows of 3 pixels each, a row's bits left to right.
+_GLYPHS: dict[str, tuple[int, ...]] = {
+    " ": (0, 0, 0, 0, 0),
+    "0": (7, 5, 5, 5, 7), "1": (2, 6, 2, 2, 7), "2": (7, 1, 7, 4, 7),
+    "3": (7, 1, 3, 1, 7), "4": (5, 5, 7, 1, 1), "5": (7, 4, 7, 1, 7),
+    "6": (7, 4, 7, 5, 7), "7": (7, 1, 1, 2, 2), "8": (7, 5, 7, 5, 7),
+    "9": (7, 5, 7, 1, 7), ".": (0, 0, 0, 0, 2), "-": (0, 0, 7, 0, 0),
+    "=": (0, 7, 0, 7, 0), "_": (0, 0, 0, 0, 7), ":": (0, 2, 0, 2, 0),
+    "A": (2, 5, 7, 5, 5), "B": (6, 5, 6, 5, 6), "C": (7, 4, 4, 4, 7),
+    "D": (6, 5, 5, 5, 6), "E": (7, 4, 6, 4, 7), "F": (7, 4, 6, 4, 4),
+    "G": (7, 4, 5, 5, 7), "H": (5, 5, 7, 5, 5), "I": (7, 2, 2, 2, 7),
+    "J": (1, 1, 1, 5, 7), "K": (5, 5, 6, 5, 5), "L": (4, 4, 4, 4, 7),
+    "M": (5, 7, 7, 5, 5), "N": (6, 5, 5, 5, 5), "O": (7, 5, 5, 5, 7),
+    "P": (7, 5, 7, 4, 4), "Q": (7, 5, 5, 7, 1), "R": (6, 5, 6, 5, 5),
+    "S": (7, 4, 7, 1, 7), "T": (7, 2, 2, 2, 2), "U": (5, 5, 5, 5, 7),
+    "V": (5, 5, 5, 5, 2), "W": (5, 5, 7, 7, 5), "X": (5, 5, 2, 5, 5),
+    "Y": (5, 5, 2, 2, 2), "Z": (7, 1, 2, 4, 7),
+}  # fmt: skip
+TEXT = (250, 250, 250)
+TEXT_BACKGROUND = (0, 0, 0)
+
+
+def closest_distance(state: Mapping[str, Any]) -> float:
+    """The current closest barycenter–obstacle centre distance [m] (as the thesis reports
+    distances); ``inf`` without obstacles."""
+    p_b = np.asarray(state["barycenter"], dtype=float)
+    obstacles = np.asarray(state["obstacles"], dtype=float).reshape(-1, 5)
+    if len(obstacles) == 0:
+        return math.inf
+    return float(np.min(np.hypot(*(obstacles[:, :2] - p_b).T)))
+
+
+def overlay_text(state: Mapping[str, Any]) -> str:
+    """The overlay line of ``state``: ``T 12.0 S  PATH FOLLOWING  D_MIN 123.4 M``."""
+    d = closest_distance(state)
+    dist = f"{d:.1f} M" if math.isfinite(d) else "-"
+    mode = str(state["mode_name"]).upper().replace("_", " ")
+    return f"T {float(state['time']):.1f} S  {mode}  D_MIN {dist}"
+
+
+def draw_text(img: np.ndarray, text: str, row: int, col: int, scale: int) -> None:
+    """``text`` (characters of :data:`_GLYPHS`; others drawn as spaces) into ``img`` at
+    pixel ``(row, col)``, each glyph pixel ``scale`` × ``scale``, on a dark strip;
+    clipped to the image."""
+    h, w = img.shape[:2]
+    advance = 4 * scale
+    r1 = min(row + 7 * scale, h)
+    c1 = min(col + advance * len(text) + scale, w)
+    if row >= r1 or col >= c1:
+        return
+    img[row:r1, col:c1] = TEXT_BACKGROUND
+    for k, ch in enumerate(text):
+        glyph = _GLYPHS.get(ch, _GLYPHS[" "])
+        for gr, bits in enumerate(glyph):
+            for gc in range(3):
+                if bits >> (2 - gc) & 1:
+                    y0 = row + scale * (1 + gr)
+                    x0 = col + scale + k * advance + gc * scale
+                    img[y0 : min(y0 + scale, h), x0 : min(x0 + scale, w)] = TEXT
+
+
 def render_frame(
     state: Mapping[str, Any],
     width: int = 400,
     height: int = 400,
     span: float | None = None,
+    overlay: bool = True,
 ) -> np.ndarray:
     """An ``(height, width, 3)`` uint8 top view of one episode state.
 
     ``state`` is ``NativeVecEnv.episode_state(i)``; ``span`` is the width of the view in
-    metres along the smaller image side (default 800 m), centred on the barycenter.
+    metres along the smaller image side (default 800 m), centred on the barycenter;
+    ``overlay`` draws the line of :func:`overlay_text` at the top left.
     """
     span = DEFAULT_SPAN if span is None else float(span)
     p_b = np.asarray(state["barycenter"], dtype=float)
@@ -274,6 +341,8 @@ def render_frame(
     cv.disk(p_b, 2.5, BARYCENTER)
 
     cv.border(MODE_COLOURS[min(max(mode, 0), 2)])
+    if overlay:
+        draw_text(cv.img, overlay_text(state), 5, 5, max(1, min(cv.w, cv.h) // 200))
     return cv.img
 
 

@@ -60,9 +60,10 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
 
     Takes the keyword arguments of the single env (see :class:`colavgym.env.FormationEnv`)
     plus ``num_envs`` (1 to ``colavgym._native.MAX_NUM_ENVS`` = 2**20), ``num_threads``
-    (default 1; at most ``MAX_NUM_THREADS`` = 256) and ``autoreset_mode`` (default
-    ``AutoresetMode.NEXT_STEP``); a value out of range is an InvalidInputError raised
-    before anything is allocated.
+    (default 1; at most ``MAX_NUM_THREADS`` = 256), ``autoreset_mode`` (default
+    ``AutoresetMode.NEXT_STEP``) and ``render_indices`` (the envs :meth:`render` draws,
+    default ``(0,)``); a value out of range is an InvalidInputError raised before
+    anything is allocated.
 
     One env may be used from several threads: its calls are serialized by a lock (they
     take turns; nothing runs in parallel). After ``close()``, ``reset``, ``step`` and the
@@ -83,6 +84,7 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
         *,
         num_threads: int = 1,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_indices: Sequence[int] = (0,),
         **kwargs: Any,
     ) -> None:
         mode = _autoreset_mode(autoreset_mode, self.env_id)
@@ -112,6 +114,39 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
             self.single_observation_space, self.num_envs
         )
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_indices = render_indices
+
+    @property
+    def render_indices(self) -> tuple[int, ...]:
+        """The envs :meth:`render` draws, in order (default ``(0,)``: env 0 only)."""
+        return self._render_indices
+
+    @render_indices.setter
+    def render_indices(self, indices: Sequence[int]) -> None:
+        if isinstance(indices, (str, bytes)) or not isinstance(
+            indices, (Sequence, np.ndarray)
+        ):
+            raise _native.ConfigError(
+                f"{self.env_id}: render_indices = {indices!r} (expected a list of env "
+                f"indices in 0..{self.num_envs - 1})"
+            )
+        out = []
+        for i in indices:
+            if (
+                isinstance(i, bool)
+                or not isinstance(i, (int, np.integer))
+                or not 0 <= i < self.num_envs
+            ):
+                raise _native.ConfigError(
+                    f"{self.env_id}: render_indices has {i!r} (expected env indices "
+                    f"in 0..{self.num_envs - 1})"
+                )
+            out.append(int(i))
+        if not out:
+            raise _native.ConfigError(
+                f"{self.env_id}: render_indices is empty (expected at least one env index)"
+            )
+        self._render_indices = tuple(out)
 
     @property
     def num_threads(self) -> int:
@@ -128,9 +163,15 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
 
         ``seed``: an int (env ``i`` gets ``seed + i``), a list of one seed per env, or
         ``None`` (each env continues its own episode sequence; the first unseeded reset
-        draws a base seed from ``np_random``). Other option keys are an error.
+        draws a base seed from ``np_random``). Other option keys are ignored with one
+        warning per key through Gymnasium's logger.
         """
-        opts = _options.check_no_options(options, accepted=("reset_mask",))
+        opts = _options.reset_options(
+            options,
+            accepted=("reset_mask",),
+            owner=self.env_id,
+            warned=self._warned_options,
+        )
         mask = opts.get("reset_mask")
         if mask is not None:
             if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
@@ -216,7 +257,9 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
             return native.episode_state(index)
 
     def render(self) -> tuple[np.ndarray, ...] | None:
-        """One ``(H, W, 3)`` uint8 top view per env in ``rgb_array`` mode."""
+        """One ``(H, W, 3)`` uint8 top view per env of :attr:`render_indices` (default env
+        0 only, so that video wrappers calling it every step cost one frame, not
+        ``num_envs``) in ``rgb_array`` mode."""
         if self.render_mode is None:
             gym.logger.warn(
                 "render() called without a render_mode (expected 'rgb_array')"
@@ -224,8 +267,10 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
             return None
         w, h = self.render_size
         with self._use("render") as native:
-            states = [native.episode_state(i) for i in range(self.num_envs)]
-        return tuple(render_frame(s, w, h, self.render_span) for s in states)
+            states = [native.episode_state(i) for i in self._render_indices]
+        return tuple(
+            render_frame(s, w, h, self.render_span, self.render_overlay) for s in states
+        )
 
     def close_extras(self, **kwargs: Any) -> None:
         """Closes the envs: ``reset``, ``step`` and the rest raise ColavError afterwards."""

@@ -92,7 +92,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--scenario-dir",
         default=None,
         metavar="DIR",
-        help="folder of the thesis suite (default: the source tree's)",
+        help="folder of scenario files for the thesis suite (default: the built-in set)",
     )
     parser.add_argument(
         "--sensitivity",

@@ -77,11 +77,15 @@ def resolve_suite(
 
 
 def _thesis_files(scenario_dir: str | os.PathLike[str] | None) -> list[str]:
-    folder = Path(scenario_dir) if scenario_dir else Path(_native.thesis_scenario_dir())
+    """The built-in thesis set by name, or the ``*.toml`` of ``scenario_dir``."""
+    if not scenario_dir:
+        return [n for n, _ in _native.builtin_scenarios() if n.startswith("thesis/")]
+    folder = Path(scenario_dir)
     if not folder.is_dir():
         raise BenchError(
             f"--suite thesis: the scenario folder {str(folder)!r} does not exist "
-            "(pass --scenario-dir DIR, e.g. env/src/scenario/thesis of the source tree)"
+            "(expected a folder of scenario files; without --scenario-dir the built-in "
+            "thesis set runs)"
         )
     files = sorted(str(p) for p in folder.glob("*.toml"))
     if not files:
