@@ -146,7 +146,7 @@ def _curve_callback(path: Path, log_every: int, quiet: bool = False) -> Any:
     return LearningCurve()
 
 
-def _callbacks(args: argparse.Namespace, out: Path, train_env: Any) -> list[Any]:
+def _callbacks(args: argparse.Namespace, out: Path) -> list[Any]:
     """The learning curve, ``EvalCallback`` on its own native vector env and
     ``CheckpointCallback``, as ``args`` asks; frequencies in env steps."""
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
@@ -273,7 +273,7 @@ def train(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     model.learn(
         total_timesteps=args.steps,
-        callback=_callbacks(args, out, env),
+        callback=_callbacks(args, out),
         tb_log_name="ppo",
         progress_bar=args.progress_bar,
     )

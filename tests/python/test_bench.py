@@ -8,11 +8,10 @@ them; bad input is an error naming the culprit with nothing written; the statist
 
 from __future__ import annotations
 
-import re
-
 import json
 import math
 import os
+import re
 from pathlib import Path
 
 import colavgym

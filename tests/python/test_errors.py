@@ -140,10 +140,12 @@ def test_bad_seeds(seed: object, match: str) -> None:
 
 
 def test_unknown_keyword() -> None:
-    with pytest.raises(ConfigError, match="'colour'") as e:
+    # A keyword that is not an argument is Python's TypeError (test_interop.py); an
+    # unknown key inside a known argument's value is a wrong value: ConfigError.
+    with pytest.raises(TypeError, match="'colour'") as e:
         gym.make("colavgym/Formation-v0", colour="red")
     assert "action_level" in str(e.value) and "observed_obstacles" in str(e.value)
-    with pytest.raises(ConfigError, match="'colour'"):
+    with pytest.raises(TypeError, match="'colour'"):
         gym.make_vec("colavgym/SingleUSV-v0", num_envs=2, colour="red")
     with pytest.raises(ConfigError, match="k_fff"):
         gym.make("colavgym/Formation-v0", usv={"autopilot": {"k_fff": 1.0}})

@@ -21,7 +21,12 @@ def test_single_env_render(env_id: str) -> None:
 
 
 def test_vector_env_render() -> None:
-    vec = gym.make_vec("colavgym/SingleUSV-v0", num_envs=3, render_mode="rgb_array")
+    vec = gym.make_vec(
+        "colavgym/SingleUSV-v0",
+        num_envs=3,
+        render_mode="rgb_array",
+        render_indices=range(3),
+    )
     vec.reset(seed=0)
     frames = vec.render()
     assert isinstance(frames, tuple) and len(frames) == 3

@@ -29,7 +29,9 @@ EXAMPLES = sorted(p.stem for p in (REPO / "env/src/scenario/examples").glob("*.t
 
 def _one(pattern: str) -> Path:
     found = sorted(DIST.glob(pattern))
-    assert len(found) == 1, f"expected one {pattern} in {DIST} (run `make wheel`): {found}"
+    assert len(found) == 1, (
+        f"expected one {pattern} in {DIST} (run `make wheel`): {found}"
+    )
     return found[0]
 
 
@@ -95,7 +97,11 @@ def test_wheel_is_abi3_manylinux2014_with_complete_metadata(wheel: Path) -> None
     assert "Project-URL: Repository," in meta
     assert "Classifier: Programming Language :: Rust" in meta
     assert "Description-Content-Type: text/markdown" in meta
-    extras = {ln.split(":", 1)[1].strip() for ln in meta.splitlines() if ln.startswith("Provides-Extra:")}
+    extras = {
+        ln.split(":", 1)[1].strip()
+        for ln in meta.splitlines()
+        if ln.startswith("Provides-Extra:")
+    }
     assert {"plot", "video", "train", "rllib", "all"} <= extras, extras
     assert "Requires-Dist: matplotlib>=3.7 ; extra == 'plot'" in meta
 
@@ -115,21 +121,28 @@ def test_sdist_holds_the_license_readme_and_the_builtin_scenarios() -> None:
 def test_the_source_tree_is_hidden(venv: Path) -> None:
     out = _ok(venv, "sh", "-c", f'ls -A "{REPO}" | wc -l')
     assert out.strip() == "0"
-    out = _ok(venv, "venv/bin/python", "-c", "import colavgym; print(colavgym.__file__)")
+    out = _ok(
+        venv, "venv/bin/python", "-c", "import colavgym; print(colavgym.__file__)"
+    )
     assert out.startswith(str(venv / "venv")), out
 
 
 def test_scenarios_lists_every_builtin(venv: Path) -> None:
     out = _ok(venv, "venv/bin/colavgym", "scenarios")
     listed = [line.split()[0] for line in out.splitlines()]
-    assert listed == [f"thesis/{s}" for s in THESIS] + [f"examples/{s}" for s in EXAMPLES]
+    assert listed == [f"thesis/{s}" for s in THESIS] + [
+        f"examples/{s}" for s in EXAMPLES
+    ]
     r = _hidden(venv, ["venv/bin/colavgym", "scenarios", "--show", "thesis/99"])
     assert r.returncode == 2 and "thesis/05_head_on" in r.stderr, r.stderr
 
 
 def test_show_prints_the_file_text(venv: Path) -> None:
     text = (REPO / "env/src/scenario/thesis/05_head_on.toml").read_text()
-    assert _ok(venv, "venv/bin/colavgym", "scenarios", "--show", "thesis/05_head_on") == text
+    assert (
+        _ok(venv, "venv/bin/colavgym", "scenarios", "--show", "thesis/05_head_on")
+        == text
+    )
 
 
 def test_reproduce_from_the_wheel_gives_the_documented_table(venv: Path) -> None:

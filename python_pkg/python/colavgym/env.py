@@ -51,9 +51,7 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
         a seed from ``np_random``). No reset options are used: any key is ignored with
         one warning per key through Gymnasium's logger.
         """
-        _options.reset_options(
-            options, owner=self.env_id, warned=self._warned_options
-        )
+        _options.reset_options(options, owner=self.env_id, warned=self._warned_options)
         if seed is not None:
             seed = _options.check_seed(seed)
         super().reset(seed=seed)
