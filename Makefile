@@ -79,7 +79,7 @@ DIST ?= dist
 wheel: $(VENV)/.installed
 	$(PY) -m pip install --quiet "maturin[zig]>=1.9,<2"
 	rm -f $(DIST)/colavgym-*.whl $(DIST)/colavgym-*.tar.gz
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --manifest-path python_pkg/Cargo.toml --out $(DIST)
+	PATH=$(abspath $(VENV))/bin:$$PATH VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --manifest-path python_pkg/Cargo.toml --out $(DIST)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin sdist --manifest-path python_pkg/Cargo.toml --out $(DIST)
 	@ls -l $(DIST)
 

@@ -12,6 +12,7 @@ failed is pinned with ``@example`` so it is replayed first, always.
 from __future__ import annotations
 
 import os
+import warnings
 
 import colavgym
 import gymnasium as gym
@@ -141,12 +142,15 @@ def test_any_action_steps_or_is_refused(dtype, shape, fill):
     )
 )
 def test_reset_options_never_crash(options):
+    """The single env uses no reset option: any dict of them is ignored (with a warning
+    per key), so the reset is that of no options."""
     env = gym.make("colavgym/Formation-v0")
-    try:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         obs, _ = env.reset(seed=2, options=options)
-        _finite(obs, 0.0)
-    except DOCUMENTED:
-        pass
+    assert len(caught) == (1 if options else 0)
+    _finite(obs, 0.0)
+    np.testing.assert_array_equal(obs, env.reset(seed=2)[0])
     env.close()
 
 

@@ -133,7 +133,10 @@ mod tests {
             files.sort();
             for f in files {
                 let stem = f.file_stem().unwrap().to_str().unwrap().to_owned();
-                expected.push((format!("{set}/{stem}"), std::fs::read_to_string(&f).unwrap()));
+                expected.push((
+                    format!("{set}/{stem}"),
+                    std::fs::read_to_string(&f).unwrap(),
+                ));
             }
         }
         let table: Vec<_> = EMBEDDED
@@ -149,7 +152,12 @@ mod tests {
             let spec = e.spec().unwrap_or_else(|err| panic!("{}: {err}", e.name));
             // The thesis files' `name` is the stem without its number: 05_head_on → head_on.
             let stem = e.name.split_once('/').unwrap().1;
-            assert!(stem.ends_with(&spec.name), "{} has name {:?}", e.name, spec.name);
+            assert!(
+                stem.ends_with(&spec.name),
+                "{} has name {:?}",
+                e.name,
+                spec.name
+            );
         }
     }
 
@@ -167,13 +175,20 @@ mod tests {
 
     #[test]
     fn an_unknown_name_lists_the_builtin_ones() {
-        let err = load(Path::new("thesis/99_nowhere")).unwrap_err().to_string();
+        let err = load(Path::new("thesis/99_nowhere"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("\"thesis/99_nowhere\""), "{err}");
         for name in names() {
             assert!(err.contains(name), "{err} lacks {name}");
         }
         // A missing .toml path is a file error naming the path, not a name error.
-        let err = load(Path::new("/nonexistent/x.toml")).unwrap_err().to_string();
-        assert!(err.contains("/nonexistent/x.toml") && !err.contains("built-in"), "{err}");
+        let err = load(Path::new("/nonexistent/x.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("/nonexistent/x.toml") && !err.contains("built-in"),
+            "{err}"
+        );
     }
 }
