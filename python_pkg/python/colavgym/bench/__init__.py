@@ -28,8 +28,8 @@ Suites: ``colregs`` — sampled single-obstacle encounters of the kinds ``static
 and ``traffic-reactive`` — the same sampling (a seed draws the same encounter kind, and
 for one-obstacle kinds the same geometry) with every moving obstacle a reactive target ship that keeps the COLREGs by its own logic
 (behaviour ``colregs``: 70 % compliant, 20 % late, 10 % rogue, ``suites.REACTIVE``); a
-comma-separated list of encounter kinds; ``thesis`` — the reproduction scenario files (``--scenario-dir``
-overrides their folder); anything else is a glob of scenario ``.toml`` files (a folder
+comma-separated list of encounter kinds; ``thesis`` — the built-in reproduction scenarios (``--scenario-dir``
+runs a folder of files instead); anything else is a glob of scenario ``.toml`` files (a folder
 means its ``*.toml``). For files, encounter ``j`` runs file ``j mod F`` (sorted by path), so
 ``--episodes`` defaults to one episode per file.
 
