@@ -37,17 +37,17 @@ test-python: install
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo), installed once into .venv: the stamp makes reruns instant; it is redone when
 # pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
-TRAIN_EXTRAS := train rllib
+TRAIN_EXTRAS := train rllib torchrl
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	$(PY) -c 'import sys, tomllib; x = tomllib.load(open("python_pkg/pyproject.toml", "rb"))["project"]["optional-dependencies"]; print("\n".join(r for e in sys.argv[1:] for r in x[e]))' $(TRAIN_EXTRAS) > $(VENV)/train-requirements.txt
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 
 # The training integrations with the real libraries: the tests of tests/python that skip
-# without them (SB3), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# without them (SB3, TorchRL), then tests/train (RLlib, the Ray bench, the README's recipes; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
-	$(PY) -m pytest -W error tests/python/test_sb3.py -q
+	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py -q
 	$(PY) -m pytest tests/train -q
 
 # Needs the built extension for the stub check, so it does its own `install` first.
