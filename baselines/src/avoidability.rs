@@ -444,7 +444,7 @@ pub fn search(
         action_level: ActionLevel::Guidance,
         ..cfg.clone()
     };
-    let ep0 = Episode::new(&cfg, spec, rng)?;
+    let ep0 = Episode::new(&cfg, &Scenario::new(spec, &cfg)?, rng);
     let pol0 = CaaNsbPolicy::with_params(params, &cfg, &ep0);
     // The reference run, snapshotting the d_ca entry on the way.
     let (mut ep, mut pol) = (ep0.clone(), pol0.clone());
@@ -696,7 +696,7 @@ mod tests {
             ..scenario([0.0, 0.0], 0.0, 0.0, 1.0)
         };
         let cfg = EnvConfig::default();
-        let mut ep = Episode::new(&cfg, &spec, episode_rng(1, 0, 0)).unwrap();
+        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
         let mut pol = CaaNsbPolicy::new(&cfg, &ep);
         let mut hold = Hold {
             course: 60f64.to_radians(),

@@ -96,7 +96,7 @@ pub fn run_episode(
         action_level: ActionLevel::Guidance,
         ..cfg.clone()
     };
-    let mut ep = Episode::new(&cfg, spec, rng)?;
+    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg)?, rng);
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     Ok(run_to_end(&cfg, &mut ep, &mut policy, over))
 }

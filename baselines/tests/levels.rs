@@ -8,7 +8,7 @@ use colav_baselines::reproduction::thesis_scenarios;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 
 fn scenario(name: &str) -> ScenarioSpec {
     thesis_scenarios()
@@ -29,7 +29,7 @@ fn run_at(
     let mut cfg = spec.config(&EnvConfig::default()).unwrap();
     cfg.action_level = level;
     cfg.decision_interval = decision_interval;
-    let mut ep = Episode::new(&cfg, spec, episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy =
         CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
     let mut a = vec![0f32; action_dim(level, cfg.num_vessels)];
@@ -53,7 +53,7 @@ fn run_at(
 fn guidance_action_is_exactly_nominal_while_following_the_path() {
     let spec = scenario("head_on");
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+    let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut a = [9f32; 2];
     policy.act(&cfg, &ep, &mut a);
@@ -93,7 +93,7 @@ fn the_independent_evaluator_finds_the_baseline_compliant_in_give_way_and_head_o
     for name in ["give_way", "head_on"] {
         let spec = scenario(name);
         let cfg = spec.config(&EnvConfig::default()).unwrap();
-        let mut ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
         let mut policy =
             CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
         let mut a = [0f32; 2];

@@ -18,6 +18,7 @@ use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::rollout::sample_encounter;
 use colav_baselines::trajectory::Phase;
 use colav_env::config::EnvConfig;
+use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::evaluation::Situation;
 use colav_env::geometry::wrap_angle;
@@ -32,7 +33,7 @@ fn run(
 ) {
     let cfg = EnvConfig::default();
     let enc = sample_encounter(&cfg, sampler, seed);
-    let mut ep = Episode::new(&cfg, &enc.spec, enc.rng).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&enc.spec, &cfg).unwrap(), enc.rng);
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut action = [0f32; 2];
     while !ep.is_done() {

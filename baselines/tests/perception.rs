@@ -8,6 +8,7 @@ use colav_baselines::mode::{CaaParams, Mode};
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::thesis_scenarios;
 use colav_env::config::EnvConfig;
+use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 
@@ -22,7 +23,7 @@ fn last_perception_holds_the_delta_tuned_cone_the_policy_used() {
     let params = CaaParams::from_table(&spec.policy).unwrap();
     assert!(params.delta.is_some());
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     assert_eq!(
         policy.last_perception().count,

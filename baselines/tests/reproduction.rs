@@ -6,6 +6,7 @@ use colav_baselines::colregs::{Action, Rule};
 use colav_baselines::mode::{CaaParams, Mode};
 use colav_baselines::reproduction::{run, thesis_scenarios, ReproResult};
 use colav_env::config::EnvConfig;
+use colav_env::scenario::Scenario;
 use colav_env::episode::Collision;
 use colav_env::math;
 
@@ -143,7 +144,7 @@ fn stand_on_escalation(t_crit: f64) -> (f64, f64, f64, f64) {
     let cfg = spec.config(&EnvConfig::default()).unwrap();
     let mut params = CaaParams::from_table(&spec.policy).unwrap();
     params.stand_on_critical_time = t_crit;
-    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), colav_env::episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
     let mut at_escalation = None;

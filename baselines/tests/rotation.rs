@@ -12,7 +12,7 @@ use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::math;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 
 /// The chapter-9 head-on experiment with its path at `heading_deg` from north.
 fn head_on_at(heading_deg: f64) -> ScenarioSpec {
@@ -60,7 +60,7 @@ struct Outcome {
 
 fn run(spec: &ScenarioSpec) -> Outcome {
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, spec, episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy =
         CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];

@@ -39,10 +39,11 @@ criterion_main!(benches);
 fn agent_step(c: &mut Criterion) {
     use colav_env::config::EnvConfig;
     use colav_env::episode::{observation_dim, Episode};
-    use colav_env::scenario::ScenarioSpec;
+    use colav_env::scenario::{Scenario, ScenarioSpec};
     let cfg = EnvConfig::default();
     let spec = ScenarioSpec::benchmark_traffic();
-    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let scenario = Scenario::new(&spec, &cfg).unwrap();
+    let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
     let mut obs = vec![0f32; observation_dim(&cfg)];
     let mut k = 0u32;
     c.bench_function("agent_step_formation_4_obstacles", |b| {
@@ -50,8 +51,7 @@ fn agent_step(c: &mut Criterion) {
             k = k.wrapping_add(1);
             if ep.is_done() || k % 2000 == 0 {
                 // Keep every timed step a live one (a finished episode returns at once).
-                ep.reset(&cfg, &spec, colav_env::episode_rng(0, 0, k as u64))
-                    .unwrap();
+                ep.reset(&cfg, &scenario, colav_env::episode_rng(0, 0, k as u64));
             }
             let a = [((k / 30) % 3) as f32 * 0.3 - 0.3, 0.0];
             ep.step(&cfg, black_box(&a));
@@ -109,15 +109,15 @@ fn reactive_traffic(c: &mut Criterion) {
         ("colregs", Behaviour::Colregs),
     ] {
         let spec = four_encounters(behaviour);
-        let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+        let scenario = Scenario::new(&spec, &cfg).unwrap();
+    let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
         let mut obs = vec![0f32; observation_dim(&cfg)];
         let mut k = 0u32;
         group.bench_function(name, |b| {
             b.iter(|| {
                 k = k.wrapping_add(1);
                 if ep.is_done() || k % 200 == 0 {
-                    ep.reset(&cfg, &spec, colav_env::episode_rng(0, 0, 0))
-                        .unwrap();
+                    ep.reset(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
                 }
                 ep.step(&cfg, black_box(&[0.0, 0.0]));
                 ep.observe(&cfg, &mut obs);

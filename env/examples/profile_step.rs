@@ -4,7 +4,7 @@
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::{observation_dim, Episode};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 
 fn main() {
     let steps: usize = std::env::args()
@@ -13,13 +13,13 @@ fn main() {
         .unwrap_or(200_000);
     let cfg = EnvConfig::default();
     let spec = ScenarioSpec::benchmark_traffic();
-    let mut ep = Episode::new(&cfg, &spec, colav_env::episode_rng(0, 0, 0)).unwrap();
+    let scenario = Scenario::new(&spec, &cfg).unwrap();
+    let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
     let mut obs = vec![0f32; observation_dim(&cfg)];
     let t0 = std::time::Instant::now();
     for k in 0..steps {
         if ep.is_done() || k % 2000 == 0 {
-            ep.reset(&cfg, &spec, colav_env::episode_rng(0, 0, k as u64))
-                .unwrap();
+            ep.reset(&cfg, &scenario, colav_env::episode_rng(0, 0, k as u64));
         }
         let a = [((k / 30) % 3) as f32 * 0.3 - 0.3, 0.0];
         ep.step(&cfg, &a);

@@ -3,7 +3,7 @@
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{Collision, Episode};
 use colav_env::episode_rng;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 
 /// Hull parameters inside every per-field range for which forward Euler diverges at the
 /// default dt: a 10 kg hull with the Appendix A damping.
@@ -56,7 +56,7 @@ fn a_diverging_episode_ends_as_numerical_with_finite_outputs() {
             ..featherweight()
         };
         let spec = ScenarioSpec::default();
-        let mut ep = Episode::new(&cfg, &spec, episode_rng(1, 0, 0)).unwrap();
+        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
         let mut obs = vec![0f32; colav_env::episode::observation_dim(&cfg)];
         let mut steps = 0;
         while !ep.is_done() && steps < 1000 {

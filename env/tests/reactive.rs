@@ -6,7 +6,7 @@ use colav_env::episode::{Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::traffic::{ComplianceKind, Mode};
 
 /// A formation going north at 5 m/s on a straight path, and one obstacle coming from the
@@ -38,7 +38,7 @@ behaviour = "{behaviour}"
 fn run(text: &str) -> (Episode, Vec<(f64, f64, f64)>) {
     let spec = ScenarioSpec::from_toml_str(text, "test.toml").unwrap();
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &spec, episode_rng(1, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
     let mut track = Vec::new();
     while !ep.is_done() {
         ep.step_observed(&cfg, &[0.0, 0.0], |e| {
@@ -120,7 +120,7 @@ fn reactive_episodes_are_repeatable_and_the_sampler_marks_its_targets() {
             }
         }
         let go = || {
-            let mut ep = Episode::new(&cfg, &spec, episode_rng(5, k, 0)).unwrap();
+            let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(5, k, 0));
             for _ in 0..200 {
                 ep.step(&cfg, &[0.3, -0.2]);
             }
@@ -144,7 +144,7 @@ fn the_targets_modes_are_exposed() {
     let text = crossing("colregs", "");
     let spec = ScenarioSpec::from_toml_str(&text, "t.toml").unwrap();
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &spec, episode_rng(1, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
     let mut saw = false;
     for _ in 0..200 {
         ep.step(&cfg, &[0.0, 0.0]);
@@ -161,7 +161,7 @@ fn error_of(text: &str) -> String {
                 Ok(c) => c,
                 Err(e) => return e.to_string(),
             };
-            Episode::new(&cfg, &spec, episode_rng(1, 0, 0))
+            Scenario::new(&spec, &cfg).map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
                 .expect_err("an error")
                 .to_string()
         }

@@ -176,7 +176,7 @@ impl NativeRun {
         let params = CaaParams::from_table(&spec.policy)
             .map_err(|e| Error::config(format!("{file}: {e}")))?;
         let (episode, policy) = guard("NativeRun()", || {
-            let ep = Episode::new(&cfg, &spec, colav_env::episode_rng(seed, 0, 0))?;
+            let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg)?, colav_env::episode_rng(seed, 0, 0));
             let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
             Ok::<_, colav_env::ConfigError>((ep, policy))
         })?

@@ -289,7 +289,7 @@ impl VecEnv {
                         .iter()
                         .max_by_key(|s| s.path.waypoints.len())
                         .unwrap_or(&scenario);
-                    let mut episode = Episode::new(&cfg, widest, rng.clone())?;
+                    let mut episode = Episode::new(&cfg, &Scenario::new(widest, &cfg)?, rng.clone());
                     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
                     episode.reset(&cfg, &scenario, rng)?;
                     policy.reset(&cfg, &episode);

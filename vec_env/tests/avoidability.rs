@@ -7,6 +7,7 @@ use colav_baselines::mode::CaaParams;
 use colav_baselines::reproduction::thesis_scenarios;
 use colav_baselines::rollout::sample_encounter;
 use colav_env::config::EnvConfig;
+use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::scenario::sampler::SamplerParams;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError};
@@ -43,7 +44,7 @@ fn the_encounter_of_a_seed_is_its_first_episode() {
         assert_eq!(params, CaaParams::default());
         // The same episode as env 0 reset with the seed.
         e.reset(None, Some(&[seed, 1, 2]), None).unwrap();
-        let ep = Episode::new(e.config(), &spec, rng).unwrap();
+        let ep = Episode::new(e.config(), &Scenario::new(&spec, e.config()).unwrap(), rng);
         // (The unused obstacle slots of a reused episode keep stale values: compare what
         // is in use.)
         let view = |ep: &Episode| {

@@ -21,7 +21,7 @@ use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{episode_rng, EpisodeRng};
 use colav_vec_env::stats::{self, STAT_NAMES};
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError, STATS_LEN};
@@ -231,7 +231,7 @@ impl Single {
         let cfg = cfg();
         let mut spec = ScenarioSpec::default();
         let (rng, params, kind) = draw(&cfg, &source, seed, 0, &mut spec);
-        let ep = Episode::new(&cfg, &spec, rng).unwrap();
+        let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
         let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
         Self {
             cfg,

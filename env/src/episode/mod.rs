@@ -26,11 +26,13 @@
 
 pub mod action;
 pub mod monitor;
+pub mod obstacle_set;
 pub mod observation;
 pub mod reward;
 
 pub use action::{action_dim, scale_centered, unscale_centered};
 pub use monitor::{segment_distance, Collision, CollisionKind, EpisodeMetrics};
+pub use obstacle_set::ObstacleSet;
 pub use observation::{
     observation_dim, observation_layout, ObsEntry, ObsField, ObsGroup, OBS_HEADER, OBS_PER_OBSTACLE,
 };
@@ -38,9 +40,8 @@ pub use observation::{
 use rand::Rng;
 
 use crate::config::EnvConfig;
-use crate::error::{ConfigError, Result};
 use crate::evaluation::{EncounterEvaluator, Situation};
-use crate::geometry::{self, angle_of, rotate, wrap_angle, Vec2};
+use crate::geometry::{self, angle_of, Vec2};
 use crate::guidance::nsb::{formation_commands, SurgeHeading, VesselMotion};
 use crate::guidance::path::{
     along_speed, los_course, path_errors, theta_dot, PathPoint, ReferencePath, WaypointRoute,
@@ -48,7 +49,7 @@ use crate::guidance::path::{
 use crate::model::obstacle::{Behaviour, ObstacleState};
 use crate::model::vessel::VesselState;
 use crate::plant::Usv;
-use crate::scenario::ScenarioSpec;
+use crate::scenario::Scenario;
 use crate::traffic::{TargetHelm, VesselView};
 use crate::EpisodeRng;
 use action::Decoded;
@@ -113,13 +114,8 @@ pub struct GuidanceView {
 pub struct Episode {
     num_vessels: usize,
     usvs: [Usv; MAX_VESSELS],
-    obstacles: [ObstacleState; MAX_OBSTACLES],
-    num_obstacles: usize,
-    /// The ship handling and watch officer of each reactive obstacle (behaviour
-    /// `colregs`; unused for the others).
-    helms: [TargetHelm; MAX_OBSTACLES],
-    /// Number of reactive obstacles.
-    num_reactive: usize,
+    /// The obstacles, with the ship handling and watch officer of each reactive one.
+    obstacles: ObstacleSet,
     situations: [Situation; MAX_OBSTACLES],
     evaluators: [EncounterEvaluator; MAX_EVALUATED],
     /// Evaluator slot of each obstacle (`u8::MAX`: not evaluated).
@@ -148,20 +144,16 @@ pub struct Episode {
 }
 
 impl Episode {
-    /// A new episode of `spec` under `cfg`, with its own RNG.
-    pub fn new(cfg: &EnvConfig, spec: &ScenarioSpec, rng: EpisodeRng) -> Result<Self> {
-        let waypoints = spec.waypoints_ned();
-        let route = WaypointRoute::new(waypoints)?;
+    /// A new episode of `scenario` under `cfg` (the config it was validated under), with
+    /// its own RNG.
+    pub fn new(cfg: &EnvConfig, scenario: &Scenario, rng: EpisodeRng) -> Self {
+        let route = WaypointRoute::from_validated(scenario.waypoints().clone());
         let path = route.initial_path();
-        let blank = ObstacleState::new(Vec2::zeros(), 0.0, 0.0, 1.0, Default::default());
         let usv = Usv::trimmed(&cfg.usv, VesselState::default());
         let mut ep = Self {
-            num_vessels: spec.num_vessels,
+            num_vessels: scenario.num_vessels(),
             usvs: [usv; MAX_VESSELS],
-            obstacles: [blank; MAX_OBSTACLES],
-            num_obstacles: 0,
-            helms: [TargetHelm::blank(); MAX_OBSTACLES],
-            num_reactive: 0,
+            obstacles: ObstacleSet::default(),
             situations: [Situation::None; MAX_OBSTACLES],
             evaluators: [EncounterEvaluator::IDLE; MAX_EVALUATED],
             evaluator_of: [u8::MAX; MAX_OBSTACLES],
@@ -169,8 +161,8 @@ impl Episode {
             route_length: 0.0,
             path,
             theta: 0.0,
-            u_d: spec.path.speed,
-            duration: spec.duration,
+            u_d: scenario.desired_speed(),
+            duration: scenario.duration(),
             t: 0.0,
             steps: 0,
             max_steps: 1,
@@ -188,50 +180,32 @@ impl Episode {
             formation_gamma: 0.0,
         };
         let rng = ep.rng.clone();
-        ep.reset(cfg, spec, rng)?;
-        Ok(ep)
+        ep.reset(cfg, scenario, rng);
+        ep
     }
 
-    /// Starts `spec` over with the RNG `rng` (from [`crate::episode_rng`]). Allocates
-    /// nothing when the route has no more waypoints than before. On error (an invalid
-    /// scenario, or one whose vessel count differs from `cfg.num_vessels`) the episode is
-    /// unchanged.
-    pub fn reset(&mut self, cfg: &EnvConfig, spec: &ScenarioSpec, rng: EpisodeRng) -> Result<()> {
-        spec.validate()?;
-        if spec.num_vessels != cfg.num_vessels {
-            return Err(ConfigError::Inconsistent {
-                fields: "num_vessels".into(),
-                reason: format!(
-                    "the scenario has {} vessels but the config {}",
-                    spec.num_vessels, cfg.num_vessels
-                ),
-            });
-        }
-        // Validate the waypoints and the start before touching anything, so an error
-        // changes nothing.
-        let w = &spec.path.waypoints;
-        let wp = |i: usize| Vec2::new(w[i][0], w[i][1]);
-        WaypointRoute::validate_waypoints_with(w.len(), wp)?;
-        let (starts, gamma0) = start_positions(cfg, spec);
-        check_clear_start(cfg, spec, &starts)?;
-        let helms = target_helms(cfg, spec)?;
-        self.route.assign_from(w.len(), wp)?;
-        self.route_length = (1..w.len()).map(|i| (wp(i) - wp(i - 1)).norm()).sum();
+    /// Starts `scenario` (validated under `cfg`) over with the RNG `rng` (from
+    /// [`crate::episode_rng`]). Cannot fail: every check was made when the [`Scenario`]
+    /// was built. Allocates nothing when the scenario's waypoints are shared, or owned
+    /// and no more than the route's buffer holds.
+    pub fn reset(&mut self, cfg: &EnvConfig, scenario: &Scenario, rng: EpisodeRng) {
+        self.route.assign_validated(scenario.waypoints());
+        self.route_length = scenario.route_length();
         self.path = self.route.initial_path();
         self.theta = 0.0;
-        self.num_vessels = spec.num_vessels;
-        self.u_d = spec.path.speed;
-        self.duration = spec.duration;
+        self.num_vessels = scenario.num_vessels();
+        self.u_d = scenario.desired_speed();
+        self.duration = scenario.duration();
         self.t = 0.0;
         self.steps = 0;
-        self.max_steps = max_physics_steps(spec.duration, cfg.dt);
+        self.max_steps = max_physics_steps(self.duration, cfg.dt);
         self.rng = rng;
         self.terminated = false;
         self.truncated = false;
         self.metrics = EpisodeMetrics::default();
 
-        let psi = wrap_angle(gamma0 + spec.start.heading_deg.to_radians());
-        for (usv, p) in self.usvs.iter_mut().zip(starts) {
+        let psi = scenario.start_heading();
+        for (usv, p) in self.usvs.iter_mut().zip(scenario.start_positions()) {
             let state = VesselState {
                 x: p.x,
                 y: p.y,
@@ -242,28 +216,19 @@ impl Episode {
             };
             *usv = Usv::trimmed(&cfg.usv, state);
         }
-        self.num_obstacles = spec.obstacles.len();
-        for (slot, o) in self.obstacles.iter_mut().zip(&spec.obstacles) {
-            *slot = ObstacleState::new(
-                Vec2::new(o.position[0], o.position[1]),
-                o.course_deg.to_radians(),
-                o.speed,
-                o.radius,
-                o.behaviour,
-            );
+        self.obstacles = *scenario.obstacles();
+        for o in self.obstacles.states_mut() {
             // Desynchronise the manoeuvre clocks of random obstacles, reproducibly.
-            slot.next_maneuver = self.rng.random::<f64>() * cfg.obstacle.maneuver_period;
+            o.next_maneuver = self.rng.random::<f64>() * cfg.obstacle.maneuver_period;
         }
-        (self.helms, self.num_reactive) = helms;
         self.situations = [Situation::None; MAX_OBSTACLES];
         self.evaluators = [EncounterEvaluator::IDLE; MAX_EVALUATED];
         self.evaluator_of = [u8::MAX; MAX_OBSTACLES];
-        self.formation_gamma = gamma0;
+        self.formation_gamma = scenario.first_leg_angle();
         self.refresh_view(cfg);
         self.prev_course = self.barycenter_course();
         let measured = self.monitor(cfg, 0.0);
         self.check_end(measured.finished);
-        Ok(())
     }
 
     /// One agent step: `cfg.substeps()` physics steps with `action` (length
@@ -333,13 +298,13 @@ impl Episode {
             along += along_speed(vel, pp.gamma);
         }
         along /= self.num_vessels as f64;
-        if self.num_reactive > 0 {
+        if self.obstacles.num_reactive() > 0 {
             self.step_targets(cfg, &p_b, dt);
         }
         for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
             usv.step(&cfg.usv, cmd, dt);
         }
-        for o in &mut self.obstacles[..self.num_obstacles] {
+        for o in self.obstacles.states_mut() {
             o.step(&cfg.obstacle, &mut self.rng, dt);
         }
         self.theta += dt * theta_dot(along, err.x, cfg.k_theta);
@@ -369,21 +334,29 @@ impl Episode {
     /// target only follows its held command, so the views are built only in a step where
     /// some target decides. They live on the stack: no allocation, no random number.
     fn step_targets(&mut self, cfg: &EnvConfig, p_b: &Vec2, dt: f64) {
-        let n = self.num_obstacles;
+        let n = self.obstacles.len();
         let reactive = |o: &ObstacleState| o.behaviour == Behaviour::Colregs;
-        let due = self.obstacles[..n]
-            .iter()
-            .zip(&self.helms)
-            .any(|(o, h)| reactive(o) && h.controller.decision_due());
+        let due = (0..n).any(|j| {
+            self.obstacles
+                .helm(j)
+                .is_some_and(|h| h.controller.decision_due())
+        });
+        let own_velocity = if due {
+            self.barycenter_velocity()
+        } else {
+            Vec2::zeros()
+        };
+        let own_radius = if due { self.system_radius(cfg) } else { 0.0 };
+        let (obstacles, helms) = self.obstacles.split_mut();
         let mut views = [VesselView {
             position: *p_b,
             velocity: Vec2::zeros(),
             radius: 0.0,
         }; MAX_OBSTACLES + 1];
         if due {
-            views[0].velocity = self.barycenter_velocity();
-            views[0].radius = self.system_radius(cfg);
-            for (v, o) in views[1..].iter_mut().zip(&self.obstacles[..n]) {
+            views[0].velocity = own_velocity;
+            views[0].radius = own_radius;
+            for (v, o) in views[1..].iter_mut().zip(obstacles.iter()) {
                 *v = VesselView {
                     position: o.position(),
                     velocity: o.velocity(),
@@ -392,15 +365,15 @@ impl Episode {
             }
         }
         for j in 0..n {
-            if !reactive(&self.obstacles[j]) {
+            if !reactive(&obstacles[j]) {
                 continue;
             }
             // Obstacle j's view out, the last one in its place: its others are views[..n]
             // (read only when it decides).
             views.swap(j + 1, n);
-            let mut ship = self.obstacles[j].ship();
-            self.helms[j].step(&mut ship, &cfg.traffic, &views[..n], dt);
-            self.obstacles[j].follow_ship(&ship, dt);
+            let mut ship = obstacles[j].ship();
+            helms[j].step(&mut ship, &cfg.traffic, &views[..n], dt);
+            obstacles[j].follow_ship(&ship, dt);
             views.swap(j + 1, n);
         }
     }
@@ -433,7 +406,9 @@ impl Episode {
                 && u.jets.rpm.is_finite()
                 && u.jets.nozzle.is_finite()
         });
-        let obstacles = self.obstacles[..self.num_obstacles]
+        let obstacles = self
+            .obstacles
+            .states()
             .iter()
             .all(|o| o.x.abs() <= l.position && o.y.abs() <= l.position && o.u.abs() <= l.speed);
         vessels && obstacles && self.theta.is_finite()
@@ -466,13 +441,16 @@ impl Episode {
     }
     /// The obstacles of the scenario.
     pub fn obstacles(&self) -> &[ObstacleState] {
-        &self.obstacles[..self.num_obstacles]
+        self.obstacles.states()
+    }
+    /// The obstacles with the helms of the reactive ones.
+    pub fn obstacle_set(&self) -> &ObstacleSet {
+        &self.obstacles
     }
     /// The helm (ship handling and COLREGs logic) of obstacle `i` if it is a reactive
     /// target (behaviour `colregs`).
     pub fn target_helm(&self, i: usize) -> Option<&TargetHelm> {
-        (i < self.num_obstacles && self.obstacles[i].behaviour == Behaviour::Colregs)
-            .then(|| &self.helms[i])
+        self.obstacles.helm(i)
     }
     /// Barycenter position p_b \[m\] (6.24); the vessel itself for one vessel.
     pub fn barycenter(&self) -> Vec2 {
@@ -576,7 +554,8 @@ impl Episode {
     pub fn is_done(&self) -> bool {
         self.terminated || self.truncated
     }
-    /// Heap bytes owned by the episode (the route's waypoints).
+    /// Heap bytes owned by the episode alone (the route's waypoints when owned; a shared
+    /// list is counted by the scenario that holds it).
     pub fn heap_bytes(&self) -> usize {
         self.route.heap_bytes()
     }
@@ -587,84 +566,4 @@ impl Episode {
 /// rounding (3000 s at 0.1 s) gives exactly that many steps.
 fn max_physics_steps(duration: f64, dt: f64) -> u64 {
     ((duration / dt) * (1.0 - 1e-9)).ceil().max(1.0) as u64
-}
-
-/// Initial vessel positions of `spec` under `cfg` (barycenter on the first waypoint moved
-/// by `spec.start`, vessels in their formation slots) and the first leg's angle.
-fn start_positions(cfg: &EnvConfig, spec: &ScenarioSpec) -> ([Vec2; MAX_VESSELS], f64) {
-    let w = &spec.path.waypoints;
-    let wp = |i: usize| Vec2::new(w[i][0], w[i][1]);
-    let gamma0 = angle_of(&(wp(1) - wp(0)));
-    let s = &spec.start;
-    let p_b = wp(0) + rotate(gamma0, &Vec2::new(s.along_track, s.cross_track));
-    let slot = cfg.nsb.sigma_fd_p + Vec2::new(s.formation_error[0], s.formation_error[1]);
-    let offset = rotate(gamma0, &slot);
-    let mut out = [p_b; MAX_VESSELS];
-    if spec.num_vessels == 2 {
-        out[0] = p_b + offset;
-        out[1] = p_b - offset;
-    }
-    (out, gamma0)
-}
-
-/// The helms of the reactive obstacles of `spec` under `cfg` and their number, checked
-/// before the episode is touched ([`crate::scenario::ObstacleSpec::target_helm`]: errors name the obstacle).
-fn target_helms(
-    cfg: &EnvConfig,
-    spec: &ScenarioSpec,
-) -> Result<([TargetHelm; MAX_OBSTACLES], usize)> {
-    let mut helms = [TargetHelm::blank(); MAX_OBSTACLES];
-    let mut n = 0;
-    for (i, (slot, o)) in helms.iter_mut().zip(&spec.obstacles).enumerate() {
-        if let Some(h) = o.target_helm(i, cfg)? {
-            *slot = h;
-            n += 1;
-        }
-    }
-    Ok((helms, n))
-}
-
-/// Refuses a start that is already an obstacle collision (the episode would end before it
-/// began): an obstacle overlapping a hull or the sweep span, by the same tests as the
-/// collision check of every step. (Overlapping hulls are left to that check, an
-/// inter-vessel collision on the first step.) Allocates only on error.
-fn check_clear_start(
-    cfg: &EnvConfig,
-    spec: &ScenarioSpec,
-    starts: &[Vec2; MAX_VESSELS],
-) -> Result<()> {
-    let n = spec.num_vessels;
-    for (j, o) in spec.obstacles.iter().enumerate() {
-        let p_o = Vec2::new(o.position[0], o.position[1]);
-        for (i, p) in starts[..n].iter().enumerate() {
-            let d = (p_o - p).norm() - o.radius - cfg.vessel_radius;
-            if d < 0.0 {
-                return Err(ConfigError::Inconsistent {
-                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
-                    reason: format!(
-                        "obstacle {j} overlaps vessel {i} at t = 0 (surface distance {d} m; \
-                         expected obstacle radius + vessel_radius = {} m clear of the hull \
-                         centre at [{}, {}])",
-                        o.radius + cfg.vessel_radius,
-                        p.x,
-                        p.y
-                    ),
-                });
-            }
-        }
-        if n == 2 {
-            let d = segment_distance(&p_o, &starts[0], &starts[1]) - o.radius;
-            if d < 0.0 {
-                return Err(ConfigError::Inconsistent {
-                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
-                    reason: format!(
-                        "obstacle {j} overlaps the sweep between the vessels at t = 0 \
-                         (distance {d} m; expected the obstacle radius {} m clear of it)",
-                        o.radius
-                    ),
-                });
-            }
-        }
-    }
-    Ok(())
 }

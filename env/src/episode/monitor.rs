@@ -256,8 +256,8 @@ impl Episode {
         self.prev_course = course;
         let mut port_turn = false;
         let mut surface = [[0.0; MAX_VESSELS]; MAX_OBSTACLES];
-        for (j, row) in surface.iter_mut().enumerate().take(self.num_obstacles) {
-            let o = &self.obstacles[j];
+        for (j, row) in surface.iter_mut().enumerate().take(self.obstacles.len()) {
+            let o = &self.obstacles.states()[j];
             let p_o = o.position();
             let d_b = (p_o - p_b).norm();
             m.min_barycenter_obstacle = m.min_barycenter_obstacle.min(d_b);
@@ -336,7 +336,7 @@ impl Episode {
             cross_track: cross,
             formation,
             surface,
-            num_obstacles: self.num_obstacles,
+            num_obstacles: self.obstacles.len(),
             num_vessels: self.num_vessels,
             sweep_violation,
             port_turn,
@@ -363,7 +363,7 @@ impl Episode {
     /// first [`MAX_EVALUATED`] that did).
     pub fn verdicts(&self, cfg: &EnvConfig) -> impl Iterator<Item = Option<Verdict>> + '_ {
         let params = cfg.evaluator;
-        self.evaluator_of[..self.num_obstacles]
+        self.evaluator_of[..self.obstacles.len()]
             .iter()
             .map(move |&k| {
                 self.evaluators
@@ -385,7 +385,7 @@ impl Episode {
     }
     /// The situation the independent classifier froze for each obstacle (E16).
     pub fn situations(&self) -> &[Situation] {
-        &self.situations[..self.num_obstacles]
+        &self.situations[..self.obstacles.len()]
     }
 }
 

@@ -389,7 +389,7 @@ impl Episode {
             .take(nearest.min(cfg.observed_obstacles))
             .enumerate()
         {
-            let o = &self.obstacles[j];
+            let o = &self.obstacles.states()[j];
             let rel_p = o.position() - p_b;
             let rel_v = o.velocity() - v_b;
             let rp = rotate_into(gamma, &rel_p);
@@ -420,9 +420,9 @@ impl Episode {
     /// circle (nearest first) in `order`; returns how many there are. No allocation.
     pub fn nearest_obstacles(&self, r_sys: f64, order: &mut [usize; MAX_OBSTACLES]) -> usize {
         let p_b = self.barycenter();
-        let n = self.num_obstacles;
+        let n = self.obstacles.len();
         let dist = |j: usize| {
-            let o = &self.obstacles[j];
+            let o = &self.obstacles.states()[j];
             (o.position() - p_b).norm() - o.radius - r_sys
         };
         for (j, slot) in order.iter_mut().enumerate().take(n) {

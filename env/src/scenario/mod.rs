@@ -1,7 +1,10 @@
-//! Scenarios: the serde types of a hand-written scenario file (`spec`) and the seeded
-//! encounter sampler (`sampler`), SPEC 7.5.
+//! Scenarios: the serde types of a hand-written scenario file (`spec`), their validated
+//! form under a config that episodes start from (`validated`: [`Scenario`]) and the
+//! seeded encounter sampler (`sampler`), SPEC 7.5.
 
 pub mod sampler;
 pub mod spec;
+pub mod validated;
 
 pub use spec::{ObstacleSpec, PathSpec, ScenarioSpec, StartSpec};
+pub use validated::Scenario;

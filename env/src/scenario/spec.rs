@@ -16,7 +16,10 @@
 //! ```
 //!
 //! Optional extras: `name`, `description`, and a `[start]` table perturbing the initial
-//! state (see [`StartSpec`]). Unknown fields are errors, and so is a point (waypoint,
+//! state (see [`StartSpec`]). A `[policy]` table (the reference policy's tuning) belongs
+//! to the policy, not to the environment: this reader refuses it, and the reader of
+//! colav-baselines (`colav_baselines::scenario_file::ScenarioFile`) takes a file with
+//! one. Unknown fields are errors, and so is a point (waypoint,
 //! obstacle position) with other than two numbers. An obstacle without `behaviour` is
 //! `static` when its speed is 0 and `constant_velocity` when it moves; an explicit
 //! `static` with a speed above 0 is an error. `num_vessels` belongs at the top level: a
@@ -322,10 +325,15 @@ pub struct ScenarioSpec {
     /// Overrides of `EnvConfig` fields by name.
     #[serde(default)]
     pub config: toml::Table,
-    /// Options of the reference policy (interpreted by colav-baselines, not by the env).
-    #[serde(default)]
-    pub policy: toml::Table,
 }
+
+/// Top-level tables of a scenario file that belong to another reader, and that reader:
+/// [`ScenarioSpec::from_toml_str`] refuses them with an error naming both.
+pub const FOREIGN_TABLES: [(&str, &str); 1] = [(
+    "policy",
+    "the reference policy's reader (colav_baselines::scenario_file::ScenarioFile, used by \
+     `colavgym run`, `reproduce` and the fixed scenarios of the vectorised env)",
+)];
 
 impl Default for ScenarioSpec {
     /// An empty straight-north scenario of two vessels (useful as a sampler buffer).
@@ -342,22 +350,31 @@ impl Default for ScenarioSpec {
             obstacles: Vec::new(),
             start: StartSpec::default(),
             config: toml::Table::new(),
-            policy: toml::Table::new(),
         }
     }
 }
 
 impl ScenarioSpec {
     /// Parses and validates a scenario from TOML text; `origin` (a file name) prefixes
-    /// every error.
+    /// every error. A top-level table of another reader ([`FOREIGN_TABLES`]: `[policy]`)
+    /// is an error that names it and its reader.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let spec: ScenarioSpec = toml::from_str(text).map_err(|e| ConfigError::Invalid {
-            field: origin.to_owned(),
-            message: e.to_string().trim_end().replace('\n', " | "),
-            expected: "a scenario with duration, num_vessels, [path] waypoints and speed, \
-                       optional [[obstacles]] and [config]"
-                .into(),
-        })?;
+        let table: toml::Table = toml::from_str(text).map_err(|e| syntax_error(origin, e))?;
+        refuse_foreign(&table, origin)?;
+        // Parsed again from the text, so that errors keep their line and column.
+        let spec: ScenarioSpec = toml::from_str(text).map_err(|e| syntax_error(origin, e))?;
+        spec.validate().map_err(|e| prefix(origin, ": ", e))?;
+        Ok(spec)
+    }
+
+    /// Parses and validates a scenario from a parsed TOML table (a scenario file with the
+    /// tables of other readers taken out); `origin` prefixes every error, and a foreign
+    /// table left in is refused as by [`ScenarioSpec::from_toml_str`].
+    pub fn from_toml_table(table: toml::Table, origin: &str) -> Result<Self> {
+        refuse_foreign(&table, origin)?;
+        let spec: ScenarioSpec = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e| syntax_error(origin, e))?;
         spec.validate().map_err(|e| prefix(origin, ": ", e))?;
         Ok(spec)
     }
@@ -504,6 +521,31 @@ impl ScenarioSpec {
             .map_err(|e| prefix("config", ".", e))?;
         cfg.num_vessels = self.num_vessels;
         Ok(cfg)
+    }
+}
+
+/// A TOML or schema error of the scenario text from `origin`, on one line.
+fn syntax_error(origin: &str, e: toml::de::Error) -> ConfigError {
+    ConfigError::Invalid {
+        field: origin.to_owned(),
+        message: e.to_string().trim_end().replace('\n', " | "),
+        expected: "a scenario with duration, num_vessels, [path] waypoints and speed, \
+                   optional [[obstacles]] and [config]"
+            .into(),
+    }
+}
+
+/// Refuses a top-level table of another reader ([`FOREIGN_TABLES`]).
+fn refuse_foreign(table: &toml::Table, origin: &str) -> Result<()> {
+    match FOREIGN_TABLES.iter().find(|(k, _)| table.contains_key(*k)) {
+        None => Ok(()),
+        Some((key, reader)) => Err(ConfigError::Invalid {
+            field: format!("{origin}: [{key}]"),
+            message: format!(
+                "the [{key}] table is not read by the environment's scenario reader"
+            ),
+            expected: format!("a scenario without [{key}], or {reader}"),
+        }),
     }
 }
 
@@ -654,6 +696,26 @@ dt = 0.05
         assert_eq!(cfg.dt, 0.05);
         let back = ScenarioSpec::from_toml_str(&s.to_toml_string(), "round-trip").unwrap();
         assert_eq!(back, s);
+    }
+
+    #[test]
+    fn a_policy_table_is_refused_naming_its_reader() {
+        let text = format!("{EXAMPLE}[policy]\nd_ca = 300.0\n");
+        let e = ScenarioSpec::from_toml_str(&text, "tuned.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("tuned.toml") && e.contains("[policy]") && e.contains("ScenarioFile"),
+            "{e}"
+        );
+        let mut table: toml::Table = text.parse().unwrap();
+        let e = ScenarioSpec::from_toml_table(table.clone(), "tuned.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("[policy]"), "{e}");
+        table.remove("policy");
+        let s = ScenarioSpec::from_toml_table(table, "tuned.toml").unwrap();
+        assert_eq!(s, ScenarioSpec::from_toml_str(EXAMPLE, "example.toml").unwrap());
     }
 
     #[test]

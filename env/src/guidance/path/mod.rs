@@ -11,12 +11,13 @@
 //! - [`ReferencePath`]: the current leg and the rule that changes it
 //!   ([`ReferencePath::retarget`]): small heading changes jump to a new straight, larger
 //!   ones turn on a circle of fixed radius whose target angle can be updated every step.
-//! - [`WaypointRoute`]: the waypoints (6.51) and the along-track switching rule (6.55).
+//! - [`WaypointRoute`]: the waypoints (6.51) and the along-track switching rule (6.55),
+//!   over [`Waypoints`] owned or shared between routes.
 //! - Free functions: path-following errors (6.23), lookahead (6.34), LOS course (6.33),
 //!   and the θ update law (6.29)–(6.30).
 //!
 //! One concern per module, all re-exported here: `leg` ([`Leg`], [`ReferencePath`]),
-//! `route` ([`WaypointRoute`]) and `los` (the free functions); this module holds the
+//! `route` ([`WaypointRoute`]), `waypoints` ([`Waypoints`]) and `los` (the free functions); this module holds the
 //! [`PathPoint`] and the [`PathParams`] they share.
 //!
 //! θ has the unit of arc length \[m\] on straight legs; on a circle the path advances
@@ -31,10 +32,12 @@
 mod leg;
 mod los;
 mod route;
+mod waypoints;
 
 pub use leg::{Leg, ReferencePath};
 pub use los::{along_speed, f_theta, lookahead, los_course, path_errors, theta_dot};
 pub use route::WaypointRoute;
+pub use waypoints::Waypoints;
 
 use serde::{Deserialize, Serialize};
 

@@ -5,7 +5,7 @@ use crate::error::{check_range_with, ConfigError, Result};
 use crate::geometry::{angle_of, wrap_angle, Vec2};
 use crate::math;
 
-use super::{PathParams, PathPoint, ReferencePath};
+use super::{PathParams, PathPoint, ReferencePath, Waypoints};
 
 /// Largest |coordinate| of a waypoint [m] that validation accepts (10 000 km); beyond it
 /// the f64 path arithmetic would lose centimetre resolution.
@@ -19,7 +19,7 @@ const MIN_LEG_LENGTH_M: f64 = 1.0e-3;
 /// waypoints and turns the path on inscribed circles towards the next one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WaypointRoute {
-    waypoints: Vec<Vec2>,
+    waypoints: Waypoints,
     /// Index of the next waypoint to reach, in 1..len.
     next: usize,
     /// Start of the current route leg [m]: the last waypoint reached, or the path point
@@ -31,15 +31,33 @@ pub struct WaypointRoute {
 impl WaypointRoute {
     /// A route over `waypoints` [m, NED], heading for waypoint 1; see
     /// [`WaypointRoute::validate_waypoints`] for what is accepted.
-    pub fn new(waypoints: Vec<Vec2>) -> Result<Self> {
-        Self::validate_waypoints(&waypoints)?;
-        let leg_start = waypoints[0];
+    pub fn new(waypoints: impl Into<Waypoints>) -> Result<Self> {
+        let waypoints = waypoints.into();
+        Self::validate_waypoints(waypoints.as_slice())?;
+        let leg_start = waypoints.as_slice()[0];
         Ok(Self {
             waypoints,
             next: 1,
             leg_start,
             finished: false,
         })
+    }
+
+    /// A route over waypoints already validated (those of a
+    /// [`Scenario`](crate::scenario::Scenario): at least two, see
+    /// [`WaypointRoute::validate_waypoints`]), heading for waypoint 1.
+    pub fn from_validated(waypoints: Waypoints) -> Self {
+        debug_assert!(
+            Self::validate_waypoints(waypoints.as_slice()).is_ok(),
+            "unvalidated waypoints"
+        );
+        let leg_start = waypoints.as_slice()[0];
+        Self {
+            waypoints,
+            next: 1,
+            leg_start,
+            finished: false,
+        }
     }
 
     /// Checks a waypoint list: at least 2 waypoints, every coordinate finite and within
@@ -99,16 +117,25 @@ impl WaypointRoute {
     /// [`WaypointRoute::assign`] from `n` waypoints given by `waypoint(i)`.
     pub fn assign_from(&mut self, n: usize, waypoint: impl Fn(usize) -> Vec2) -> Result<()> {
         Self::validate_waypoints_with(n, &waypoint)?;
-        self.waypoints.clear();
-        self.waypoints.extend((0..n).map(waypoint));
+        self.waypoints.assign_from(n, waypoint);
         self.reset();
         Ok(())
     }
 
-    /// Makes this route a copy of `other` (waypoints and progress), reusing the allocation.
+    /// Replaces the waypoints by already validated ones (those of a
+    /// [`Scenario`](crate::scenario::Scenario)) and starts over: a shared list is shared,
+    /// an owned one copied into this route's buffer ([`Waypoints::assign`]). At least two
+    /// waypoints are required (validation guarantees it).
+    pub fn assign_validated(&mut self, waypoints: &Waypoints) {
+        debug_assert!(waypoints.len() >= 2, "a route needs at least two waypoints");
+        self.waypoints.assign(waypoints);
+        self.reset();
+    }
+
+    /// Makes this route a copy of `other` (waypoints and progress), reusing the allocation
+    /// (sharing a shared list).
     pub fn copy_from(&mut self, other: &WaypointRoute) {
-        self.waypoints.clear();
-        self.waypoints.extend_from_slice(&other.waypoints);
+        self.waypoints.assign(&other.waypoints);
         self.next = other.next;
         self.leg_start = other.leg_start;
         self.finished = other.finished;
@@ -117,24 +144,31 @@ impl WaypointRoute {
     /// Starts the route over again from waypoint 0 (the waypoints are kept; no allocation).
     pub fn reset(&mut self) {
         self.next = 1;
-        self.leg_start = self.waypoints[0];
+        self.leg_start = self.waypoints.as_slice()[0];
         self.finished = false;
     }
 
     /// The initial reference path: the straight (6.52) from waypoint 0 towards waypoint 1,
     /// with θ = 0 at waypoint 0 (E2: the angle is atan2(Δeast, Δnorth)).
     pub fn initial_path(&self) -> ReferencePath {
-        let (w0, w1) = (self.waypoints[0], self.waypoints[1]);
+        let w = self.waypoints.as_slice();
+        let (w0, w1) = (w[0], w[1]);
         ReferencePath::new_straight(w0, angle_of(&(w1 - w0)), 0.0)
     }
 
-    /// Heap bytes of the waypoint buffer.
+    /// Heap bytes of the waypoint buffer this route owns alone (0 for a shared list:
+    /// [`Waypoints::heap_bytes`]).
     pub fn heap_bytes(&self) -> usize {
-        self.waypoints.capacity() * std::mem::size_of::<Vec2>()
+        self.waypoints.heap_bytes()
     }
 
     /// The waypoints \[m\], NED.
     pub fn waypoints(&self) -> &[Vec2] {
+        self.waypoints.as_slice()
+    }
+
+    /// The waypoints as held: owned or shared.
+    pub fn waypoint_list(&self) -> &Waypoints {
         &self.waypoints
     }
 
@@ -147,7 +181,7 @@ impl WaypointRoute {
     /// The next waypoint to reach \[m\].
     #[inline]
     pub fn next_waypoint(&self) -> Vec2 {
-        self.waypoints[self.next]
+        self.waypoints.as_slice()[self.next]
     }
 
     /// Start of the current route leg \[m\] (see [`WaypointRoute::rejoin`]).
@@ -185,11 +219,12 @@ impl WaypointRoute {
     /// leg would switch at the leg's start, and on a there-and-back route finish the route
     /// on the first step.
     pub fn switch_distance(&self, params: &PathParams) -> f64 {
-        if self.next + 1 >= self.waypoints.len() {
+        let wps = self.waypoints.as_slice();
+        if self.next + 1 >= wps.len() {
             return params.r_switch.unwrap_or(0.0);
         }
-        let w = self.waypoints[self.next];
-        let after = self.waypoints[self.next + 1];
+        let w = wps[self.next];
+        let after = wps[self.next + 1];
         let cap = 0.5 * (w - self.leg_start).norm().min((after - w).norm());
         if let Some(r_switch) = params.r_switch {
             return r_switch.min(cap);
@@ -236,7 +271,7 @@ impl WaypointRoute {
             if remaining > self.switch_distance(params) {
                 break;
             }
-            self.leg_start = self.waypoints[self.next];
+            self.leg_start = self.waypoints.as_slice()[self.next];
             self.next += 1;
             path.retarget(theta, angle_of(&(self.next_waypoint() - here.p)), params);
             here = path.point(theta);

@@ -1,5 +1,5 @@
 //! Seeded encounter sampler (SPEC 7.5): one random COLREGs encounter per episode, written
-//! into a reused [`ScenarioSpec`] without allocating, so the vectorised environment can
+//! into a reused [`Scenario`] without allocating, so the vectorised environment can
 //! reset episodes inside its step loop. This module draws the kind and the path and fills
 //! the scenario; one concern per submodule:
 //!
@@ -82,9 +82,12 @@ use std::f64::consts::{PI, TAU};
 
 use rand::Rng;
 
-use super::spec::{ScenarioSpec, StartSpec};
+use super::spec::{ObstacleSpec, PathSpec, ScenarioSpec, StartSpec};
+use super::Scenario;
+use crate::config::EnvConfig;
+use crate::error::Result;
 use crate::evaluation::Situation;
-use crate::geometry::{unit, wrap_angle};
+use crate::geometry::{unit, wrap_angle, Vec2};
 
 pub mod kind;
 pub mod params;
@@ -106,16 +109,16 @@ pub const FORMATION_CLEARANCE: f64 = 25.0;
 /// start \[m\].
 pub const MIN_OBSTACLE_GAP: f64 = 10.0;
 
+/// Longest [`EncounterKind::name`] in bytes (`crossing_give_way`), reserved once in
+/// the name of a [`Scenario`] buffer.
+const MAX_NAME_LEN: usize = 17;
+
 /// Draws of course and speed (and, in traffic, placement) per obstacle before the
 /// deterministic fallback (module docs).
 pub const MAX_TRIES: usize = 64;
 
 /// Default episode length as a multiple of the nominal path time `path_length/speed`.
 pub const DURATION_FACTOR: f64 = 1.3;
-
-/// Longest [`EncounterKind::name`] in bytes (`crossing_give_way`), reserved once in
-/// `ScenarioSpec::name`.
-const MAX_NAME_LEN: usize = 17;
 
 impl SamplerParams {
     /// Picks an index of `kinds` by `weights` (uniform if empty or not `weighted`), among
@@ -155,13 +158,9 @@ impl SamplerParams {
         last
     }
 
-    /// Samples one encounter into `out`, reusing its allocations: after the first call
-    /// on a buffer nothing allocates (the waypoints, obstacles and name are cleared and
-    /// refilled within capacity reserved once). Writes a straight two-waypoint path from
-    /// (0, 0), speed, duration, `num_vessels`, the obstacles, `name` = the kind's
-    /// [`EncounterKind::name`]; clears `description` and `config`, zeroes `start`.
-    /// Returns the kind drawn. The parameters must have passed [`Self::validate`].
-    pub fn sample_into(&self, rng: &mut impl Rng, out: &mut ScenarioSpec) -> EncounterKind {
+    /// Every draw of one encounter, in the fixed order (module doc): the kind, the path
+    /// angle, the obstacles. Allocates nothing.
+    fn draw(&self, rng: &mut impl Rng) -> Draw {
         let kind = self
             .pick(rng, |_| true, true)
             .map_or(EncounterKind::Single(Situation::Static), |i| self.kinds[i]);
@@ -171,25 +170,12 @@ impl SamplerParams {
         } else {
             wrap_angle(self.path_angle_deg.to_radians())
         };
-
-        out.name.clear();
-        out.name.reserve(MAX_NAME_LEN);
-        out.name.push_str(kind.name());
-        out.description.clear();
-        out.duration = self.duration();
-        out.num_vessels = self.num_vessels;
-        out.path.speed = self.speed;
-        out.path.waypoints.clear();
-        out.path.waypoints.reserve(2);
-        let end = unit(gamma) * self.path_length;
-        out.path.waypoints.push([0.0, 0.0]);
-        out.path.waypoints.push([end.x, end.y]);
-        out.start = StartSpec::default();
-        out.config.clear();
-        out.policy.clear();
-        out.obstacles.clear();
-        out.obstacles.reserve(self.max_obstacles.max(1));
-
+        let mut d = Draw {
+            kind,
+            end: unit(gamma) * self.path_length,
+            obstacles: [ObstacleSpec::default(); MAX_SAMPLED_OBSTACLES],
+            len: 0,
+        };
         match kind {
             EncounterKind::Traffic => {
                 let n = rng.random_range(2..=self.max_obstacles);
@@ -202,25 +188,75 @@ impl SamplerParams {
                         .unwrap_or_else(|| {
                             Situation::ENCOUNTERS[rng.random_range(0..Situation::ENCOUNTERS.len())]
                         });
-                    let o = self.sample_obstacle(sub, gamma, &out.obstacles, rng);
-                    out.obstacles.push(o);
+                    let o = self.sample_obstacle(sub, gamma, &d.obstacles[..d.len], rng);
+                    d.obstacles[d.len] = o;
+                    d.len += 1;
                 }
             }
             EncounterKind::Single(situation) => {
-                let o = self.sample_obstacle(situation, gamma, &[], rng);
-                out.obstacles.push(o);
+                d.obstacles[0] = self.sample_obstacle(situation, gamma, &[], rng);
+                d.len = 1;
             }
         }
-        kind
+        d
     }
 
-    /// [`Self::sample_into`] into a fresh [`ScenarioSpec`] (allocates; for tools and
-    /// tests).
-    pub fn sample(&self, rng: &mut impl Rng) -> (EncounterKind, ScenarioSpec) {
-        let mut spec = ScenarioSpec::default();
-        let kind = self.sample_into(rng, &mut spec);
-        (kind, spec)
+    /// Samples one encounter into `out` under `cfg`, reusing its allocations: after the
+    /// first call on a buffer nothing allocates. Writes a straight two-waypoint path from
+    /// (0, 0), speed, duration, `cfg.num_vessels` vessels, the obstacles (with the helms
+    /// of reactive ones), `name` = the kind's [`EncounterKind::name`], an empty
+    /// description and a zero start perturbation; the scenario passes the same
+    /// clear-start check against `cfg` as a file's ([`Scenario::new`]). Returns the kind
+    /// drawn. The parameters must have passed [`Self::validate_for`] with `cfg`, which
+    /// makes the check pass; an error (allocating) means they did not, and leaves `out` a
+    /// scenario that starts in a collision.
+    pub fn sample_into(
+        &self,
+        cfg: &EnvConfig,
+        rng: &mut impl Rng,
+        out: &mut Scenario,
+    ) -> Result<EncounterKind> {
+        let d = self.draw(rng);
+        out.assign_sampled(
+            cfg,
+            d.kind.name(),
+            MAX_NAME_LEN,
+            self.duration(),
+            self.speed,
+            d.end,
+            &d.obstacles[..d.len],
+        )?;
+        Ok(d.kind)
     }
+
+    /// The same draws as [`Self::sample_into`] as a [`ScenarioSpec`] of
+    /// `self.num_vessels` vessels (allocates; for tools, files and tests).
+    pub fn sample(&self, rng: &mut impl Rng) -> (EncounterKind, ScenarioSpec) {
+        let d = self.draw(rng);
+        let spec = ScenarioSpec {
+            name: d.kind.name().to_owned(),
+            description: String::new(),
+            duration: self.duration(),
+            num_vessels: self.num_vessels,
+            path: PathSpec {
+                waypoints: vec![[0.0, 0.0], [d.end.x, d.end.y]],
+                speed: self.speed,
+            },
+            obstacles: d.obstacles[..d.len].to_vec(),
+            start: StartSpec::default(),
+            config: toml::Table::new(),
+        };
+        (d.kind, spec)
+    }
+}
+
+/// What [`SamplerParams::draw`] drew: the kind, the path's end \[m\] (it starts at the
+/// origin) and the obstacles.
+struct Draw {
+    kind: EncounterKind,
+    end: Vec2,
+    obstacles: [ObstacleSpec; MAX_SAMPLED_OBSTACLES],
+    len: usize,
 }
 
 #[cfg(test)]

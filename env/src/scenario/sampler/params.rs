@@ -266,6 +266,38 @@ impl SamplerParams {
             .unwrap_or(self.path_length / self.speed * DURATION_FACTOR)
     }
 
+    /// [`Self::validate`], and that no sampled obstacle can start overlapping a vessel or
+    /// the sweep under `cfg`: `min_start_distance` must exceed `radius_range[1]` plus the
+    /// clearance the config's formation needs around the barycenter — ‖`nsb.sigma_fd_p`‖
+    /// (two vessels; 0 for one) plus `vessel_radius` — so every sampled scenario passes
+    /// the clear-start check of [`crate::scenario::Scenario::new`]. (Every obstacle starts
+    /// at least `min_start_distance` from the barycenter's start, each hull and the sweep
+    /// lie within ‖σ‖ of it, so a hull's surface distance is at least
+    /// `min_start_distance − ‖σ‖ − radius − vessel_radius > 0`.)
+    pub fn validate_for(&self, cfg: &crate::config::EnvConfig) -> Result<()> {
+        self.validate()?;
+        let spread = if cfg.num_vessels == 2 {
+            cfg.nsb.sigma_fd_p.norm()
+        } else {
+            0.0
+        };
+        let clearance = spread + cfg.vessel_radius;
+        if self.min_start_distance <= self.radius_range[1] + clearance {
+            return Err(ConfigError::Inconsistent {
+                fields: "min_start_distance, radius_range[1], nsb.sigma_fd_p, vessel_radius"
+                    .into(),
+                reason: format!(
+                    "min_start_distance = {} m must exceed radius_range[1] + \
+                     ‖nsb.sigma_fd_p‖ + vessel_radius = {} m under this config, else an \
+                     obstacle could start overlapping a vessel",
+                    self.min_start_distance,
+                    self.radius_range[1] + clearance
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Validates every field; errors name it (`tcpa_range[1]`, `weights[2]`, …), and
     /// inconsistent combinations name every field involved. Also checks that every kind
     /// that can be drawn can start `min_start_distance` away within `tcpa_range`, and that

@@ -86,13 +86,13 @@ fn every_kind_is_a_valid_collision_course_of_the_right_geometry() {
     for kind in EncounterKind::ALL {
         let p = params_for(kind);
         p.validate().unwrap();
-        let mut spec = ScenarioSpec::default();
         let mut behaviours = [0usize; 3];
         let mut counts = [0usize; MAX_SAMPLED_OBSTACLES + 1];
         for i in 0..200 {
             let mut rng = episode_rng(11, i, 0);
-            let got = p.sample_into(&mut rng, &mut spec);
+            let (got, spec) = p.sample(&mut rng);
             assert_eq!(got, kind);
+            Scenario::new(&spec, &EnvConfig::default()).unwrap();
             assert_eq!(spec.name, kind.name());
             spec.validate().unwrap();
             assert_eq!(spec.path.waypoints.len(), 2);
@@ -263,13 +263,38 @@ fn same_seed_same_scenario_different_seed_different() {
         assert_ne!(a, c);
         assert_ne!(a, d);
     }
-    // A reused buffer gives the same result as a fresh one.
-    let mut buf = ScenarioSpec::default();
+    // A reused buffer gives the same result as a fresh one, and the same scenario as
+    // validating the sampled spec.
+    let cfg = EnvConfig::default();
+    p.validate_for(&cfg).unwrap();
+    let mut buf = Scenario::default();
     for i in 0..50 {
-        p.sample_into(&mut episode_rng(9, i, 0), &mut buf);
+        p.sample_into(&cfg, &mut episode_rng(9, i, 0), &mut buf)
+            .unwrap();
     }
-    p.sample_into(&mut episode_rng(42, 0, 7), &mut buf);
-    assert_eq!(buf, p.sample(&mut episode_rng(42, 0, 7)).1);
+    let k = p
+        .sample_into(&cfg, &mut episode_rng(42, 0, 7), &mut buf)
+        .unwrap();
+    let (k2, spec) = p.sample(&mut episode_rng(42, 0, 7));
+    assert_eq!(k, k2);
+    assert_eq!(buf, Scenario::new(&spec, &cfg).unwrap());
+}
+
+#[test]
+fn a_sampler_that_could_start_an_obstacle_on_a_vessel_is_refused_for_its_config() {
+    // The default sampler clears the default formation (20 m half width + 5 m hull)...
+    let p = SamplerParams::default();
+    p.validate_for(&EnvConfig::default()).unwrap();
+    // ...but not one three times as wide, though it is valid on its own.
+    let mut cfg = EnvConfig::default();
+    cfg.nsb.sigma_fd_p = crate::geometry::Vec2::new(0.0, 290.0);
+    cfg.validate().unwrap();
+    p.validate().unwrap();
+    let e = p.validate_for(&cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("min_start_distance") && e.contains("nsb.sigma_fd_p"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -280,37 +305,31 @@ fn sample_into_does_not_reallocate_a_warm_buffer() {
         ..SamplerParams::default()
     };
     p.validate().unwrap();
-    let mut spec = ScenarioSpec::default();
+    let cfg = EnvConfig::default();
+    p.validate_for(&cfg).unwrap();
+    let mut spec = Scenario::default();
     let mut rng = episode_rng(1, 0, 0);
     // The first call writes the shortest name and a single obstacle.
     let first = SamplerParams {
         kinds: vec![EncounterKind::Single(Situation::Static)],
         ..p.clone()
     };
-    first.sample_into(&mut rng, &mut spec);
-    let caps = (
-        spec.obstacles.capacity(),
-        spec.obstacles.as_ptr(),
-        spec.path.waypoints.capacity(),
-        spec.path.waypoints.as_ptr(),
-        spec.name.capacity(),
-        spec.name.as_ptr(),
-    );
+    first.sample_into(&cfg, &mut rng, &mut spec).unwrap();
+    let buffers = |s: &Scenario| {
+        (
+            s.heap_bytes(),
+            s.waypoints().as_slice().as_ptr(),
+            s.name().as_ptr(),
+        )
+    };
+    let caps = buffers(&spec);
     let mut traffic_max = 0;
     for _ in 0..2000 {
-        let k = p.sample_into(&mut rng, &mut spec);
+        let k = p.sample_into(&cfg, &mut rng, &mut spec).unwrap();
         if k == EncounterKind::Traffic {
-            traffic_max = traffic_max.max(spec.obstacles.len());
+            traffic_max = traffic_max.max(spec.obstacles().len());
         }
-        let now = (
-            spec.obstacles.capacity(),
-            spec.obstacles.as_ptr(),
-            spec.path.waypoints.capacity(),
-            spec.path.waypoints.as_ptr(),
-            spec.name.capacity(),
-            spec.name.as_ptr(),
-        );
-        assert_eq!(now, caps);
+        assert_eq!(buffers(&spec), caps);
     }
     assert_eq!(traffic_max, p.max_obstacles);
     assert!(EncounterKind::ALL

@@ -1,0 +1,265 @@
+//! [`Scenario`]: a [`ScenarioSpec`] parsed once under an [`EnvConfig`] into what an episode
+//! starts from — NED positions, radians, the start state and the obstacles with their
+//! helms — with every check done, so that [`Episode::new`](crate::episode::Episode::new)
+//! and [`Episode::reset`](crate::episode::Episode::reset) cannot fail ("parse, don't
+//! validate").
+//!
+//! A scenario read from a file holds its waypoints as one shared list
+//! ([`Waypoints::Shared`]): every episode (and reference policy) started from it shares
+//! that list instead of copying it. The sampler writes sampled scenarios into a reused
+//! `Scenario` with an owned two-waypoint buffer
+//! ([`SamplerParams::sample_into`](crate::scenario::sampler::SamplerParams::sample_into)).
+//!
+//! A `Scenario` is valid for the config it was built under: its start positions follow the
+//! formation `nsb.sigma_fd_p`, its clear start `vessel_radius`, its target helms the
+//! `traffic` presets validated at `dt`, its vessel count `num_vessels`. An episode started
+//! from it under another config uses those precomputed values as they are.
+
+use std::sync::Arc;
+
+use super::spec::{ObstacleSpec, ScenarioSpec, StartSpec};
+use crate::config::EnvConfig;
+use crate::episode::{segment_distance, ObstacleSet, MAX_VESSELS};
+use crate::error::{ConfigError, Result};
+use crate::geometry::{angle_of, rotate, wrap_angle, Vec2};
+use crate::guidance::path::Waypoints;
+use crate::model::obstacle::ObstacleState;
+
+/// A validated scenario under a config (module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    name: String,
+    description: String,
+    /// Episode length \[s\].
+    duration: f64,
+    num_vessels: usize,
+    /// Desired along-path speed U_d [m/s].
+    speed: f64,
+    waypoints: Waypoints,
+    /// Sum of the leg lengths \[m\].
+    route_length: f64,
+    obstacles: ObstacleSet,
+    /// Initial position of each vessel \[m\] (only `num_vessels` in use).
+    starts: [Vec2; MAX_VESSELS],
+    /// Angle of the first leg γ_0 \[rad\].
+    gamma0: f64,
+    /// Initial heading of every vessel ψ_0 \[rad\].
+    heading: f64,
+}
+
+impl Default for Scenario {
+    /// [`ScenarioSpec::default`] (an empty straight-north scenario of two vessels) under
+    /// the default config: a buffer for
+    /// [`SamplerParams::sample_into`](crate::scenario::sampler::SamplerParams::sample_into).
+    fn default() -> Self {
+        Self::new(&ScenarioSpec::default(), &EnvConfig::default())
+            .expect("the default scenario is valid under the default config")
+    }
+}
+
+impl Scenario {
+    /// `spec` validated under `cfg`: every number of the spec ([`ScenarioSpec::validate`]),
+    /// its vessel count against `cfg.num_vessels`, the helm of each reactive target
+    /// ([`ObstacleSpec::target_helm`], at `cfg.dt`), and a clear start (no obstacle
+    /// overlapping a hull or the sweep at t = 0). Errors name the field.
+    pub fn new(spec: &ScenarioSpec, cfg: &EnvConfig) -> Result<Self> {
+        spec.validate()?;
+        if spec.num_vessels != cfg.num_vessels {
+            return Err(ConfigError::Inconsistent {
+                fields: "num_vessels".into(),
+                reason: format!(
+                    "the scenario has {} vessels but the config {}",
+                    spec.num_vessels, cfg.num_vessels
+                ),
+            });
+        }
+        let waypoints: Arc<[Vec2]> = spec.waypoints_ned().into();
+        let mut s = Self {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            duration: spec.duration,
+            num_vessels: spec.num_vessels,
+            speed: spec.path.speed,
+            waypoints: Waypoints::Shared(waypoints),
+            route_length: 0.0,
+            obstacles: ObstacleSet::default(),
+            starts: [Vec2::zeros(); MAX_VESSELS],
+            gamma0: 0.0,
+            heading: 0.0,
+        };
+        s.finish(cfg, &spec.start, &spec.obstacles)?;
+        Ok(s)
+    }
+
+    /// Writes a sampled scenario into this buffer, reusing its allocations: name (with
+    /// room for `name_capacity` bytes, so names of other lengths later fit), length
+    /// `duration` \[s\], `cfg.num_vessels` vessels at U_d `speed` [m/s] on the straight
+    /// from (0, 0) to `end` \[m\], no start perturbation, the `obstacles`; then the same
+    /// helms and clear-start check as [`Scenario::new`]. The numbers must be valid (the
+    /// sampler's parameters validated); allocates only on error, or to grow a buffer.
+    pub(crate) fn assign_sampled(
+        &mut self,
+        cfg: &EnvConfig,
+        name: &str,
+        name_capacity: usize,
+        duration: f64,
+        speed: f64,
+        end: Vec2,
+        obstacles: &[ObstacleSpec],
+    ) -> Result<()> {
+        self.name.clear();
+        self.name.reserve(name_capacity.max(name.len()));
+        self.name.push_str(name);
+        self.description.clear();
+        self.duration = duration;
+        self.num_vessels = cfg.num_vessels;
+        self.speed = speed;
+        let ends = [Vec2::zeros(), end];
+        self.waypoints.assign_from(2, |i| ends[i]);
+        self.finish(cfg, &StartSpec::default(), obstacles)
+    }
+
+    /// The derived start: route length, γ_0, start positions and heading, the obstacles
+    /// and their helms, and the clear-start check.
+    fn finish(&mut self, cfg: &EnvConfig, start: &StartSpec, obstacles: &[ObstacleSpec]) -> Result<()> {
+        let w = self.waypoints.as_slice();
+        self.route_length = (1..w.len()).map(|i| (w[i] - w[i - 1]).norm()).sum();
+        (self.starts, self.gamma0) = start_positions(cfg, self.num_vessels, w, start);
+        self.heading = wrap_angle(self.gamma0 + start.heading_deg.to_radians());
+        self.obstacles.clear();
+        for (i, o) in obstacles.iter().enumerate() {
+            let helm = o.target_helm(i, cfg)?;
+            let state = ObstacleState::new(
+                Vec2::new(o.position[0], o.position[1]),
+                o.course_deg.to_radians(),
+                o.speed,
+                o.radius,
+                o.behaviour,
+            );
+            self.obstacles.push(state, helm)?;
+        }
+        check_clear_start(cfg, self.num_vessels, &self.obstacles, &self.starts)
+    }
+
+    /// A short name (tables and figures).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// What the scenario shows.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+    /// Episode length \[s\]; the episode is truncated after it.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+    /// Number of vessels (1 or 2).
+    pub fn num_vessels(&self) -> usize {
+        self.num_vessels
+    }
+    /// Desired along-path speed U_d [m/s].
+    pub fn desired_speed(&self) -> f64 {
+        self.speed
+    }
+    /// The barycenter path's waypoints \[m\], NED.
+    pub fn waypoints(&self) -> &Waypoints {
+        &self.waypoints
+    }
+    /// Sum of the route's leg lengths \[m\].
+    pub fn route_length(&self) -> f64 {
+        self.route_length
+    }
+    /// The obstacles at t = 0, with the helms of the reactive ones.
+    pub fn obstacles(&self) -> &ObstacleSet {
+        &self.obstacles
+    }
+    /// Initial position of each vessel \[m\].
+    pub fn start_positions(&self) -> &[Vec2] {
+        &self.starts[..self.num_vessels]
+    }
+    /// Angle of the first leg γ_0 \[rad\] (the formation's initial frame).
+    pub fn first_leg_angle(&self) -> f64 {
+        self.gamma0
+    }
+    /// Initial heading of every vessel ψ_0 \[rad\]: γ_0 turned by the start perturbation.
+    pub fn start_heading(&self) -> f64 {
+        self.heading
+    }
+    /// Heap bytes this scenario owns alone: name, description and an owned waypoint
+    /// buffer (a shared list is [`Scenario::shared_bytes`]).
+    pub fn heap_bytes(&self) -> usize {
+        self.name.capacity() + self.description.capacity() + self.waypoints.heap_bytes()
+    }
+    /// Bytes of the shared waypoint list (0 when owned), held once however many episodes
+    /// use it.
+    pub fn shared_bytes(&self) -> usize {
+        self.waypoints.shared_bytes()
+    }
+}
+
+/// Initial vessel positions for `num_vessels` vessels on waypoints `w` under `cfg`
+/// (barycenter on the first waypoint moved by `start`, vessels in their formation slots)
+/// and the first leg's angle \[rad\].
+fn start_positions(
+    cfg: &EnvConfig,
+    num_vessels: usize,
+    w: &[Vec2],
+    start: &StartSpec,
+) -> ([Vec2; MAX_VESSELS], f64) {
+    let gamma0 = angle_of(&(w[1] - w[0]));
+    let s = start;
+    let p_b = w[0] + rotate(gamma0, &Vec2::new(s.along_track, s.cross_track));
+    let slot = cfg.nsb.sigma_fd_p + Vec2::new(s.formation_error[0], s.formation_error[1]);
+    let offset = rotate(gamma0, &slot);
+    let mut out = [p_b; MAX_VESSELS];
+    if num_vessels == 2 {
+        out[0] = p_b + offset;
+        out[1] = p_b - offset;
+    }
+    (out, gamma0)
+}
+
+/// Refuses a start that is already an obstacle collision (the episode would end before it
+/// began): an obstacle overlapping a hull or the sweep span, by the same tests as the
+/// collision check of every step. (Overlapping hulls are left to that check, an
+/// inter-vessel collision on the first step.) Allocates only on error.
+fn check_clear_start(
+    cfg: &EnvConfig,
+    n: usize,
+    obstacles: &ObstacleSet,
+    starts: &[Vec2; MAX_VESSELS],
+) -> Result<()> {
+    for (j, o) in obstacles.states().iter().enumerate() {
+        let p_o = o.position();
+        for (i, p) in starts[..n].iter().enumerate() {
+            let d = (p_o - p).norm() - o.radius - cfg.vessel_radius;
+            if d < 0.0 {
+                return Err(ConfigError::Inconsistent {
+                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
+                    reason: format!(
+                        "obstacle {j} overlaps vessel {i} at t = 0 (surface distance {d} m; \
+                         expected obstacle radius + vessel_radius = {} m clear of the hull \
+                         centre at [{}, {}])",
+                        o.radius + cfg.vessel_radius,
+                        p.x,
+                        p.y
+                    ),
+                });
+            }
+        }
+        if n == 2 {
+            let d = segment_distance(&p_o, &starts[0], &starts[1]) - o.radius;
+            if d < 0.0 {
+                return Err(ConfigError::Inconsistent {
+                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
+                    reason: format!(
+                        "obstacle {j} overlaps the sweep between the vessels at t = 0 \
+                         (distance {d} m; expected the obstacle radius {} m clear of it)",
+                        o.radius
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
