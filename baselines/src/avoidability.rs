@@ -95,7 +95,7 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{unscale_centered, Collision, Episode, EpisodeMetrics};
 use colav_env::error::{check_range, ConfigError, Result};
 use colav_env::geometry::wrap_angle;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::EpisodeRng;
 use serde::{Deserialize, Serialize};
 

@@ -15,6 +15,7 @@ pub mod mode;
 pub mod policy;
 pub mod reproduction;
 pub mod rollout;
+pub mod scenario_file;
 pub mod trajectory;
 
 pub use colav_env;

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use colav_env::config::EnvConfig;
 use colav_env::episode::{Collision, Episode};
 use colav_env::geometry::{cpa, unit};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
+
+use crate::scenario_file::ScenarioFile;
 
 use crate::caa::{Compensation, Side};
 use crate::colregs::{Action, Rule};
@@ -20,8 +22,8 @@ pub fn thesis_scenario_dir() -> PathBuf {
 }
 
 /// The reproduction scenarios, in file-name order.
-pub fn thesis_scenarios() -> colav_env::Result<Vec<(PathBuf, ScenarioSpec)>> {
-    ScenarioSpec::load_dir(thesis_scenario_dir())
+pub fn thesis_scenarios() -> colav_env::Result<Vec<(PathBuf, ScenarioFile)>> {
+    ScenarioFile::load_dir(thesis_scenario_dir())
 }
 
 /// What the thesis reports as the closest barycenter–obstacle distance of a scenario.
@@ -288,11 +290,10 @@ impl ReproResult {
     }
 }
 
-/// Runs `spec` with the reference policy at the guidance level under `base` overridden by
+/// Runs `file` with the reference policy at the guidance level under `base` overridden by
 /// the scenario's `[config]`, with the policy tuned by its `[policy]` table.
-pub fn run(base: &EnvConfig, spec: &ScenarioSpec) -> colav_env::Result<ReproResult> {
-    let params = CaaParams::from_table(&spec.policy)?;
-    run_with(base, spec, params)
+pub fn run(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproResult> {
+    run_with(base, &file.spec, file.policy)
 }
 
 /// [`run`] with the policy tuned by `params` instead of the scenario's `[policy]` table.
@@ -385,10 +386,10 @@ pub struct ReproRow {
     pub thesis: ReproResult,
 }
 
-/// Runs `spec` both ways (see [`ReproRow`]); a scenario outside the set counts as
+/// Runs `file` both ways (see [`ReproRow`]); a scenario outside the set counts as
 /// chapter 8.
-pub fn run_row(base: &EnvConfig, spec: &ScenarioSpec) -> colav_env::Result<ReproRow> {
-    let params = CaaParams::from_table(&spec.policy)?;
+pub fn run_row(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproRow> {
+    let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
     Ok(ReproRow {
         ours: run_with(base, spec, params)?,

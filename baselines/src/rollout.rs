@@ -9,7 +9,7 @@
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{Collision, Episode, EpisodeMetrics};
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{episode_rng, EpisodeRng, Result};
 
 use crate::mode::CaaParams;
@@ -32,8 +32,8 @@ pub struct SampledEncounter {
 /// Draws the encounter of env seed `seed` (episode 0), as the vector env does.
 pub fn sample_encounter(cfg: &EnvConfig, sampler: &SamplerParams, seed: u64) -> SampledEncounter {
     let mut rng = episode_rng(seed, 0, 0);
-    let mut spec = ScenarioSpec::default();
-    let kind = sampler.sample_into(&mut rng, &mut spec);
+    // The draws of `sample_into`, as a spec (the vector env's env `seed` starts from it).
+    let (kind, mut spec) = sampler.sample(&mut rng);
     spec.num_vessels = cfg.num_vessels;
     SampledEncounter {
         seed,

@@ -32,7 +32,7 @@ use colav_env::episode::{Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::evaluation::Situation;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_env::scenario::{Scenario, ScenarioSpec};
+use colav_env::scenario::Scenario;
 
 /// Obstacle radius of every sampled encounter R_obs [m].
 const R_OBS: f64 = 5.0;
@@ -176,7 +176,6 @@ struct Measured {
 
 fn measure(s: &Setup, n: u64) -> Measured {
     let b = s.inputs.evaluate();
-    let mut spec = ScenarioSpec::default();
     let mut m = Measured {
         n,
         worst: f64::INFINITY,
@@ -188,7 +187,7 @@ fn measure(s: &Setup, n: u64) -> Measured {
     };
     for k in 0..n {
         let mut rng = episode_rng(77, 0, k);
-        let kind = s.sampler.sample_into(&mut rng, &mut spec);
+        let (kind, spec) = s.sampler.sample(&mut rng);
         let mut ep = Episode::new(&s.cfg, &Scenario::new(&spec, &s.cfg).unwrap(), rng);
         let mut policy = CaaNsbPolicy::with_params(s.params, &s.cfg, &ep);
         let mut a = [0f32; 2];

@@ -1,37 +1,37 @@
 //! The reference policy at every action level, and with one vessel.
 
 use colav_baselines::caa::Side;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::colregs::Action;
-use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::thesis_scenarios;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
-use colav_env::scenario::{Scenario, ScenarioSpec};
 
-fn scenario(name: &str) -> ScenarioSpec {
+fn scenario(name: &str) -> ScenarioFile {
     thesis_scenarios()
         .unwrap()
         .into_iter()
-        .map(|(_, s)| s)
-        .find(|s| s.name == name)
+        .map(|(_, f)| f)
+        .find(|f| f.spec.name == name)
         .unwrap()
 }
 
 /// Runs `spec` with the policy acting at `level`; returns the final metrics' collision, the
 /// closest distance and the first avoidance action.
 fn run_at(
-    spec: &ScenarioSpec,
+    spec: &ScenarioFile,
     level: ActionLevel,
     decision_interval: f64,
 ) -> (Collision, f64, Action) {
     let mut cfg = spec.config(&EnvConfig::default()).unwrap();
     cfg.action_level = level;
     cfg.decision_interval = decision_interval;
-    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy =
-        CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
+        CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
     let mut a = vec![0f32; action_dim(level, cfg.num_vessels)];
     let mut first = Action::NoAction;
     while !ep.is_done() {
@@ -53,7 +53,7 @@ fn run_at(
 fn guidance_action_is_exactly_nominal_while_following_the_path() {
     let spec = scenario("head_on");
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut a = [9f32; 2];
     policy.act(&cfg, &ep, &mut a);
@@ -80,7 +80,7 @@ fn the_policy_avoids_at_every_action_level() {
 fn a_single_usv_uses_the_same_policy() {
     for name in ["head_on", "give_way", "ros_static", "overtaking"] {
         let mut spec = scenario(name);
-        spec.num_vessels = 1;
+        spec.spec.num_vessels = 1;
         let (collision, d, first) = run_at(&spec, ActionLevel::Guidance, 1.0);
         assert_eq!(collision, Collision::None, "{name}");
         assert!(matches!(first, Action::Turn(_)), "{name}: {first:?}");
@@ -93,9 +93,9 @@ fn the_independent_evaluator_finds_the_baseline_compliant_in_give_way_and_head_o
     for name in ["give_way", "head_on"] {
         let spec = scenario(name);
         let cfg = spec.config(&EnvConfig::default()).unwrap();
-        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+        let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
         let mut policy =
-            CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
+            CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
         let mut a = [0f32; 2];
         while !ep.is_done() {
             policy.act(&cfg, &ep, &mut a);

@@ -4,11 +4,10 @@
 //! with the default α₀ got wrong.
 
 use colav_baselines::caa::VisionCone;
-use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::thesis_scenarios;
 use colav_env::config::EnvConfig;
-use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 
@@ -17,13 +16,13 @@ fn last_perception_holds_the_delta_tuned_cone_the_policy_used() {
     let spec = thesis_scenarios()
         .unwrap()
         .into_iter()
-        .map(|(_, s)| s)
-        .find(|s| s.name == "give_way_delta_150")
+        .map(|(_, f)| f)
+        .find(|f| f.spec.name == "give_way_delta_150")
         .unwrap();
-    let params = CaaParams::from_table(&spec.policy).unwrap();
+    let params = spec.policy;
     assert!(params.delta.is_some());
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     assert_eq!(
         policy.last_perception().count,

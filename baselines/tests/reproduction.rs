@@ -6,7 +6,6 @@ use colav_baselines::colregs::{Action, Rule};
 use colav_baselines::mode::{CaaParams, Mode};
 use colav_baselines::reproduction::{run, thesis_scenarios, ReproResult};
 use colav_env::config::EnvConfig;
-use colav_env::scenario::Scenario;
 use colav_env::episode::Collision;
 use colav_env::math;
 
@@ -17,7 +16,7 @@ fn results() -> Vec<(ReproResult, bool, f64)> {
         .into_iter()
         .map(|(_, spec)| {
             let cfg = spec.config(&base).unwrap();
-            let params = CaaParams::from_table(&spec.policy).unwrap();
+            let params = spec.policy;
             let circles = params.circles && cfg.path.r_c > 0.0;
             (run(&base, &spec).unwrap(), circles, cfg.path.r_c)
         })
@@ -138,13 +137,13 @@ fn stand_on_escalation(t_crit: f64) -> (f64, f64, f64, f64) {
     let spec = thesis_scenarios()
         .unwrap()
         .into_iter()
-        .map(|(_, s)| s)
-        .find(|s| s.name == "stand_on_critical")
+        .map(|(_, f)| f)
+        .find(|f| f.spec.name == "stand_on_critical")
         .unwrap();
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut params = CaaParams::from_table(&spec.policy).unwrap();
+    let mut params = spec.policy;
     params.stand_on_critical_time = t_crit;
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), colav_env::episode_rng(0, 0, 0));
+    let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), colav_env::episode_rng(0, 0, 0));
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
     let mut at_escalation = None;

@@ -6,16 +6,16 @@
 //! cones across north), and so held the mode machine in collision avoidance for the rest
 //! of the episode whenever the path ran on the wrong side of north.
 
-use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::mode::Mode;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::math;
-use colav_env::scenario::{Scenario, ScenarioSpec};
 
 /// The chapter-9 head-on experiment with its path at `heading_deg` from north.
-fn head_on_at(heading_deg: f64) -> ScenarioSpec {
+fn head_on_at(heading_deg: f64) -> ScenarioFile {
     let (s, c) = math::sin_cos(heading_deg.to_radians());
     let toml = format!(
         r#"
@@ -47,7 +47,7 @@ ca_time = 55.5
         e_o = 600.0 * s,
         back = heading_deg + 180.0,
     );
-    ScenarioSpec::from_toml_str(&toml, "rotation test").unwrap()
+    ScenarioFile::from_toml_str(&toml, "rotation test").unwrap()
 }
 
 struct Outcome {
@@ -58,11 +58,11 @@ struct Outcome {
     finished: bool,
 }
 
-fn run(spec: &ScenarioSpec) -> Outcome {
+fn run(spec: &ScenarioFile) -> Outcome {
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
     let mut policy =
-        CaaNsbPolicy::with_params(CaaParams::from_table(&spec.policy).unwrap(), &cfg, &ep);
+        CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
     while !ep.is_done() {
         policy.act(&cfg, &ep, &mut a);

@@ -1,0 +1,166 @@
+//! [`ScenarioFile`]: a scenario file as the reference policy reads it — the environment's
+//! [`ScenarioSpec`] and the policy's own `[policy]` table, parsed into [`CaaParams`].
+//!
+//! The environment's reader ([`ScenarioSpec::from_toml_str`]) refuses a `[policy]` table:
+//! the tuning of one policy is no part of the environment. This reader takes the table
+//! out, parses and validates it (errors name `policy.<key>`), and reads the rest with the
+//! environment's reader. It reads files through the same bounded reader
+//! ([`read_scenario_text`]: a regular file of at most
+//! [`MAX_SCENARIO_BYTES`](colav_env::scenario::spec::MAX_SCENARIO_BYTES)).
+
+use std::path::{Path, PathBuf};
+
+use colav_env::config::EnvConfig;
+use colav_env::scenario::spec::read_scenario_text;
+use colav_env::scenario::{Scenario, ScenarioSpec};
+use colav_env::{ConfigError, Result};
+
+use crate::mode::CaaParams;
+
+/// A scenario and the reference policy's tuning for it (module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioFile {
+    /// The scenario (everything but `[policy]`).
+    pub spec: ScenarioSpec,
+    /// The `[policy]` table over the defaults (the defaults without one).
+    pub policy: CaaParams,
+}
+
+impl From<ScenarioSpec> for ScenarioFile {
+    /// A scenario with the reference policy's default tuning.
+    fn from(spec: ScenarioSpec) -> Self {
+        Self {
+            spec,
+            policy: CaaParams::default(),
+        }
+    }
+}
+
+impl ScenarioFile {
+    /// Parses and validates TOML text: the `[policy]` table (if any) into [`CaaParams`],
+    /// the rest into a [`ScenarioSpec`]; `origin` (a file name) prefixes every error.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            ConfigError::Invalid {
+                field: origin.to_owned(),
+                message: e.to_string().trim_end().replace('\n', " | "),
+                expected: "a TOML scenario file".into(),
+            }
+        })?;
+        let had_policy = table.contains_key("policy");
+        let policy = match table.remove("policy") {
+            None => CaaParams::default(),
+            Some(toml::Value::Table(t)) => {
+                CaaParams::from_table(&t).map_err(|e| ConfigError::Invalid {
+                    field: origin.to_owned(),
+                    message: e.to_string(),
+                    expected: "a [policy] table of CaaParams fields".into(),
+                })?
+            }
+            Some(other) => {
+                return Err(ConfigError::Invalid {
+                    field: format!("{origin}: policy"),
+                    message: format!("is a {}, not a table", other.type_str()),
+                    expected: "a [policy] table of CaaParams fields".into(),
+                })
+            }
+        };
+        let spec = if had_policy {
+            ScenarioSpec::from_toml_table(table, origin)?
+        } else {
+            // No [policy]: the environment's reader on the text keeps line numbers in
+            // its errors.
+            ScenarioSpec::from_toml_str(text, origin)?
+        };
+        Ok(Self { spec, policy })
+    }
+
+    /// Reads, parses and validates a scenario file (bounded: [`read_scenario_text`]).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = read_scenario_text(path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Every scenario file (`*.toml`) of the folder `dir`, parsed and validated, in
+    /// file-name order.
+    pub fn load_dir(dir: impl AsRef<Path>) -> Result<Vec<(PathBuf, ScenarioFile)>> {
+        let dir = dir.as_ref();
+        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map_err(|e| ConfigError::Invalid {
+                field: dir.display().to_string(),
+                message: e.to_string(),
+                expected: "a folder of scenario files (*.toml)".into(),
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        files.sort();
+        files
+            .into_iter()
+            .map(|p| Self::from_file(&p).map(|s| (p, s)))
+            .collect()
+    }
+
+    /// The config of this scenario: `base` with its `[config]` overrides and vessel count
+    /// ([`ScenarioSpec::config`]).
+    pub fn config(&self, base: &EnvConfig) -> Result<EnvConfig> {
+        self.spec.config(base)
+    }
+
+    /// The validated scenario under `cfg` ([`Scenario::new`]).
+    pub fn scenario(&self, cfg: &EnvConfig) -> Result<Scenario> {
+        Scenario::new(&self.spec, cfg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+name = "tuned"
+duration = 60.0
+num_vessels = 2
+[path]
+waypoints = [[0.0, 0.0], [1500.0, 0.0]]
+speed = 5.0
+"#;
+
+    #[test]
+    fn the_policy_table_goes_to_the_policy_and_the_rest_to_the_env_reader() {
+        let plain = ScenarioFile::from_toml_str(BASE, "plain.toml").unwrap();
+        assert_eq!(plain.policy, CaaParams::default());
+        let tuned =
+            ScenarioFile::from_toml_str(&format!("{BASE}[policy]\nd_ca = 250.0\n"), "t.toml")
+                .unwrap();
+        assert_eq!(tuned.policy.d_ca, 250.0);
+        assert_ne!(tuned.policy, CaaParams::default());
+        assert_eq!(tuned.spec, plain.spec);
+    }
+
+    #[test]
+    fn a_bad_policy_key_is_named_with_the_file() {
+        let e = ScenarioFile::from_toml_str(&format!("{BASE}[policy]\nd_caa = 1.0\n"), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.toml") && e.contains("policy.d_caa"), "{e}");
+        let e = ScenarioFile::from_toml_str(&format!("policy = 3\n{BASE}"), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.toml: policy") && e.contains("not a table"), "{e}");
+    }
+
+    #[test]
+    fn every_thesis_scenario_file_reads() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../env/src/scenario/thesis");
+        let files = ScenarioFile::load_dir(dir).unwrap();
+        assert!(files.len() >= 10);
+        assert!(files.iter().any(|(_, f)| f.policy != CaaParams::default()));
+        for (path, f) in &files {
+            let cfg = f.config(&EnvConfig::default()).unwrap();
+            f.scenario(&cfg)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+}
