@@ -11,7 +11,7 @@
 
 use std::path::PathBuf;
 
-use colav_baselines::mode::CaaParams;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{observation_layout, CollisionKind, ObsGroup, MAX_OBSTACLES};
 use colav_env::evaluation::Situation;
@@ -239,16 +239,20 @@ impl NativeVecEnv {
             )
             .into());
         }
-        let specs = files
+        let read = files
             .iter()
-            .map(|f| ScenarioSpec::from_file(f).map(|s| (f.display().to_string(), s)))
+            .map(|f| ScenarioFile::from_file(f).map(|s| (f.display().to_string(), s)))
             .collect::<Result<Vec<_>, _>>()
             .map_err(Error::from)?;
+        let specs: Vec<(String, ScenarioSpec)> = read
+            .iter()
+            .map(|(f, s)| (f.clone(), s.spec.clone()))
+            .collect();
         let cfg = build_config(num_vessels, &overrides, &specs)?;
-        let source = if specs.is_empty() {
+        let source = if read.is_empty() {
             ScenarioSource::Sampler(sampler_params(sampler.unwrap_or_default(), num_vessels)?)
         } else {
-            ScenarioSource::Fixed(specs.into_iter().map(|(_, s)| s).collect())
+            ScenarioSource::Fixed(read.into_iter().map(|(_, s)| s).collect())
         };
         let layout = observation_layout(&cfg);
         let env = py
@@ -623,7 +627,8 @@ fn stat_columns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 /// returns it as a dict (TOML's structure).
 #[pyfunction]
 fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
-    let spec = ScenarioSpec::from_file(&path).map_err(Error::from)?;
+    let read = ScenarioFile::from_file(&path).map_err(Error::from)?;
+    let spec = &read.spec;
     let file = path.display();
     let base = EnvConfig {
         num_vessels: spec.num_vessels,
@@ -631,11 +636,13 @@ fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     };
     spec.config(&base)
         .map_err(|e| Error::config(format!("{file}: {e}")))?;
-    CaaParams::from_table(&spec.policy).map_err(|e| Error::config(format!("{file}: {e}")))?;
-    let t: toml::Table = spec
+    let mut t: toml::Table = spec
         .to_toml_string()
         .parse()
         .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+    let policy = toml::Table::try_from(read.policy)
+        .map_err(|e| Error::internal(format!("{}: policy: {e}", path.display())))?;
+    t.insert("policy".into(), policy.into());
     convert::table_to_dict(py, &t)
 }
 

@@ -11,13 +11,14 @@
 
 use std::path::PathBuf;
 
-use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::{self as repro, ReproRow};
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
 use colav_env::guidance::nsb::formation_error_p;
-use colav_env::scenario::ScenarioSpec;
+use colav_baselines::scenario_file::ScenarioFile;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use pyo3::prelude::*;
@@ -159,7 +160,8 @@ impl NativeRun {
         config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let file = scenario.display().to_string();
-        let spec = ScenarioSpec::from_file(&scenario).map_err(Error::from)?;
+        let read = ScenarioFile::from_file(&scenario).map_err(Error::from)?;
+        let (spec, params) = (read.spec, read.policy);
         let mut overrides = match config {
             Some(c) if !c.is_none() => table(c, "config")?,
             _ => toml::Table::new(),
@@ -173,8 +175,6 @@ impl NativeRun {
             &overrides,
             &[(file.clone(), spec.clone())],
         )?;
-        let params = CaaParams::from_table(&spec.policy)
-            .map_err(|e| Error::config(format!("{file}: {e}")))?;
         let (episode, policy) = guard("NativeRun()", || {
             let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg)?, colav_env::episode_rng(seed, 0, 0));
             let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
@@ -505,7 +505,7 @@ pub fn reproduction<'py>(
         .detach(|| {
             guard("reproduction", || {
                 let specs = match &scenario_dir {
-                    Some(dir) => ScenarioSpec::load_dir(dir)?,
+                    Some(dir) => ScenarioFile::load_dir(dir)?,
                     None => repro::thesis_scenarios()?,
                 };
                 let base = EnvConfig::default();

@@ -29,9 +29,11 @@ use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, observation_dim, Episode};
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{episode_rng, EpisodeRng};
+use std::sync::Arc;
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -138,8 +140,10 @@ pub enum ScenarioSource {
     /// One of these scenarios, chosen uniformly by the episode's RNG. Each scenario's
     /// `[policy]` table tunes the reference policy of its episodes; its `[config]`
     /// overrides are *not* applied (a batch has one config: build it with
-    /// [`ScenarioSpec::config`]).
-    Fixed(Vec<ScenarioSpec>),
+    /// [`ScenarioSpec::config`]). The batch validates each once under its config into a
+    /// [`Scenario`], held once for all envs (a long route's waypoints are shared, not
+    /// copied per env).
+    Fixed(Vec<ScenarioFile>),
 }
 
 /// Below this many envs a step runs on the calling thread: the rayon fork/join costs
@@ -151,7 +155,9 @@ pub const SERIAL_BELOW: usize = 16;
 struct Slot {
     episode: Episode,
     policy: CaaNsbPolicy,
-    scenario: ScenarioSpec,
+    /// The buffer the sampler writes each episode's scenario into (unused for fixed
+    /// scenarios, which the episode reads from [`Shared::fixed`]).
+    scenario: Scenario,
     /// The kind the sampler drew for the current episode (`None` for a fixed scenario).
     kind: Option<EncounterKind>,
     seed: u64,
@@ -188,6 +194,9 @@ impl Drawn {
 struct Shared {
     cfg: EnvConfig,
     source: ScenarioSource,
+    /// Each fixed scenario validated under `cfg`, once for the batch (empty for the
+    /// sampler).
+    fixed: Arc<[Scenario]>,
     /// Reference-policy tuning of each fixed scenario (empty for the sampler).
     policy_params: Vec<CaaParams>,
     autoreset: AutoresetMode,
@@ -236,8 +245,9 @@ impl VecEnv {
             });
         }
         let mut policy_params = Vec::new();
+        let mut fixed = Vec::new();
         match &source {
-            ScenarioSource::Sampler(p) => p.validate()?,
+            ScenarioSource::Sampler(p) => p.validate_for(&cfg)?,
             ScenarioSource::Fixed(list) => {
                 if list.is_empty() {
                     return Err(VecEnvError::Argument {
@@ -246,8 +256,8 @@ impl VecEnv {
                         expected: "at least one scenario",
                     });
                 }
-                for s in list {
-                    s.validate()?;
+                for f in list {
+                    let s = &f.spec;
                     if s.num_vessels != cfg.num_vessels {
                         return Err(colav_env::ConfigError::Inconsistent {
                             fields: format!("scenario {:?}: num_vessels", s.name),
@@ -258,10 +268,13 @@ impl VecEnv {
                         }
                         .into());
                     }
-                    policy_params.push(CaaParams::from_table(&s.policy)?);
+                    fixed.push(Scenario::new(s, &cfg)?);
+                    f.policy.validate()?;
+                    policy_params.push(f.policy);
                 }
             }
         }
+        let fixed: Arc<[Scenario]> = fixed.into();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(num_threads)
             .build()
@@ -270,32 +283,14 @@ impl VecEnv {
         let act_dim = action_dim(cfg.action_level, cfg.num_vessels);
         let mut slots = Vec::with_capacity(num_envs);
         for i in 0..num_envs {
-            let mut scenario = ScenarioSpec::default();
+            let mut scenario = Scenario::default();
             let (rng, drawn) = draw_scenario(&cfg, &source, i as u64, 0, &mut scenario);
             let params = drawn
                 .fixed()
                 .map_or_else(CaaParams::default, |k| policy_params[k]);
-            let (episode, policy) = match &source {
-                ScenarioSource::Sampler(_) => {
-                    let episode = Episode::new(&cfg, &scenario, rng)?;
-                    let policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
-                    (episode, policy)
-                }
-                ScenarioSource::Fixed(list) => {
-                    // Sized for the largest scenario first, so that no later reset has to
-                    // grow a buffer (no allocation per step, from the first step on).
-                    reserve_for(list, &mut scenario);
-                    let widest = list
-                        .iter()
-                        .max_by_key(|s| s.path.waypoints.len())
-                        .unwrap_or(&scenario);
-                    let mut episode = Episode::new(&cfg, &Scenario::new(widest, &cfg)?, rng.clone());
-                    let mut policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
-                    episode.reset(&cfg, &scenario, rng)?;
-                    policy.reset(&cfg, &episode);
-                    (episode, policy)
-                }
-            };
+            let start = drawn.fixed().map_or(&scenario, |k| &fixed[k]);
+            let episode = Episode::new(&cfg, start, rng);
+            let policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
             slots.push(Slot {
                 episode,
                 policy,
@@ -317,6 +312,7 @@ impl VecEnv {
             shared: Shared {
                 cfg,
                 source,
+                fixed,
                 policy_params,
                 autoreset,
                 obs_dim,
@@ -585,15 +581,25 @@ impl VecEnv {
     pub fn sampled_kind(&self, i: usize) -> Option<EncounterKind> {
         self.slots[i].kind
     }
-    /// Bytes of state per env: episode, policy and scenario buffer, with their heap parts.
+    /// Bytes of state per env: episode, policy and scenario buffer, with the heap parts
+    /// each owns alone (a fixed scenario's shared waypoints are
+    /// [`VecEnv::shared_bytes`]).
     pub fn bytes_per_env(&self) -> usize {
         let s = &self.slots[0];
         std::mem::size_of::<Slot>()
             + s.episode.heap_bytes()
-            + s.scenario.path.waypoints.capacity() * std::mem::size_of::<[f64; 2]>()
-            + s.scenario.obstacles.capacity()
-                * std::mem::size_of::<colav_env::scenario::ObstacleSpec>()
+            + s.scenario.heap_bytes()
             + s.policy.heap_bytes()
+    }
+
+    /// Bytes held once for the whole batch: the fixed scenarios, with their heap parts
+    /// and shared waypoint lists (0 for the sampler).
+    pub fn shared_bytes(&self) -> usize {
+        self.shared
+            .fixed
+            .iter()
+            .map(|s| std::mem::size_of::<Scenario>() + s.heap_bytes() + s.shared_bytes())
+            .sum()
     }
 }
 
@@ -605,12 +611,19 @@ impl VecEnv {
     /// defaults). Does not touch the envs.
     pub fn encounter(&self, seed: u64) -> (ScenarioSpec, EpisodeRng, CaaParams) {
         let shared = &self.shared;
-        let mut spec = ScenarioSpec::default();
-        let (rng, drawn) = draw_scenario(&shared.cfg, &shared.source, seed, 0, &mut spec);
-        let params = drawn
-            .fixed()
-            .map_or_else(CaaParams::default, |k| shared.policy_params[k]);
-        (spec, rng, params)
+        let mut rng = episode_rng(seed, 0, 0);
+        match &shared.source {
+            ScenarioSource::Sampler(p) => {
+                // The draws of `sample_into`, as a spec.
+                let (_, mut spec) = p.sample(&mut rng);
+                spec.num_vessels = shared.cfg.num_vessels;
+                (spec, rng, CaaParams::default())
+            }
+            ScenarioSource::Fixed(list) => {
+                let k = pick_fixed(list.len(), &mut rng);
+                (list[k].spec.clone(), rng, shared.policy_params[k])
+            }
+        }
     }
 
     /// [`avoidability::check`] of the encounter of each of `seeds` ([`VecEnv::encounter`])
@@ -657,77 +670,43 @@ fn chunk_size(n: usize, threads: usize) -> usize {
     (n / (16 * threads.max(1))).max(8).min(n.max(1))
 }
 
-/// Draws the scenario of episode `episode` of the env seeded `seed` into `out` and
-/// returns the RNG the episode continues with, and what was drawn: the sampled kind, or
-/// which fixed scenario it is.
+/// Draws the scenario of episode `episode` of the env seeded `seed` and returns the RNG
+/// the episode continues with, and what was drawn: a sampled kind (the scenario written
+/// into `out`), or which fixed scenario it is (`out` untouched).
 fn draw_scenario(
     cfg: &EnvConfig,
     source: &ScenarioSource,
     seed: u64,
     episode: u64,
-    out: &mut ScenarioSpec,
+    out: &mut Scenario,
 ) -> (EpisodeRng, Drawn) {
     let mut rng = episode_rng(seed, 0, episode);
     match source {
         ScenarioSource::Sampler(p) => {
-            let kind = p.sample_into(&mut rng, out);
-            out.num_vessels = cfg.num_vessels;
+            // `VecEnv::new` checked the parameters against the config
+            // (`SamplerParams::validate_for`), which makes every sample start clear.
+            let kind = p.sample_into(cfg, &mut rng, out);
+            debug_assert!(kind.is_ok(), "{kind:?}");
+            let kind = kind.unwrap_or(EncounterKind::Single(
+                colav_env::evaluation::Situation::Static,
+            ));
             (rng, Drawn::Sampled(kind))
         }
         ScenarioSource::Fixed(list) => {
-            use rand::Rng;
-            let k = if list.len() == 1 {
-                0
-            } else {
-                rng.random_range(0..list.len())
-            };
-            copy_scenario(&list[k], out);
+            let k = pick_fixed(list.len(), &mut rng);
             (rng, Drawn::Fixed(k))
         }
     }
 }
 
-/// Copies what an episode reads of `src` into `out`, reusing `out`'s allocations. (The
-/// derived `clone_from` of `ScenarioSpec` is a fresh `clone`, which allocates every
-/// reset.) The `[config]` and `[policy]` tables are not copied: the batch applies neither
-/// per episode ([`ScenarioSource::Fixed`]).
-fn copy_scenario(src: &ScenarioSpec, out: &mut ScenarioSpec) {
-    // Destructured, so a new field of `ScenarioSpec` is a compile error here.
-    let ScenarioSpec {
-        name,
-        description,
-        duration,
-        num_vessels,
-        path,
-        obstacles,
-        start,
-        config: _,
-        policy: _,
-    } = src;
-    out.name.clone_from(name);
-    out.description.clone_from(description);
-    out.duration = *duration;
-    out.num_vessels = *num_vessels;
-    out.path.waypoints.clone_from(&path.waypoints);
-    out.path.speed = path.speed;
-    out.obstacles.clone_from(obstacles);
-    out.start = *start;
-    out.config.clear();
-    out.policy.clear();
-}
-
-/// Reserves in `out` room for the largest of `list` (name, description, waypoints,
-/// obstacles), so [`copy_scenario`] never grows it.
-fn reserve_for(list: &[ScenarioSpec], out: &mut ScenarioSpec) {
-    let most = |f: fn(&ScenarioSpec) -> usize| list.iter().map(f).max().unwrap_or(0);
-    out.name
-        .reserve(most(|s| s.name.len()).saturating_sub(out.name.len()));
-    out.description
-        .reserve(most(|s| s.description.len()).saturating_sub(out.description.len()));
-    let w = &mut out.path.waypoints;
-    w.reserve(most(|s| s.path.waypoints.len()).saturating_sub(w.len()));
-    let o = &mut out.obstacles;
-    o.reserve(most(|s| s.obstacles.len()).saturating_sub(o.len()));
+/// Which of `n` fixed scenarios an episode runs: uniform by its RNG (no draw for one).
+fn pick_fixed(n: usize, rng: &mut EpisodeRng) -> usize {
+    use rand::Rng;
+    if n == 1 {
+        0
+    } else {
+        rng.random_range(0..n)
+    }
 }
 
 /// Starts the slot's next episode (its seed and episode index already set).
@@ -743,9 +722,8 @@ fn restart(shared: &Shared, slot: &mut Slot) {
         slot.policy.set_params(shared.policy_params[k]);
     }
     slot.kind = drawn.kind();
-    // The scenario was validated when the source was built (or is sampled valid), so this
-    // cannot fail; should it, the episode keeps its previous scenario rather than panic.
-    let _ = slot.episode.reset(&shared.cfg, &slot.scenario, rng);
+    let scenario = drawn.fixed().map_or(&slot.scenario, |k| &shared.fixed[k]);
+    slot.episode.reset(&shared.cfg, scenario, rng);
     slot.policy.reset(&shared.cfg, &slot.episode);
     slot.needs_reset = false;
 }

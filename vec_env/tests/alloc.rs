@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use colav_env::config::EnvConfig;
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_env::scenario::ScenarioSpec;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, SERIAL_BELOW};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -137,20 +137,18 @@ fn short_sampler() -> SamplerParams {
 /// Fixed scenarios of different names and obstacle counts (sampled once), and a thesis
 /// scenario with a `[policy]` table: a reset copies one into the env's buffer, which must reuse its
 /// allocations.
-fn fixed_scenarios() -> Vec<ScenarioSpec> {
+fn fixed_scenarios() -> Vec<ScenarioFile> {
     let p = short_sampler();
-    let mut list: Vec<ScenarioSpec> = (0..12)
-        .map(|i| p.sample(&mut episode_rng(7, i, 0)).1)
+    let mut list: Vec<ScenarioFile> = (0..12)
+        .map(|i| p.sample(&mut episode_rng(7, i, 0)).1.into())
         .collect();
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../env/src/scenario/thesis/07_give_way_delta_150.toml"
     );
-    let tuned = ScenarioSpec {
-        duration: 60.0,
-        ..ScenarioSpec::from_file(file).unwrap()
-    };
-    assert!(!tuned.policy.is_empty());
+    let mut tuned = ScenarioFile::from_file(file).unwrap();
+    tuned.spec.duration = 60.0;
+    assert_ne!(tuned.policy, Default::default());
     list.insert(3, tuned);
     list
 }

@@ -64,8 +64,8 @@ fn the_encounter_of_a_seed_is_its_first_episode() {
     let e = env(ScenarioSource::Fixed(list.clone()), 1);
     for seed in 0..6 {
         let (spec, _, params) = e.encounter(seed);
-        let k = list.iter().position(|s| s.name == spec.name).unwrap();
-        assert_eq!(params, CaaParams::from_table(&list[k].policy).unwrap());
+        let k = list.iter().position(|s| s.spec.name == spec.name).unwrap();
+        assert_eq!(params, list[k].policy);
     }
 }
 

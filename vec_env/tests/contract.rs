@@ -17,6 +17,7 @@
 //! tolerance.
 
 use colav_baselines::mode::CaaParams;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
@@ -206,7 +207,10 @@ fn draw(
     let mut rng = episode_rng(seed, 0, k);
     match source {
         ScenarioSource::Sampler(sampler) => {
-            let kind = sampler.sample_into(&mut rng, spec);
+            // The spec form of the sampler's draws, validated below on its own: the batch
+            // must equal it (`sample_into` writing a `Scenario` in place).
+            let (kind, sampled) = sampler.sample(&mut rng);
+            *spec = sampled;
             spec.num_vessels = cfg.num_vessels;
             (rng, CaaParams::default(), Some(kind))
         }
@@ -216,8 +220,8 @@ fn draw(
             } else {
                 rng.random_range(0..list.len())
             };
-            *spec = list[j].clone();
-            (rng, CaaParams::from_table(&spec.policy).unwrap(), None)
+            *spec = list[j].spec.clone();
+            (rng, list[j].policy, None)
         }
     }
 }
@@ -251,7 +255,8 @@ impl Single {
         self.k += 1;
         let (rng, params, kind) = draw(&self.cfg, &self.source, self.seed, self.k, &mut self.spec);
         self.kind = kind;
-        self.ep.reset(&self.cfg, &self.spec, rng).unwrap();
+        let scenario = Scenario::new(&self.spec, &self.cfg).unwrap();
+        self.ep.reset(&self.cfg, &scenario, rng);
         // A fresh policy, not a reset one: the batch's reset must be equivalent.
         self.policy = CaaNsbPolicy::with_params(params, &self.cfg, &self.ep);
         self.ended = false;
@@ -872,24 +877,25 @@ fn statistics_rows_match_the_episode_metrics() {
 
 /// The thesis scenarios (chapters 8 and 9) cut to 60 s so a few hundred steps see
 /// resets; several have a `[policy]` table (δ, suggestion, d_ca, …).
-fn thesis_scenarios() -> Vec<ScenarioSpec> {
+fn thesis_scenarios() -> Vec<ScenarioFile> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../env/src/scenario/thesis");
     let mut files: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    let list: Vec<ScenarioSpec> = files
+    let list: Vec<ScenarioFile> = files
         .iter()
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .map(|p| ScenarioSpec {
-            duration: 60.0,
-            ..ScenarioSpec::from_file(p).unwrap()
+        .map(|p| {
+            let mut f = ScenarioFile::from_file(p).unwrap();
+            f.spec.duration = 60.0;
+            f
         })
         .collect();
     assert!(list.len() >= 10, "{} thesis scenarios", list.len());
     assert!(
-        list.iter().any(|s| !s.policy.is_empty()),
+        list.iter().any(|s| s.policy != CaaParams::default()),
         "no [policy] table to test"
     );
     list

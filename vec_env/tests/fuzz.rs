@@ -202,7 +202,7 @@ proptest! {
             if spec.validate().is_ok() {
                 let cfg = spec.config(&EnvConfig::default());
                 if let Ok(cfg) = cfg {
-                    let env = VecEnv::new(cfg, ScenarioSource::Fixed(vec![spec]), 1, 1, AutoresetMode::NextStep);
+                    let env = VecEnv::new(cfg, ScenarioSource::Fixed(vec![spec.into()]), 1, 1, AutoresetMode::NextStep);
                     if let Ok(mut env) = env {
                         env.reset(Some(0), None, None).expect("reset");
                         let a = vec![0.0f32; env.action_dim()];

@@ -232,7 +232,7 @@ fn main() {
         )
     } else {
         (
-            ScenarioSource::Fixed(four_obstacle_pool()),
+            ScenarioSource::Fixed(four_obstacle_pool().into_iter().map(Into::into).collect()),
             format!("{POOL} sampled traffic encounters of exactly {OBSTACLES} obstacles"),
         )
     };
