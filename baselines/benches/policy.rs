@@ -6,7 +6,7 @@ use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::model::obstacle::Behaviour;
-use colav_env::scenario::{ObstacleSpec, ScenarioSpec, Scenario};
+use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn decision(c: &mut Criterion) {
@@ -38,7 +38,11 @@ fn decision(c: &mut Criterion) {
             ..Default::default()
         });
     }
-    let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), colav_env::episode_rng(0, 0, 0));
+    let ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        colav_env::episode_rng(0, 0, 0),
+    );
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut out = [0f32; 2];
     c.bench_function("policy_decision_4_obstacles", |b| {

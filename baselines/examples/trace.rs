@@ -5,10 +5,10 @@ use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::rollout::sample_encounter;
 use colav_env::config::EnvConfig;
-use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::geometry::angle_of;
 use colav_env::scenario::sampler::SamplerParams;
+use colav_env::scenario::Scenario;
 
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -23,7 +23,11 @@ fn main() {
     for o in &enc.spec.obstacles {
         println!("  obstacle {o:?}");
     }
-    let mut ep = Episode::new(&cfg, &Scenario::new(&enc.spec, &cfg).expect("valid"), enc.rng);
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&enc.spec, &cfg).expect("valid"),
+        enc.rng,
+    );
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut action = [0f32; 2];
     let mut next = 0.0;

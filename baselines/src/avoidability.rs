@@ -696,7 +696,11 @@ mod tests {
             ..scenario([0.0, 0.0], 0.0, 0.0, 1.0)
         };
         let cfg = EnvConfig::default();
-        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+        let mut ep = Episode::new(
+            &cfg,
+            &Scenario::new(&spec, &cfg).unwrap(),
+            episode_rng(1, 0, 0),
+        );
         let mut pol = CaaNsbPolicy::new(&cfg, &ep);
         let mut hold = Hold {
             course: 60f64.to_radians(),

@@ -303,7 +303,11 @@ pub fn run_with(
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
     let cfg = spec.config(base)?;
-    let mut ep = Episode::new(&cfg, &Scenario::new(spec, &cfg)?, colav_env::episode_rng(0, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(spec, &cfg)?,
+        colav_env::episode_rng(0, 0, 0),
+    );
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     let mut action = [0f32; 4];
     let mut first: Option<(Rule, Action)> = None;

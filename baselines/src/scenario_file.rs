@@ -40,13 +40,13 @@ impl ScenarioFile {
     /// Parses and validates TOML text: the `[policy]` table (if any) into [`CaaParams`],
     /// the rest into a [`ScenarioSpec`]; `origin` (a file name) prefixes every error.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            ConfigError::Invalid {
-                field: origin.to_owned(),
-                message: e.to_string().trim_end().replace('\n', " | "),
-                expected: "a TOML scenario file".into(),
-            }
-        })?;
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ConfigError::Invalid {
+                    field: origin.to_owned(),
+                    message: e.to_string().trim_end().replace('\n', " | "),
+                    expected: "a TOML scenario file".into(),
+                })?;
         let had_policy = table.contains_key("policy");
         let policy = match table.remove("policy") {
             None => CaaParams::default(),
@@ -148,7 +148,10 @@ speed = 5.0
         let e = ScenarioFile::from_toml_str(&format!("policy = 3\n{BASE}"), "t.toml")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("t.toml: policy") && e.contains("not a table"), "{e}");
+        assert!(
+            e.contains("t.toml: policy") && e.contains("not a table"),
+            "{e}"
+        );
     }
 
     #[test]

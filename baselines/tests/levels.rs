@@ -1,11 +1,11 @@
 //! The reference policy at every action level, and with one vessel.
 
 use colav_baselines::caa::Side;
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::colregs::Action;
 use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::thesis_scenarios;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
@@ -30,8 +30,7 @@ fn run_at(
     cfg.action_level = level;
     cfg.decision_interval = decision_interval;
     let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
-    let mut policy =
-        CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
+    let mut policy = CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
     let mut a = vec![0f32; action_dim(level, cfg.num_vessels)];
     let mut first = Action::NoAction;
     while !ep.is_done() {
@@ -94,8 +93,7 @@ fn the_independent_evaluator_finds_the_baseline_compliant_in_give_way_and_head_o
         let spec = scenario(name);
         let cfg = spec.config(&EnvConfig::default()).unwrap();
         let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
-        let mut policy =
-            CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
+        let mut policy = CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
         let mut a = [0f32; 2];
         while !ep.is_done() {
             policy.act(&cfg, &ep, &mut a);

@@ -18,11 +18,11 @@ use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::rollout::sample_encounter;
 use colav_baselines::trajectory::Phase;
 use colav_env::config::EnvConfig;
-use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::evaluation::Situation;
 use colav_env::geometry::wrap_angle;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
+use colav_env::scenario::Scenario;
 
 /// Runs `seed` of `sampler` with the reference policy, calling `check` after every
 /// decision with the episode and the policy.

@@ -143,7 +143,11 @@ fn stand_on_escalation(t_crit: f64) -> (f64, f64, f64, f64) {
     let cfg = spec.config(&EnvConfig::default()).unwrap();
     let mut params = spec.policy;
     params.stand_on_critical_time = t_crit;
-    let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), colav_env::episode_rng(0, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &spec.scenario(&cfg).unwrap(),
+        colav_env::episode_rng(0, 0, 0),
+    );
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
     let mut at_escalation = None;

@@ -7,8 +7,8 @@
 //! of the episode whenever the path ran on the wrong side of north.
 
 use colav_baselines::mode::Mode;
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::policy::CaaNsbPolicy;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, Collision, Episode};
 use colav_env::episode_rng;
@@ -61,8 +61,7 @@ struct Outcome {
 fn run(spec: &ScenarioFile) -> Outcome {
     let cfg = spec.config(&EnvConfig::default()).unwrap();
     let mut ep = Episode::new(&cfg, &spec.scenario(&cfg).unwrap(), episode_rng(0, 0, 0));
-    let mut policy =
-        CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
+    let mut policy = CaaNsbPolicy::with_params(spec.policy, &cfg, &ep);
     let mut a = vec![0f32; action_dim(cfg.action_level, cfg.num_vessels)];
     while !ep.is_done() {
         policy.act(&cfg, &ep, &mut a);

@@ -110,7 +110,7 @@ fn reactive_traffic(c: &mut Criterion) {
     ] {
         let spec = four_encounters(behaviour);
         let scenario = Scenario::new(&spec, &cfg).unwrap();
-    let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
+        let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));
         let mut obs = vec![0f32; observation_dim(&cfg)];
         let mut k = 0u32;
         group.bench_function(name, |b| {

@@ -56,7 +56,11 @@ fn a_diverging_episode_ends_as_numerical_with_finite_outputs() {
             ..featherweight()
         };
         let spec = ScenarioSpec::default();
-        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+        let mut ep = Episode::new(
+            &cfg,
+            &Scenario::new(&spec, &cfg).unwrap(),
+            episode_rng(1, 0, 0),
+        );
         let mut obs = vec![0f32; colav_env::episode::observation_dim(&cfg)];
         let mut steps = 0;
         while !ep.is_done() && steps < 1000 {

@@ -5,7 +5,7 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{observation_dim, observation_layout, Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::model::obstacle::Behaviour;
-use colav_env::scenario::{ObstacleSpec, ScenarioSpec, Scenario};
+use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
 use rand::{Rng, SeedableRng};
 
 fn straight(num_vessels: usize, duration: f64) -> ScenarioSpec {
@@ -31,7 +31,11 @@ fn run_nominal(
     seconds: usize,
     mut each: impl FnMut(&Episode),
 ) -> Episode {
-    let mut ep = Episode::new(cfg, &Scenario::new(spec, cfg).unwrap(), episode_rng(1, 0, 0));
+    let mut ep = Episode::new(
+        cfg,
+        &Scenario::new(spec, cfg).unwrap(),
+        episode_rng(1, 0, 0),
+    );
     for _ in 0..seconds {
         ep.step(cfg, &[0.0, 0.0]);
         each(&ep);
@@ -162,7 +166,11 @@ fn touching_vessels_are_an_inter_vessel_collision_and_the_step_stays_finite() {
     let mut spec = straight(2, 300.0);
     // Vessel 1 moved onto vessel 2's slot: both at the same point (the NSB singularity).
     spec.start.formation_error = [0.0, -20.0];
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(1, 0, 0),
+    );
     let out = ep.step(&cfg, &[0.0, 0.0]);
     assert!(out.terminated && out.reward.is_finite());
     assert_eq!(ep.metrics().collision, Collision::InterVessel);
@@ -192,7 +200,11 @@ fn random_traffic(seed: u64) -> ScenarioSpec {
 
 /// Full trajectory fingerprint: every vessel and obstacle state, bit for bit.
 fn fingerprint(cfg: &EnvConfig, spec: &ScenarioSpec, seed: u64) -> Vec<u64> {
-    let mut ep = Episode::new(cfg, &Scenario::new(spec, cfg).unwrap(), episode_rng(seed, 3, 7));
+    let mut ep = Episode::new(
+        cfg,
+        &Scenario::new(spec, cfg).unwrap(),
+        episode_rng(seed, 3, 7),
+    );
     let mut out = Vec::new();
     for k in 0..200 {
         let a = [((k as f32) * 0.1).sin(), 0.3];
@@ -235,7 +247,11 @@ fn observations_stay_finite_and_in_range_at_every_level() {
             while steps < 10_000 / 6 + 1 {
                 let mut spec = random_traffic(episode);
                 spec.num_vessels = num_vessels;
-                let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, episode));
+                let mut ep = Episode::new(
+                    &cfg,
+                    &Scenario::new(&spec, &cfg).unwrap(),
+                    episode_rng(0, 0, episode),
+                );
                 episode += 1;
                 while !ep.is_done() && steps < 10_000 / 6 + 1 {
                     let a: Vec<f32> = (0..4).map(|_| rng.random_range(-1.0..1.0)).collect();

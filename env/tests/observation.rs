@@ -2,12 +2,12 @@
 //! entries `observe` writes, and `docs/observation.md` all agree with it.
 
 use colav_env::config::{ActionLevel, EnvConfig};
-use colav_env::scenario::Scenario;
 use colav_env::episode::observation::{observation_markdown, Header, Obstacle, Vessel};
 use colav_env::episode::{observation_dim, observation_layout, Episode, ObsGroup, MAX_OBSTACLES};
 use colav_env::episode_rng;
 use colav_env::geometry::rotate_into;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
+use colav_env::scenario::Scenario;
 use rand::{Rng, SeedableRng};
 
 #[test]
@@ -91,7 +91,11 @@ fn observe_writes_each_named_value_in_range_at_its_slot() {
         let mut checked = 0;
         for episode in 0..6 {
             let (_, spec) = s.sample(&mut rng);
-            let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(4, 0, episode));
+            let mut ep = Episode::new(
+                &cfg,
+                &Scenario::new(&spec, &cfg).unwrap(),
+                episode_rng(4, 0, episode),
+            );
             while !ep.is_done() && ep.time() < 300.0 {
                 let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
                 ep.step(&cfg, &a);

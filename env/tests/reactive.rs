@@ -38,7 +38,11 @@ behaviour = "{behaviour}"
 fn run(text: &str) -> (Episode, Vec<(f64, f64, f64)>) {
     let spec = ScenarioSpec::from_toml_str(text, "test.toml").unwrap();
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(1, 0, 0),
+    );
     let mut track = Vec::new();
     while !ep.is_done() {
         ep.step_observed(&cfg, &[0.0, 0.0], |e| {
@@ -120,7 +124,11 @@ fn reactive_episodes_are_repeatable_and_the_sampler_marks_its_targets() {
             }
         }
         let go = || {
-            let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(5, k, 0));
+            let mut ep = Episode::new(
+                &cfg,
+                &Scenario::new(&spec, &cfg).unwrap(),
+                episode_rng(5, k, 0),
+            );
             for _ in 0..200 {
                 ep.step(&cfg, &[0.3, -0.2]);
             }
@@ -144,7 +152,11 @@ fn the_targets_modes_are_exposed() {
     let text = crossing("colregs", "");
     let spec = ScenarioSpec::from_toml_str(&text, "t.toml").unwrap();
     let cfg = spec.config(&EnvConfig::default()).unwrap();
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(1, 0, 0),
+    );
     let mut saw = false;
     for _ in 0..200 {
         ep.step(&cfg, &[0.0, 0.0]);
@@ -161,7 +173,8 @@ fn error_of(text: &str) -> String {
                 Ok(c) => c,
                 Err(e) => return e.to_string(),
             };
-            Scenario::new(&spec, &cfg).map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
+            Scenario::new(&spec, &cfg)
+                .map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
                 .expect_err("an error")
                 .to_string()
         }

@@ -5,7 +5,7 @@ use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 use colav_env::model::obstacle::Behaviour;
-use colav_env::scenario::{ObstacleSpec, ScenarioSpec, Scenario};
+use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
 
 #[path = "common/example.rs"]
 mod example;
@@ -20,7 +20,11 @@ fn truncation_counts_agent_steps_not_accumulated_time() {
         ..ScenarioSpec::default()
     };
     spec.path.waypoints = vec![[0.0, 0.0], [1e6, 0.0]];
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(1, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(1, 0, 0),
+    );
     let mut n = 0;
     while !ep.is_done() {
         ep.step(&cfg, &[0.0, 0.0]);
@@ -100,13 +104,15 @@ fn an_obstacle_on_a_vessel_at_the_start_is_an_error_naming_it() {
     spec.obstacles = vec![far, far];
     // Vessel 0 starts at the formation slot [0, 20] rotated onto the first leg (north).
     spec.obstacles[1].position = [0.0, 22.0];
-    let e = Scenario::new(&spec, &cfg).map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
+    let e = Scenario::new(&spec, &cfg)
+        .map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
         .unwrap_err()
         .to_string();
     assert!(e.contains("obstacles[1]") && e.contains("vessel 0"), "{e}");
     // On the sweep between the vessels.
     spec.obstacles[1].position = [0.0, 3.0];
-    let e = Scenario::new(&spec, &cfg).map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
+    let e = Scenario::new(&spec, &cfg)
+        .map(|s| Episode::new(&cfg, &s, episode_rng(1, 0, 0)))
         .unwrap_err()
         .to_string();
     assert!(e.contains("obstacles[1]") && e.contains("sweep"), "{e}");

@@ -23,7 +23,11 @@ fn a_there_and_back_route_is_not_a_success_before_it_is_driven() {
             },
             ..ScenarioSpec::default()
         };
-        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(3, 0, 0));
+        let mut ep = Episode::new(
+            &cfg,
+            &Scenario::new(&spec, &cfg).unwrap(),
+            episode_rng(3, 0, 0),
+        );
         let first = ep.step(&cfg, &[0.0, 0.0]);
         assert!(!first.terminated, "{num_vessels} vessels: ended on step 1");
         assert!(first.reward < cfg.reward.goal);

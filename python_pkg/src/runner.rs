@@ -14,10 +14,10 @@ use std::path::PathBuf;
 use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::{self as repro, ReproRow};
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
 use colav_env::guidance::nsb::formation_error_p;
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::scenario::{Scenario, ScenarioSpec};
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
@@ -176,7 +176,11 @@ impl NativeRun {
             &[(file.clone(), spec.clone())],
         )?;
         let (episode, policy) = guard("NativeRun()", || {
-            let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg)?, colav_env::episode_rng(seed, 0, 0));
+            let ep = Episode::new(
+                &cfg,
+                &Scenario::new(&spec, &cfg)?,
+                colav_env::episode_rng(seed, 0, 0),
+            );
             let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
             Ok::<_, colav_env::ConfigError>((ep, policy))
         })?

@@ -27,14 +27,14 @@
 use colav_baselines::avoidability::{self, Avoidability, AvoidabilityGrid};
 use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, observation_dim, Episode};
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
 use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{episode_rng, EpisodeRng};
-use std::sync::Arc;
 use rayon::prelude::*;
+use std::sync::Arc;
 use thiserror::Error;
 
 pub mod stats;

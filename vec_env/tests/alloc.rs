@@ -24,10 +24,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::EnvConfig;
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, SERIAL_BELOW};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -7,9 +7,9 @@ use colav_baselines::mode::CaaParams;
 use colav_baselines::reproduction::thesis_scenarios;
 use colav_baselines::rollout::sample_encounter;
 use colav_env::config::EnvConfig;
-use colav_env::scenario::Scenario;
 use colav_env::episode::Episode;
 use colav_env::scenario::sampler::SamplerParams;
+use colav_env::scenario::Scenario;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError};
 
 fn env(source: ScenarioSource, threads: usize) -> VecEnv {

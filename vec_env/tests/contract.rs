@@ -17,8 +17,8 @@
 //! tolerance.
 
 use colav_baselines::mode::CaaParams;
-use colav_baselines::scenario_file::ScenarioFile;
 use colav_baselines::policy::CaaNsbPolicy;
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};

@@ -50,7 +50,10 @@ fn envs_of_one_long_scenario_share_its_waypoints() {
     );
     // ...and per env no more than with a two-waypoint route: not even one copy of them.
     let (l, s) = (long.bytes_per_env(), short.bytes_per_env());
-    assert_eq!(l, s, "per env: {l} B with {WAYPOINTS} waypoints, {s} B with 2");
+    assert_eq!(
+        l, s,
+        "per env: {l} B with {WAYPOINTS} waypoints, {s} B with 2"
+    );
     assert!(l < WAYPOINTS * point, "{l} B per env");
     // The episodes run on the long route (it is not cut to two waypoints).
     assert_eq!(long.episode(7).route().waypoints().len(), WAYPOINTS);

@@ -26,16 +26,16 @@
 
 pub mod action;
 pub mod monitor;
-pub mod obstacle_set;
 pub mod observation;
+pub mod obstacle_set;
 pub mod reward;
 
 pub use action::{action_dim, scale_centered, unscale_centered};
 pub use monitor::{segment_distance, Collision, CollisionKind, EpisodeMetrics};
-pub use obstacle_set::ObstacleSet;
 pub use observation::{
     observation_dim, observation_layout, ObsEntry, ObsField, ObsGroup, OBS_HEADER, OBS_PER_OBSTACLE,
 };
+pub use obstacle_set::ObstacleSet;
 
 use rand::Rng;
 
@@ -406,11 +406,10 @@ impl Episode {
                 && u.jets.rpm.is_finite()
                 && u.jets.nozzle.is_finite()
         });
-        let obstacles = self
-            .obstacles
-            .states()
-            .iter()
-            .all(|o| o.x.abs() <= l.position && o.y.abs() <= l.position && o.u.abs() <= l.speed);
+        let obstacles =
+            self.obstacles.states().iter().all(|o| {
+                o.x.abs() <= l.position && o.y.abs() <= l.position && o.u.abs() <= l.speed
+            });
         vessels && obstacles && self.theta.is_finite()
     }
 

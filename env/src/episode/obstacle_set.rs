@@ -47,8 +47,7 @@ impl PartialEq for ObstacleSet {
     /// The same obstacles, and the same helms where they are reactive (the unused slots
     /// are not compared).
     fn eq(&self, other: &Self) -> bool {
-        self.states() == other.states()
-            && (0..self.len()).all(|i| self.helm(i) == other.helm(i))
+        self.states() == other.states() && (0..self.len()).all(|i| self.helm(i) == other.helm(i))
     }
 }
 

@@ -541,9 +541,7 @@ fn refuse_foreign(table: &toml::Table, origin: &str) -> Result<()> {
         None => Ok(()),
         Some((key, reader)) => Err(ConfigError::Invalid {
             field: format!("{origin}: [{key}]"),
-            message: format!(
-                "the [{key}] table is not read by the environment's scenario reader"
-            ),
+            message: format!("the [{key}] table is not read by the environment's scenario reader"),
             expected: format!("a scenario without [{key}], or {reader}"),
         }),
     }
@@ -715,7 +713,10 @@ dt = 0.05
         assert!(e.contains("[policy]"), "{e}");
         table.remove("policy");
         let s = ScenarioSpec::from_toml_table(table, "tuned.toml").unwrap();
-        assert_eq!(s, ScenarioSpec::from_toml_str(EXAMPLE, "example.toml").unwrap());
+        assert_eq!(
+            s,
+            ScenarioSpec::from_toml_str(EXAMPLE, "example.toml").unwrap()
+        );
     }
 
     #[test]

@@ -121,7 +121,12 @@ impl Scenario {
 
     /// The derived start: route length, γ_0, start positions and heading, the obstacles
     /// and their helms, and the clear-start check.
-    fn finish(&mut self, cfg: &EnvConfig, start: &StartSpec, obstacles: &[ObstacleSpec]) -> Result<()> {
+    fn finish(
+        &mut self,
+        cfg: &EnvConfig,
+        start: &StartSpec,
+        obstacles: &[ObstacleSpec],
+    ) -> Result<()> {
         let w = self.waypoints.as_slice();
         self.route_length = (1..w.len()).map(|i| (w[i] - w[i - 1]).norm()).sum();
         (self.starts, self.gamma0) = start_positions(cfg, self.num_vessels, w, start);

@@ -284,8 +284,7 @@ impl SamplerParams {
         let clearance = spread + cfg.vessel_radius;
         if self.min_start_distance <= self.radius_range[1] + clearance {
             return Err(ConfigError::Inconsistent {
-                fields: "min_start_distance, radius_range[1], nsb.sigma_fd_p, vessel_radius"
-                    .into(),
+                fields: "min_start_distance, radius_range[1], nsb.sigma_fd_p, vessel_radius".into(),
                 reason: format!(
                     "min_start_distance = {} m must exceed radius_range[1] + \
                      ‖nsb.sigma_fd_p‖ + vessel_radius = {} m under this config, else an \
