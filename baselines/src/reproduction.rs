@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{Collision, Episode};
 use colav_env::geometry::{cpa, unit};
-use colav_env::scenario::{embedded, ScenarioSpec};
+use colav_env::scenario::{embedded, Scenario, ScenarioSpec};
+
+use crate::scenario_file::ScenarioFile;
 
 use crate::caa::{Compensation, Side};
 use crate::colregs::{Action, Rule};
@@ -16,11 +18,12 @@ use crate::policy::CaaNsbPolicy;
 
 /// The reproduction scenarios, in file-name order: the built-in set `thesis`
 /// ([`colav_env::scenario::embedded`], compiled in, so an installed package has them),
-/// each with its name (`thesis/05_head_on`, which [`embedded::load`] takes back).
-pub fn thesis_scenarios() -> colav_env::Result<Vec<(PathBuf, ScenarioSpec)>> {
-    embedded::set(embedded::THESIS_SET)
-        .map(|e| Ok((PathBuf::from(e.name), e.spec()?)))
-        .collect()
+/// each with its name (`thesis/05_head_on`, which [`ScenarioFile::load`] takes back).
+pub fn thesis_scenarios() -> colav_env::Result<Vec<(PathBuf, ScenarioFile)>> {
+    Ok(ScenarioFile::builtin_set(embedded::THESIS_SET)?
+        .into_iter()
+        .map(|(name, f)| (PathBuf::from(name), f))
+        .collect())
 }
 
 /// What the thesis reports as the closest barycenter–obstacle distance of a scenario.
@@ -287,11 +290,10 @@ impl ReproResult {
     }
 }
 
-/// Runs `spec` with the reference policy at the guidance level under `base` overridden by
+/// Runs `file` with the reference policy at the guidance level under `base` overridden by
 /// the scenario's `[config]`, with the policy tuned by its `[policy]` table.
-pub fn run(base: &EnvConfig, spec: &ScenarioSpec) -> colav_env::Result<ReproResult> {
-    let params = CaaParams::from_table(&spec.policy)?;
-    run_with(base, spec, params)
+pub fn run(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproResult> {
+    run_with(base, &file.spec, file.policy)
 }
 
 /// [`run`] with the policy tuned by `params` instead of the scenario's `[policy]` table.
@@ -301,7 +303,11 @@ pub fn run_with(
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
     let cfg = spec.config(base)?;
-    let mut ep = Episode::new(&cfg, spec, colav_env::episode_rng(0, 0, 0))?;
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(spec, &cfg)?,
+        colav_env::episode_rng(0, 0, 0),
+    );
     let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
     let mut action = [0f32; 4];
     let mut first: Option<(Rule, Action)> = None;
@@ -384,10 +390,10 @@ pub struct ReproRow {
     pub thesis: ReproResult,
 }
 
-/// Runs `spec` both ways (see [`ReproRow`]); a scenario outside the set counts as
+/// Runs `file` both ways (see [`ReproRow`]); a scenario outside the set counts as
 /// chapter 8.
-pub fn run_row(base: &EnvConfig, spec: &ScenarioSpec) -> colav_env::Result<ReproRow> {
-    let params = CaaParams::from_table(&spec.policy)?;
+pub fn run_row(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproRow> {
+    let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
     Ok(ReproRow {
         ours: run_with(base, spec, params)?,

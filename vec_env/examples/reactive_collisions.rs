@@ -17,7 +17,7 @@ use colav_env::evaluation::Situation;
 use colav_env::geometry::{angle_between, wrap_angle};
 use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::traffic::{ComplianceKind, Mode};
 use colav_env::EpisodeRng;
 
@@ -59,7 +59,8 @@ struct Run {
 }
 
 fn run(cfg: &EnvConfig, spec: &ScenarioSpec, rng: EpisodeRng, record: bool) -> Run {
-    let mut ep = Episode::new(cfg, spec, rng).expect("a sampled scenario is valid");
+    let scenario = Scenario::new(spec, cfg).expect("a sampled scenario is valid");
+    let mut ep = Episode::new(cfg, &scenario, rng);
     let mut policy = CaaNsbPolicy::new(cfg, &ep);
     let n = spec.obstacles.len();
     let mut history = vec![Vec::new(); n];

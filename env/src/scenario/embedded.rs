@@ -7,6 +7,7 @@
 //! name or a path to a scenario file; a test checks that the table holds every `*.toml`
 //! of both folders, byte for byte.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use crate::error::{ConfigError, Result};
@@ -81,21 +82,30 @@ impl Embedded {
 
 /// The scenario `source`: a built-in scenario by name (see [`EMBEDDED`]) or a scenario
 /// file path; returns its origin (the name, or the path as text, which prefixes its
-/// errors) and the scenario.
+/// errors) and the scenario, read by the environment's reader (which refuses a
+/// `[policy]` table: the reference policy's reader, `colav_baselines`' `ScenarioFile`,
+/// reads such files through [`load_text`]).
+pub fn load(source: &Path) -> Result<(String, ScenarioSpec)> {
+    let (origin, text) = load_text(source)?;
+    let spec = ScenarioSpec::from_toml_str(&text, &origin)?;
+    Ok((origin, spec))
+}
+
+/// The text of the scenario `source` (as [`load`] finds it) and its origin.
 ///
 /// A built-in name wins over a file of the same relative path. Anything else that does
 /// not end in `.toml` and is not a file is an error listing the built-in names; a
 /// `.toml` path is read as a file ([`read_scenario_text`]; its errors name the path).
-pub fn load(source: &Path) -> Result<(String, ScenarioSpec)> {
+pub fn load_text(source: &Path) -> Result<(String, Cow<'static, str>)> {
     if let Some(e) = source.to_str().and_then(get) {
-        return Ok((e.name.to_owned(), e.spec()?));
+        return Ok((e.name.to_owned(), Cow::Borrowed(e.text)));
     }
     let origin = source.display().to_string();
     if source.extension().is_none_or(|x| x != "toml") && !source.is_file() {
         return Err(unknown(&origin));
     }
     let text = read_scenario_text(source)?;
-    Ok((origin.clone(), ScenarioSpec::from_toml_str(&text, &origin)?))
+    Ok((origin, Cow::Owned(text)))
 }
 
 /// The error of a scenario source that is neither built in nor a file.
@@ -147,17 +157,22 @@ mod tests {
     }
 
     #[test]
-    fn every_builtin_parses_and_its_name_matches_its_file_stem() {
+    fn every_builtin_without_a_policy_table_parses_with_the_environments_reader() {
+        // Those with a `[policy]` table are the reference policy's to read (its
+        // `ScenarioFile` tests parse every built-in); the environment's reader names it.
         for e in EMBEDDED {
-            let spec = e.spec().unwrap_or_else(|err| panic!("{}: {err}", e.name));
-            // The thesis files' `name` is the stem without its number: 05_head_on → head_on.
-            let stem = e.name.split_once('/').unwrap().1;
-            assert!(
-                stem.ends_with(&spec.name),
-                "{} has name {:?}",
-                e.name,
-                spec.name
-            );
+            match e.spec() {
+                Ok(spec) => {
+                    // The thesis files' `name` is the stem without its number.
+                    let stem = e.name.split_once('/').unwrap().1;
+                    assert!(stem.ends_with(&spec.name), "{} is {:?}", e.name, spec.name);
+                }
+                Err(err) => assert!(
+                    e.text.contains("\n[policy]") && err.to_string().contains("[policy]"),
+                    "{}: {err}",
+                    e.name
+                ),
+            }
         }
     }
 

@@ -1,9 +1,12 @@
-//! Scenarios: the serde types of a hand-written scenario file (`spec`) and the seeded
+//! Scenarios: the serde types of a hand-written scenario file (`spec`), their validated
+//! form under a config that episodes start from (`validated`: [`Scenario`]), the seeded
 //! encounter sampler (`sampler`), SPEC 7.5, and the scenario files built into the library
 //! (`embedded`).
 
 pub mod embedded;
 pub mod sampler;
 pub mod spec;
+pub mod validated;
 
 pub use spec::{ObstacleSpec, PathSpec, ScenarioSpec, StartSpec};
+pub use validated::Scenario;
