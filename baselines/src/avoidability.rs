@@ -95,7 +95,7 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{unscale_centered, Collision, Episode, EpisodeMetrics};
 use colav_env::error::{check_range, ConfigError, Result};
 use colav_env::geometry::wrap_angle;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::EpisodeRng;
 use serde::{Deserialize, Serialize};
 
@@ -112,34 +112,18 @@ pub const FIELDS: [&str; 5] = [
     "min_clearance_m",
 ];
 
-/// When a manoeuvre begins. Named `encounter_start`, `dca_entry` in TOML and Python
-/// (`colav_env::vocabulary`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    Serialize,
-    Deserialize,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-    strum::EnumCount,
-    strum::Display,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum ManoeuvreStart {
-    /// At t = 0, the encounter's own start.
-    EncounterStart,
-    /// At the first decision step of the reference run with an obstacle within d_ca of
-    /// the own system circle (‖p_o − p_b‖ ≤ d_ca + R_sys).
-    DcaEntry,
+colav_env::named_enum! {
+    ("start", "manoeuvre start", serde);
+    /// When a manoeuvre begins. Named `encounter_start`, `dca_entry` in TOML and Python
+    /// (`colav_env::vocabulary`).
+    pub enum ManoeuvreStart {
+        /// At t = 0, the encounter's own start.
+        EncounterStart,
+        /// At the first decision step of the reference run with an obstacle within d_ca of
+        /// the own system circle (‖p_o − p_b‖ ≤ d_ca + R_sys).
+        DcaEntry,
+    }
 }
-
-colav_env::named_enum!(ManoeuvreStart, "start", "manoeuvre start");
 
 /// The manoeuvres [`check`] tries (module table for the defaults and units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -444,7 +428,7 @@ pub fn search(
         action_level: ActionLevel::Guidance,
         ..cfg.clone()
     };
-    let ep0 = Episode::new(&cfg, spec, rng)?;
+    let ep0 = Episode::new(&cfg, &Scenario::new(spec, &cfg)?, rng);
     let pol0 = CaaNsbPolicy::with_params(params, &cfg, &ep0);
     // The reference run, snapshotting the d_ca entry on the way.
     let (mut ep, mut pol) = (ep0.clone(), pol0.clone());
@@ -696,7 +680,11 @@ mod tests {
             ..scenario([0.0, 0.0], 0.0, 0.0, 1.0)
         };
         let cfg = EnvConfig::default();
-        let mut ep = Episode::new(&cfg, &spec, episode_rng(1, 0, 0)).unwrap();
+        let mut ep = Episode::new(
+            &cfg,
+            &Scenario::new(&spec, &cfg).unwrap(),
+            episode_rng(1, 0, 0),
+        );
         let mut pol = CaaNsbPolicy::new(&cfg, &ep);
         let mut hold = Hold {
             course: 60f64.to_radians(),

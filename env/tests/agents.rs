@@ -3,6 +3,7 @@
 //! reward terms split the single agent's as documented in `colav_env::episode::agents`.
 
 use colav_env::config::{ActionLevel, EnvConfig, RewardWeights};
+use colav_env::scenario::Scenario;
 use colav_env::episode::agents::{
     agent_observation_dim, agent_observation_layout, check_agent_config, AgentGroup, Own, Partner,
     AGENTS,
@@ -40,8 +41,8 @@ fn step_agents_advances_exactly_as_step() {
         let cfg = cfg(level);
         for seed in 0..6 {
             let (spec, rng) = sampled(seed);
-            let mut a = Episode::new(&cfg, &spec, rng.clone()).unwrap();
-            let mut b = Episode::new(&cfg, &spec, rng).unwrap();
+            let mut a = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng.clone());
+            let mut b = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
             let mut actions = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             let (mut oa, mut ob) = (vec![0f32; observation_dim(&cfg)], vec![0f32; 0]);
             ob.resize(oa.len(), 0.0);
@@ -93,7 +94,7 @@ fn the_layout_is_the_tables_and_every_entry_is_within_bounds() {
             }
         }
         let (spec, rng) = sampled(7);
-        let mut ep = Episode::new(&cfg, &spec, rng).unwrap();
+        let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
         let mut obs = vec![0f32; 2 * layout.len()];
         let mut one = vec![0f32; layout.len()];
         let mut actions = rand_chacha::ChaCha8Rng::seed_from_u64(k as u64);
@@ -119,7 +120,7 @@ fn the_layout_is_the_tables_and_every_entry_is_within_bounds() {
 fn at_the_start_each_vessel_sees_its_partner_abeam_and_its_lane_on_track() {
     let cfg = cfg(ActionLevel::Vessel);
     let spec = ScenarioSpec::default();
-    let ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+    let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let d = agent_observation_dim(&cfg);
     let mut obs = vec![0f32; 2 * d];
     ep.observe_agents(&cfg, &mut obs);
@@ -148,7 +149,7 @@ fn at_the_start_each_vessel_sees_its_partner_abeam_and_its_lane_on_track() {
 fn lanes_average_to_the_barycenter_and_slot_errors_are_the_formation_error() {
     let cfg = cfg(ActionLevel::Vessel);
     let (spec, rng) = sampled(3);
-    let mut ep = Episode::new(&cfg, &spec, rng).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
     let mut actions = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     for _ in 0..200 {
         ep.step(&cfg, &random_action(&mut actions));
@@ -177,7 +178,7 @@ fn rewards_under(w: RewardWeights, seed: u64, steps: usize) -> Vec<(f64, [f64; 2
         ..cfg(ActionLevel::Vessel)
     };
     let (spec, rng) = sampled(seed);
-    let mut ep = Episode::new(&cfg, &spec, rng).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
     let mut actions = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     let mut per = [0.0; 2];
@@ -256,7 +257,7 @@ fn cross_track_is_the_own_lanes() {
         ..cfg(ActionLevel::Vessel)
     };
     let (spec, rng) = sampled(5);
-    let mut ep = Episode::new(&cfg, &spec, rng).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), rng);
     let mut actions = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let mut per = [0.0; 2];
     for _ in 0..2000 {
@@ -290,7 +291,7 @@ fn a_hull_collision_is_charged_to_that_vessel_only() {
         behaviour: Behaviour::Static,
         ..Default::default()
     });
-    let mut ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut per = [0.0; 2];
     let mut last = (0.0, [0.0; 2]);
     while !ep.is_done() {
@@ -316,7 +317,7 @@ fn the_goal_rewards_both() {
     };
     let mut spec = ScenarioSpec::default();
     spec.path.waypoints = vec![[0.0, 0.0], [300.0, 0.0]];
-    let mut ep = Episode::new(&cfg, &spec, episode_rng(0, 0, 0)).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
     let mut per = [0.0; 2];
     let mut last = (0.0, [0.0; 2]);
     while !ep.is_done() {

@@ -100,15 +100,10 @@ def test_single_env_bad_actions() -> None:
     env.step(np.zeros(2, np.float32))
 
 
-def test_unknown_reset_option() -> None:
+def test_reset_options_not_a_dict() -> None:
     vec = _vec()
-    with pytest.raises(InvalidInputError, match="'seeds'") as e:
-        vec.reset(options={"seeds": [1, 2, 3]})
-    assert isinstance(e.value, ValueError) and "reset_mask" in str(e.value)
-    env = gym.make("colavgym/Formation-v0")
-    with pytest.raises(InvalidInputError, match="unknown reset option"):
-        env.reset(options={"reset_mask": np.ones(1, bool)})
-    env.reset(options={})
+    with pytest.raises(InvalidInputError, match=r"options = \[1\] \(expected a dict"):
+        vec.reset(options=[1])  # type: ignore[arg-type]
     _still_works(vec)
 
 
@@ -145,10 +140,12 @@ def test_bad_seeds(seed: object, match: str) -> None:
 
 
 def test_unknown_keyword() -> None:
-    with pytest.raises(ConfigError, match="'colour'") as e:
+    # A keyword that is not an argument is Python's TypeError (test_interop.py); an
+    # unknown key inside a known argument's value is a wrong value: ConfigError.
+    with pytest.raises(TypeError, match="'colour'") as e:
         gym.make("colavgym/Formation-v0", colour="red")
     assert "action_level" in str(e.value) and "observed_obstacles" in str(e.value)
-    with pytest.raises(ConfigError, match="'colour'"):
+    with pytest.raises(TypeError, match="'colour'"):
         gym.make_vec("colavgym/SingleUSV-v0", num_envs=2, colour="red")
     with pytest.raises(ConfigError, match="k_fff"):
         gym.make("colavgym/Formation-v0", usv={"autopilot": {"k_fff": 1.0}})

@@ -10,7 +10,7 @@ use colav_env::episode::agents::agent_observation_dim;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::Scenario;
 use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, VecEnvError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -128,9 +128,9 @@ fn each_formation_is_a_single_episode_driven_by_step_agents() {
     // The single episodes: formation i's k-th episode from episode_rng(seed + i, 0, k).
     let start = |i: usize, k: u64| {
         let mut rng = episode_rng(seed + i as u64, 0, k);
-        let mut spec = ScenarioSpec::default();
-        sampler.sample_into(&mut rng, &mut spec);
-        Episode::new(&cfg, &spec, rng).unwrap()
+        let mut scenario = Scenario::default();
+        sampler.sample_into(&cfg, &mut rng, &mut scenario).unwrap();
+        Episode::new(&cfg, &scenario, rng)
     };
     let mut singles: Vec<(Episode, u64, bool)> = (0..n).map(|i| (start(i, 0), 0, false)).collect();
     let d = agent_observation_dim(&cfg);

@@ -444,7 +444,7 @@ impl Episode {
         let group = AgentGroup::Obstacle;
         let k_max = cfg.observed_obstacles;
         for (k, &j) in order.iter().take(nearest.min(k_max)).enumerate() {
-            let o = &self.obstacles[j];
+            let o = &self.obstacles.states()[j];
             let rel_p = o.position() - p_i;
             let rel_v = o.velocity() - v_i;
             let bp = into(sp, cp, &rel_p);
@@ -479,11 +479,11 @@ impl Episode {
         radius: f64,
         order: &mut [usize; MAX_OBSTACLES],
     ) -> usize {
-        let n = self.num_obstacles;
+        let n = self.obstacles.len();
         let mut dist = [0.0; MAX_OBSTACLES];
         for (j, (slot, d)) in order.iter_mut().zip(&mut dist).enumerate().take(n) {
             *slot = j;
-            let o = &self.obstacles[j];
+            let o = &self.obstacles.states()[j];
             *d = (o.position() - p).norm() - o.radius - radius;
         }
         // Insertion sort: n ≤ 8, stable (determinism).

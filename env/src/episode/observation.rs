@@ -407,7 +407,7 @@ impl Episode {
             .take(nearest.min(cfg.observed_obstacles))
             .enumerate()
         {
-            let o = &self.obstacles[j];
+            let o = &self.obstacles.states()[j];
             let rel_p = o.position() - p_b;
             let rel_v = o.velocity() - v_b;
             let rp = rotate_into(gamma, &rel_p);
@@ -437,23 +437,6 @@ impl Episode {
     /// Indices of the obstacles ordered by surface distance to the barycenter's system
     /// circle (nearest first) in `order`; returns how many there are. No allocation.
     pub fn nearest_obstacles(&self, r_sys: f64, order: &mut [usize; MAX_OBSTACLES]) -> usize {
-        let p_b = self.barycenter();
-        let n = self.num_obstacles;
-        let dist = |j: usize| {
-            let o = &self.obstacles[j];
-            (o.position() - p_b).norm() - o.radius - r_sys
-        };
-        for (j, slot) in order.iter_mut().enumerate().take(n) {
-            *slot = j;
-        }
-        // Insertion sort: n ≤ 8, stable, so ties keep scenario order (determinism).
-        for i in 1..n {
-            let mut k = i;
-            while k > 0 && dist(order[k]) < dist(order[k - 1]) {
-                order.swap(k, k - 1);
-                k -= 1;
-            }
-        }
-        n
+        self.nearest_obstacles_to(&self.barycenter(), r_sys, order)
     }
 }
