@@ -15,6 +15,11 @@
 //! A guidance-level action runs the command chain of
 //! [`formation_commands`](crate::guidance::nsb::formation_commands) (NSB (6.9)–(6.11)) into
 //! the autopilots; `vessel` feeds the autopilots directly and `actuator` the jets.
+//!
+//! The components of each level are declared once, in [`GUIDANCE`], [`VESSEL`] and
+//! [`ACTUATOR`] ([`action_fields`]): name, unit, the physical value at −1, 0 and +1, and
+//! the decoding [`commands`](Episode) applies. [`action_dim`], the binding's
+//! `action_fields()` and the documentation's action tables come from these tables.
 
 use super::{Episode, MAX_VESSELS};
 use crate::config::{ActionLevel, EnvConfig};
@@ -60,12 +65,136 @@ pub fn unscale_centered(x: f64, lo: f64, mid: f64, hi: f64) -> f64 {
     }
 }
 
-/// Number of action components at a level for `num_vessels` vessels.
-pub fn action_dim(level: ActionLevel, num_vessels: usize) -> usize {
+/// One component of the action at one level.
+#[derive(Debug, Clone, Copy)]
+pub struct ActionField {
+    /// Name; per-vessel components carry `{i}` for the vessel index.
+    pub name: &'static str,
+    /// What the component sets (with the thesis' equation where there is one).
+    pub meaning: &'static str,
+    /// Unit of the physical value.
+    pub unit: &'static str,
+    /// The physical value at −1, 0 and +1, in terms of the config keys (linear between).
+    pub range: [&'static str; 3],
+    /// The decoding: the physical value \[`unit`\] of component `a` under a config and the
+    /// desired speed U_d [m/s].
+    pub decode: fn(&EnvConfig, f64, f64) -> f64,
+}
+
+/// Declares the components of one action level: an enum of slots (its discriminant is
+/// the component within the block) and the table of components in the same order.
+macro_rules! action_group {
+    (
+        $(#[$enum_doc:meta])* enum $Enum:ident;
+        $(#[$table_doc:meta])* table $TABLE:ident;
+        $($Slot:ident: $name:literal, $unit:literal, [$low:literal, $mid:literal, $high:literal],
+            $decode:expr, $meaning:literal;)+
+    ) => {
+        $(#[$enum_doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum $Enum {
+            $(#[doc = $meaning] $Slot,)+
+        }
+
+        impl $Enum {
+            /// The component of the slot.
+            #[inline]
+            pub fn field(self) -> &'static ActionField {
+                &$TABLE[self as usize]
+            }
+
+            /// The physical value of component `a` of this slot (its field's `decode`).
+            #[inline]
+            pub fn decode(self, cfg: &EnvConfig, u_d: f64, a: f64) -> f64 {
+                (self.field().decode)(cfg, u_d, a)
+            }
+        }
+
+        $(#[$table_doc])*
+        pub const $TABLE: [ActionField; [$(stringify!($Slot)),+].len()] = [$(ActionField {
+            name: $name,
+            meaning: $meaning,
+            unit: $unit,
+            range: [$low, $mid, $high],
+            decode: $decode,
+        }),+];
+    };
+}
+
+action_group! {
+    /// The components of a guidance-level action.
+    enum GuidanceSlot;
+    /// The guidance-level action: the barycenter velocity reference v_b,d that replaces
+    /// LOS in the NSB path task (6.32), for the whole formation.
+    table GUIDANCE;
+    Course: "course", "rad",
+        ["−action.max_course_offset", "0", "action.max_course_offset"],
+        |cfg, _u_d, a| scale_centered(a, -1.0, 0.0, 1.0) * cfg.action.max_course_offset,
+        "course offset χ_b,d − χ_LOS of the barycenter from the LOS course (6.32)";
+    Speed: "speed", "m/s", ["action.speed_min", "U_d", "action.speed_max"],
+        |cfg, u_d, a| scale_centered(a, cfg.action.speed_min, u_d, cfg.action.speed_max),
+        "barycenter speed U_b,d";
+}
+
+action_group! {
+    /// The components of one vessel's block of a vessel-level action.
+    enum VesselSlot;
+    /// Vessel `i`'s block of the vessel-level action: the autopilot references (NSB
+    /// bypassed).
+    table VESSEL;
+    Surge: "vessel{i}_surge", "m/s",
+        ["usv.autopilot.u_min", "U_d", "usv.autopilot.u_max"],
+        |cfg, u_d, a| {
+            let ap = &cfg.usv.autopilot;
+            scale_centered(a, ap.u_min, u_d.clamp(ap.u_min, ap.u_max), ap.u_max)
+        },
+        "surge reference u_d of vessel i's autopilot (U_d clamped to [u_min, u_max])";
+    Heading: "vessel{i}_heading", "rad",
+        ["−action.max_course_offset", "0", "action.max_course_offset"],
+        |cfg, _u_d, a| scale_centered(a, -1.0, 0.0, 1.0) * cfg.action.max_course_offset,
+        "heading reference ψ_d − γ_p of vessel i's autopilot, from the path angle";
+}
+
+action_group! {
+    /// The components of one vessel's block of an actuator-level action.
+    enum ActuatorSlot;
+    /// Vessel `i`'s block of the actuator-level action: the water-jet demands (autopilot
+    /// bypassed).
+    table ACTUATOR;
+    Throttle: "vessel{i}_throttle", "RPM",
+        ["usv.waterjet.rpm_min", "(rpm_min + rpm_max)/2", "usv.waterjet.rpm_max"],
+        |cfg, _u_d, a| cfg
+            .usv
+            .waterjet
+            .rpm_from_throttle(0.5 * (scale_centered(a, -1.0, 0.0, 1.0) + 1.0)),
+        "jet RPM demand ω of vessel i (3.11)";
+    Nozzle: "vessel{i}_nozzle", "rad",
+        ["−usv.waterjet.nozzle_max", "0", "usv.waterjet.nozzle_max"],
+        |cfg, _u_d, a| cfg.usv.waterjet.nozzle_from_steering(a),
+        "nozzle angle demand δ of vessel i (3.15)";
+}
+
+/// The components of one block of `level`: once for `guidance`, once per vessel for
+/// `vessel` and `actuator`.
+pub const fn action_fields(level: ActionLevel) -> &'static [ActionField] {
     match level {
-        ActionLevel::Guidance => 2,
-        ActionLevel::Vessel | ActionLevel::Actuator => 2 * num_vessels,
+        ActionLevel::Guidance => &GUIDANCE,
+        ActionLevel::Vessel => &VESSEL,
+        ActionLevel::Actuator => &ACTUATOR,
     }
+}
+
+/// Number of blocks of [`action_fields`] at `level` for `num_vessels` vessels.
+pub const fn action_blocks(level: ActionLevel, num_vessels: usize) -> usize {
+    match level {
+        ActionLevel::Guidance => 1,
+        ActionLevel::Vessel | ActionLevel::Actuator => num_vessels,
+    }
+}
+
+/// Number of action components at a level for `num_vessels` vessels.
+pub const fn action_dim(level: ActionLevel, num_vessels: usize) -> usize {
+    action_fields(level).len() * action_blocks(level, num_vessels)
 }
 
 /// The guidance-level action `[course, speed]` that asks for the barycenter course
@@ -153,8 +282,8 @@ impl Episode {
         }); MAX_VESSELS];
         match *action {
             Decoded::Guidance { course, speed } => {
-                let offset = scale_centered(course, -1.0, 0.0, 1.0) * cfg.action.max_course_offset;
-                let u = scale_centered(speed, cfg.action.speed_min, self.u_d, cfg.action.speed_max);
+                let offset = GuidanceSlot::Course.decode(cfg, self.u_d, course);
+                let u = GuidanceSlot::Speed.decode(cfg, self.u_d, speed);
                 let v_bd = unit(chi_los + offset) * u;
                 // The formation frame turns with the course offset, as the thesis' NSB
                 // takes the path angle of the updated (avoidance) path (6.17).
@@ -169,32 +298,21 @@ impl Episode {
             }
             Decoded::Vessel(per) => {
                 self.formation_gamma = pp.gamma;
-                let ap = &cfg.usv.autopilot;
                 for i in 0..self.num_vessels {
                     cmds[i] = UsvCommand::Autopilot {
-                        surge: scale_centered(
-                            per[i][0],
-                            ap.u_min,
-                            self.u_d.clamp(ap.u_min, ap.u_max),
-                            ap.u_max,
-                        ),
+                        surge: VesselSlot::Surge.decode(cfg, self.u_d, per[i][0]),
                         heading: wrap_angle(
-                            pp.gamma
-                                + scale_centered(per[i][1], -1.0, 0.0, 1.0)
-                                    * cfg.action.max_course_offset,
+                            pp.gamma + VesselSlot::Heading.decode(cfg, self.u_d, per[i][1]),
                         ),
                     };
                 }
             }
             Decoded::Actuator(per) => {
                 self.formation_gamma = pp.gamma;
-                let wj = &cfg.usv.waterjet;
                 for i in 0..self.num_vessels {
                     cmds[i] = UsvCommand::Jets(JetDemand {
-                        rpm: wj.rpm_from_throttle(
-                            0.5 * (scale_centered(per[i][0], -1.0, 0.0, 1.0) + 1.0),
-                        ),
-                        nozzle: wj.nozzle_from_steering(per[i][1]),
+                        rpm: ActuatorSlot::Throttle.decode(cfg, self.u_d, per[i][0]),
+                        nozzle: ActuatorSlot::Nozzle.decode(cfg, self.u_d, per[i][1]),
                     });
                 }
             }

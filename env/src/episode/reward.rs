@@ -57,3 +57,87 @@ pub(super) fn agent_step(
         mean
     }
 }
+
+/// When a reward term counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RewardWhen {
+    /// Every physics step, averaged over the agent step.
+    PhysicsStep,
+    /// Once, on the agent step that ends the episode.
+    Terminal,
+    /// Not a term: a scale of one (saturates or bounds it).
+    Scale,
+}
+
+impl RewardWhen {
+    /// Snake-case name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            RewardWhen::PhysicsStep => "physics_step",
+            RewardWhen::Terminal => "terminal",
+            RewardWhen::Scale => "scale",
+        }
+    }
+}
+
+/// One field of [`RewardWeights`]: a weighted term of the module formula or a scale.
+#[derive(Debug, Clone, Copy)]
+pub struct RewardParam {
+    /// The field's name in [`RewardWeights`] (and the `reward=dict(...)` key).
+    pub name: &'static str,
+    /// When it counts.
+    pub when: RewardWhen,
+    /// +1 for a bonus, −1 for a penalty, 0 for a scale.
+    pub sign: f64,
+    /// The term, weight left out (a scale: the term it belongs to).
+    pub formula: &'static str,
+    /// Unit of the value (`1` for a weight: every term is a pure number).
+    pub unit: &'static str,
+    /// What it measures.
+    pub meaning: &'static str,
+    /// Its value in a set of weights.
+    pub value: fn(&RewardWeights) -> f64,
+}
+
+/// Declares [`REWARD_PARAMS`], one row per [`RewardWeights`] field, in field order.
+macro_rules! reward_params {
+    ($($name:ident: $when:ident, $sign:literal, $unit:literal, $formula:literal, $meaning:literal;)+) => {
+        /// Every [`RewardWeights`] field with its term of the module formula, in field order
+        /// (a test checks them against the struct's fields): what the binding's
+        /// `reward_params()` and the documentation's reward tables show.
+        pub const REWARD_PARAMS: [RewardParam; [$(stringify!($name)),+].len()] = [$(RewardParam {
+            name: stringify!($name),
+            when: RewardWhen::$when,
+            sign: $sign,
+            formula: $formula,
+            unit: $unit,
+            meaning: $meaning,
+            value: |w| w.$name,
+        }),+];
+    };
+}
+
+reward_params! {
+    progress: PhysicsStep, 1.0, "1", "(v_b·e(γ_p))/U_d",
+        "barycenter progress along the path, 1 at the desired speed U_d";
+    cross_track: PhysicsStep, -1.0, "1", "min(|y_pb|/cross_track_scale, 1)",
+        "cross-track error of the barycenter (6.23), saturating";
+    cross_track_scale: Scale, 0.0, "m", "cross_track",
+        "cross-track error at which the cross-track penalty saturates";
+    formation: PhysicsStep, -1.0, "1", "min(‖σ̃_f‖/formation_scale, 1)",
+        "formation error (6.20), saturating; two vessels only";
+    formation_scale: Scale, 0.0, "m", "formation",
+        "formation error at which the formation penalty saturates";
+    proximity: PhysicsStep, -1.0, "1", "Σ max(0, 1 − d/proximity_range)²",
+        "closeness of every hull surface (and the sweep) to every obstacle surface, d the surface distance";
+    proximity_range: Scale, 0.0, "m", "proximity",
+        "surface distance inside which the proximity penalty acts";
+    collision: Terminal, -1.0, "1", "[collision]",
+        "on the step a collision ends the episode";
+    sweep_limit: PhysicsStep, -1.0, "1", "[sweep limit violated]",
+        "barycenter turning radius below sweep.min_turn_radius, or inter-vessel distance outside its band";
+    colregs: PhysicsStep, -1.0, "1", "[port turn in a give-way or head-on situation]",
+        "the independent COLREGs classifier sees give-way or head-on and the course turns to port of the path course by more than colregs.port_turn_tolerance";
+    goal: Terminal, 1.0, "1", "[last waypoint reached]",
+        "on reaching the last waypoint without collision";
+}
