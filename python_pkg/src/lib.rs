@@ -595,6 +595,78 @@ fn observation_fields(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     Ok(out)
 }
 
+/// The action's component table of `level` (`colav_env::episode::action`), one dict per
+/// component: `name` (with `{i}` for the vessel index), `meaning`, `unit`, `range` (the
+/// physical value at −1, 0 and +1 in terms of the config keys), `values` (those three
+/// values under the default config of `num_vessels` vessels and desired speed `u_d`
+/// [m/s]), `offset` (index in block 0) and `stride` (components per vessel block; 0 for
+/// `guidance`, which has one block).
+#[pyfunction]
+#[pyo3(signature = (level, num_vessels=2, u_d=5.0))]
+fn action_fields<'py>(
+    py: Python<'py>,
+    level: &str,
+    num_vessels: usize,
+    u_d: f64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    use colav_env::episode::action::{action_blocks, action_fields};
+    let level = ActionLevel::parse(level).map_err(|e| errors::Error::config(e.to_string()))?;
+    let cfg = EnvConfig {
+        num_vessels,
+        ..EnvConfig::default()
+    };
+    let fields = action_fields(level);
+    let stride = if action_blocks(level, 2) > 1 {
+        fields.len()
+    } else {
+        0
+    };
+    let mut out = Vec::new();
+    for (slot, f) in fields.iter().enumerate() {
+        let d = PyDict::new(py);
+        d.set_item("name", f.name)?;
+        d.set_item("meaning", f.meaning)?;
+        d.set_item("unit", f.unit)?;
+        d.set_item("range", f.range.to_vec())?;
+        d.set_item(
+            "values",
+            [-1.0, 0.0, 1.0].map(|a| (f.decode)(&cfg, u_d, a)).to_vec(),
+        )?;
+        d.set_item("offset", slot)?;
+        d.set_item("stride", stride)?;
+        out.push(d);
+    }
+    Ok(out)
+}
+
+/// The reward table (`colav_env::episode::reward::REWARD_PARAMS`), one dict per
+/// `RewardWeights` field in field order: `name`, `when` (`physics_step`, `terminal`, or
+/// `scale` for a saturation scale), `sign` (+1 bonus, −1 penalty, 0 scale), `formula`
+/// (the term without its weight; for a scale, the name of its term), `unit`, `meaning`
+/// and `default` (its value in the default config of `num_vessels` vessels).
+#[pyfunction]
+#[pyo3(signature = (num_vessels=2))]
+fn reward_params(py: Python<'_>, num_vessels: usize) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    use colav_env::episode::reward::REWARD_PARAMS;
+    let cfg = EnvConfig {
+        num_vessels,
+        ..EnvConfig::default()
+    };
+    let mut out = Vec::new();
+    for p in &REWARD_PARAMS {
+        let d = PyDict::new(py);
+        d.set_item("name", p.name)?;
+        d.set_item("when", p.when.name())?;
+        d.set_item("sign", p.sign)?;
+        d.set_item("formula", p.formula)?;
+        d.set_item("unit", p.unit)?;
+        d.set_item("meaning", p.meaning)?;
+        d.set_item("default", (p.value)(&cfg.reward))?;
+        out.push(d);
+    }
+    Ok(out)
+}
+
 /// The default sampler parameters, as a dict (`duration` absent means automatic).
 #[pyfunction]
 fn default_sampler(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -708,6 +780,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_sampler, m)?)?;
     m.add_function(wrap_pyfunction!(stat_columns, m)?)?;
     m.add_function(wrap_pyfunction!(observation_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(action_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(reward_params, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::default_avoidability_grid, m)?)?;
     m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(runner::reproduction, m)?)?;

@@ -243,3 +243,15 @@ def _panic(message: str) -> None: ...
 # "obstacle"), name (with "{i}"/"{k}" for the block index), unit, scale, low, high,
 # meaning, offset (index in block 0), stride (entries per block; 0 for the header).
 def observation_fields() -> list[dict[str, Any]]: ...
+
+# The action's component table of an action level, one dict per component: name (with
+# "{i}" for the vessel index), meaning, unit, range (physical value at -1, 0, +1 in terms
+# of the config keys), values (those under the default config and desired speed u_d),
+# offset (index in block 0), stride (components per vessel block; 0 for guidance).
+def action_fields(
+    level: str, num_vessels: int = 2, u_d: float = 5.0
+) -> list[dict[str, Any]]: ...
+
+# The reward table, one dict per RewardWeights field in field order: name, when
+# ("physics_step", "terminal", "scale"), sign (+1, -1, 0), formula, unit, meaning, default.
+def reward_params(num_vessels: int = 2) -> list[dict[str, Any]]: ...
