@@ -1,0 +1,73 @@
+site_name: colavgym
+site_description: Gymnasium environments for COLREGs collision avoidance of water-jet USVs, backed by Rust
+docs_dir: docs
+site_dir: site
+strict: true
+exclude_docs: |
+  hooks.py
+hooks:
+  - docs/hooks.py
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            merge_init_into_class: true
+nav:
+  - Home: index.md
+  - Environments:
+      - Formation-v0: envs/formation.md
+      - SingleUSV-v0: envs/single_usv.md
+      - Observation fields: observation.md
+      - Episode statistics: statistics.md
+  - Recipes: recipes.md
+  - Command line: cli.md
+  - Design:
+      - The plant: design/plant.md
+      - Guidance (NSB): design/guidance.md
+      - The CAA policy: design/caa.md
+      - The COLREGs referee: design/referee.md
+      - Reactive traffic: traffic.md
+      - "Chapter 7: the safety bound": chapter7.md
+      - Decisions and measurements: decisions.md
+  - Thesis reproduction: reproduction.md
+  - Python API:
+      - colavgym: api/index.md
+      - colavgym.env: api/env.md
+      - colavgym.vector: api/vector.md
+      - colavgym.stats: api/stats.md
+      - colavgym.policies: api/policies.md
+      - colavgym.bench: api/bench.md
