@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python lint fmt bench fuzz demo reproduce clean
+.PHONY: install build test test-rust test-python lint fmt bench fuzz demo reproduce docs clean
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 $(VENV)/.installed: Makefile
@@ -68,10 +68,21 @@ fuzz: install
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
 
+# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors. The generated
+# parts (env tables, CLI reference, API) come from the installed package (docs/hooks.py).
+DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15"
+$(VENV)/.docs-installed: $(VENV)/.installed
+	$(PY) -m pip install --quiet $(DOCS_DEPS)
+	touch $@
+
+docs: install $(VENV)/.docs-installed
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+	@echo "docs: site/index.html"
+
 demo: install
 	$(CARGO) run --release -p colav-env --example plant_demo
 	$(VENV)/bin/colavgym demo --out $(OUT)
 
 clean:
 	$(CARGO) clean
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(OUT) site

@@ -71,3 +71,5 @@ nav:
       - colavgym.stats: api/stats.md
       - colavgym.policies: api/policies.md
       - colavgym.bench: api/bench.md
+      - colavgym.sb3: api/sb3.md
+      - colavgym.render: api/render.md

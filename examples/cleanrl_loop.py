@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import argparse
 
+import colavgym  # noqa: F401  (registers the ids)
 import gymnasium as gym
 import numpy as np
-
-import colavgym  # noqa: F401  (registers the ids)
 
 
 def rollout(num_envs: int, steps: int, seed: int = 0) -> dict[str, float]:
