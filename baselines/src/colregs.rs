@@ -119,7 +119,7 @@ pub fn classify_course_difference(
 }
 
 /// What the barycenter does about an obstacle (or a group of them).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Action {
     /// Follow the edge χ_dca⁽ʲ⁾ of this side.
     Turn(Side),
@@ -222,7 +222,7 @@ impl Blocked {
 }
 
 /// Which step of [`resolve`] decided.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Rule {
     /// No obstacle given.
     NoObstacle,

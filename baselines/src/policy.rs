@@ -34,7 +34,7 @@ pub struct GuidanceCommand {
 }
 
 /// The CAA/COLREGs/NSB reference policy of one episode.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CaaNsbPolicy {
     params: CaaParams,
     mode: ModeState,

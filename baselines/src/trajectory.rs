@@ -16,7 +16,7 @@ use colav_env::guidance::path::{
 use crate::mode::Suggestion;
 
 /// The policy's own path while it avoids or rejoins.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CaTrajectory {
     path: ReferencePath,
     route: WaypointRoute,
@@ -26,7 +26,7 @@ pub struct CaTrajectory {
 }
 
 /// What the trajectory is doing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Phase {
     /// Not in use: the episode's nominal path is followed.
     Idle,

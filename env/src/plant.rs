@@ -43,7 +43,7 @@ pub enum UsvCommand {
 }
 
 /// State of one USV.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Usv {
     /// Pose and body velocity.
     pub state: VesselState,

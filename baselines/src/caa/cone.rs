@@ -17,7 +17,7 @@ pub fn clockwise_offset(from: f64, to: f64) -> f64 {
 }
 
 /// One side of a cone, i.e. the thesis' edge index j (see the module doc).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Side {
     /// j = 1: the port edge χ⁽¹⁾, reached by a counter-clockwise (port) turn; the obstacle
     /// is passed on the own starboard side.

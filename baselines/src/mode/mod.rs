@@ -38,7 +38,7 @@ use crate::caa::{MergedCone, Side};
 use crate::colregs::{resolve, Action, Blocked, Rule};
 
 colav_env::named_enum! {
-    ("mode", "policy mode");
+    ("mode", "policy mode", serde);
     /// Where the policy is. Its code (0 path following, 1 collision avoidance, 2 critical) is
     /// the CLI's `mode` column; names and codes: `colav_env::vocabulary`.
     #[derive(Default)]
@@ -65,7 +65,7 @@ pub enum Suggestion {
 }
 
 /// State of the mode machine of one episode.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModeState {
     /// Current mode.
     pub mode: Mode,

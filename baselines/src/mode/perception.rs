@@ -15,7 +15,7 @@ use crate::colregs::{classify, Assessment};
 
 /// The extended vision cone (5.11) of one obstacle as a decision built it, seen from the
 /// barycenter at the decision.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SeenCone {
     /// Bearing γ_o \[rad\] from the barycenter to the obstacle centre (5.11a); 0 without a
     /// cone.
@@ -34,7 +34,7 @@ pub struct SeenCone {
 /// rendering the cones it steered by.
 ///
 /// [`CaaNsbPolicy::last_perception`]: crate::policy::CaaNsbPolicy::last_perception
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SeenCones {
     /// Per obstacle of the episode (the first `count`).
     pub cones: [SeenCone; MAX_OBSTACLES],

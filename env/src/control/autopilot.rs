@@ -117,7 +117,7 @@ impl AutopilotParams {
 }
 
 /// Internal state of one autopilot: the three reference channels and the integrators.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AutopilotState {
     /// Heading reference [ψ_d, ψ̇_d] (E8).
     pub heading: RefState,

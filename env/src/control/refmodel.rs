@@ -20,7 +20,7 @@ pub struct SecondOrder {
 }
 
 /// State of one channel: the filtered reference and its derivative, x_d = [v_d, v̇_d].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct RefState {
     /// Filtered reference (unit of the channel).
     pub x: f64,

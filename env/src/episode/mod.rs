@@ -98,7 +98,7 @@ pub struct StepOutcome {
 
 /// The guidance quantities of the current state, shared by the observation, the metrics
 /// and the reference policy.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GuidanceView {
     /// Path point at θ.
     pub point: PathPoint,
@@ -109,7 +109,7 @@ pub struct GuidanceView {
 }
 
 /// The state of one scenario.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Episode {
     num_vessels: usize,
     usvs: [Usv; MAX_VESSELS],

@@ -15,7 +15,17 @@ use crate::guidance::nsb::formation_error_p;
 
 /// What hit what. Its kind without the indices is [`CollisionKind`], whose code and name
 /// (from the one vocabulary, [`crate::vocabulary`]) go into statistics rows and Python.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, strum::EnumDiscriminants)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    strum::EnumDiscriminants,
+    serde::Serialize,
+    serde::Deserialize,
+)]
 #[strum_discriminants(
     name(CollisionKind),
     doc = "The kind of a [`Collision`] (0 none, 1 hull, 2 sweep, 3 inter-vessel).",
@@ -64,7 +74,7 @@ impl Collision {
 }
 
 /// Episode metrics (SPEC 7.4), updated every physics step; final at the episode's end.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeMetrics {
     /// The collision that ended the episode, if any.
     pub collision: Collision,

@@ -10,7 +10,7 @@ use crate::geometry::{angle_between, cpa, cross, Cpa, Vec2};
 use crate::math;
 
 /// Which course changes count as the manoeuvre of a situation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub(super) enum Side {
     /// Starboard course change only (head-on).
     StarboardCourse,
@@ -31,7 +31,7 @@ impl Side {
 }
 
 /// One manoeuvre excursion: where it began and how large it grew (m, 1 = apparent).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct Excursion {
     pub(super) onset_range: f64,
     pub(super) onset_t: f64,
@@ -49,7 +49,7 @@ impl Excursion {
 
 /// What own ship did up to one sample; copied at every new minimum range so that the
 /// copy holds the history up to the CPA.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct History {
     /// First apparent excursion, or the largest so far.
     pub(super) judged: Excursion,
@@ -92,7 +92,7 @@ impl History {
 
 /// The geometry of one sample, kept as vectors so the per-step update needs no `atan2`;
 /// the bearing β and aspect α are derived from it when a verdict is asked for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct Geometry {
     /// Other minus own position [m].
     rel: Vec2,
@@ -153,7 +153,7 @@ impl Geometry {
 /// ev.update(&params, 0.1, &Vec2::new(0.5, 0.0), &v, &Vec2::new(499.5, -10.0), &v_o);
 /// assert!(ev.verdict(&params).r_min < 500.0 - r_sys);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EncounterEvaluator {
     pub(super) situation: Situation,
     pub(super) side: Side,

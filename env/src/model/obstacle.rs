@@ -70,7 +70,7 @@ impl ObstacleParams {
 }
 
 /// State of one obstacle.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ObstacleState {
     /// Centre, north \[m\].
     pub x: f64,

@@ -239,7 +239,7 @@ impl TargetShipParams {
 }
 
 /// What the COLREGs logic asks of the autopilot: a heading and a speed.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetCommand {
     /// Commanded heading ψ_d \[rad\] (= course: targets do not crab).
     pub course: f64,

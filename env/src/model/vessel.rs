@@ -77,7 +77,7 @@ pub struct Tau {
 }
 
 /// Pose η and body velocity ν of one vessel.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct VesselState {
     /// North position x \[m\].
     pub x: f64,

@@ -75,7 +75,7 @@ impl Default for WaterjetParams {
 }
 
 /// The actuator state of the jet pair: what the engines and nozzles are doing now.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaterjetState {
     /// Shaft speed ω \[RPM\], in [rpm_min, rpm_max].
     pub rpm: f64,

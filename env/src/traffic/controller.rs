@@ -143,7 +143,7 @@ fn crosses_ahead(g: &Prediction, other_velocity: &Vec2, within: f64) -> bool {
 /// The COLREGs state of one reactive target: fixed size, `Copy`. It keeps the target's
 /// original (route) course and speed, the mode, the vessel it attends to (its index in
 /// the slice of other vessels) and the manoeuvre made for it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ColregsController {
     compliance: Compliance,
     /// Original course [rad] and speed [m/s], resumed after every manoeuvre.

@@ -459,7 +459,7 @@ impl ReactiveTarget {
 /// [`ObstacleState`](crate::model::obstacle::ObstacleState) (which holds the ship's
 /// motion: [`ObstacleState::ship`](crate::model::obstacle::ObstacleState::ship)): its
 /// ship's handling and its watch officer. `Copy`, fixed size.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetHelm {
     /// The ship's dynamics and autopilot (a preset of [`TrafficParams`], maybe with the
     /// obstacle's own Nomoto T and K).

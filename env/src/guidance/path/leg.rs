@@ -10,7 +10,7 @@ use super::{PathParams, PathPoint};
 
 /// One piece of the reference path, a pure function of θ. `Copy`, so a policy can save the
 /// current leg and restore it later ([`ReferencePath::set_leg`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Leg {
     /// Straight line `p(θ) = origin + (θ − θ0)·e(γ)`: the waypoint leg (6.52) and the
     /// avoidance lines (6.56)/(6.57), with the thesis' reset of θ replaced by `theta0`.
@@ -171,7 +171,7 @@ fn circle_point(centre: &Vec2, r_c: f64, dir: f64, gamma_entrance: f64, turned: 
 /// replaces it when the desired path angle changes. Every change starts the new leg at the
 /// current path point, so the path position is continuous in θ; its angle is continuous
 /// too, except for jumps of at most ε_c (and for every jump when circles are disabled).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReferencePath {
     leg: Leg,
 }

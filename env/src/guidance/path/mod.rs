@@ -42,7 +42,7 @@ use crate::error::{check_positive, check_range, Result};
 use crate::geometry::Vec2;
 
 /// The desired barycenter state on the path at one value of θ.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PathPoint {
     /// Position on the path \[m\], NED `[north, east]`.
     pub p: Vec2,

@@ -17,7 +17,7 @@ const MIN_LEG_LENGTH_M: f64 = 1.0e-3;
 /// A route of waypoints (6.51) with the along-track switching rule (6.55). It owns the
 /// path while the vessels are in normal path following: [`WaypointRoute::update`] switches
 /// waypoints and turns the path on inscribed circles towards the next one.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaypointRoute {
     waypoints: Vec<Vec2>,
     /// Index of the next waypoint to reach, in 1..len.
