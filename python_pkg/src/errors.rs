@@ -82,7 +82,8 @@ impl From<VecEnvError> for Error {
             VecEnvError::ActionLength { .. }
             | VecEnvError::ActionNotFinite { .. }
             | VecEnvError::BatchLength { .. }
-            | VecEnvError::Argument { .. } => Kind::InvalidInput,
+            | VecEnvError::Argument { .. }
+            | VecEnvError::State { .. } => Kind::InvalidInput,
             VecEnvError::ThreadPool(_) => Kind::Colav,
         };
         Self {

@@ -21,7 +21,7 @@ use colav_vec_env::stats::STAT_NAMES;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, STATS_LEN};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 
 mod avoid;
@@ -448,6 +448,27 @@ impl NativeVecEnv {
         let mut locked = self.core(py);
         let core = &mut *locked;
         avoid::avoidability(py, &core.env, seeds, grid)
+    }
+
+    /// The state of every env (episodes, reference policies, reset bookkeeping, the last
+    /// step's outputs) as bytes, versioned and tied to this env's set-up (config,
+    /// scenarios, autoreset mode, number of envs); restore with `set_state`.
+    fn get_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        let mut locked = self.core(py);
+        let core = &mut *locked;
+        PyBytes::new(py, &core.env.state())
+    }
+
+    /// Restores a state from `get_state` of an env of the same set-up; afterwards this
+    /// env continues exactly as the saved one would have. Bytes of another set-up,
+    /// another format version or no state at all raise `InvalidInputError` and leave the
+    /// env unchanged.
+    fn set_state(&self, py: Python<'_>, state: &[u8]) -> PyResult<()> {
+        let mut locked = self.core(py);
+        let core = &mut *locked;
+        core.env.set_state(state).map_err(Error::from)?;
+        core.poisoned = false;
+        Ok(())
     }
 
     /// The config in use, as TOML text (every field).

@@ -35,8 +35,10 @@ use colav_env::{episode_rng, EpisodeRng};
 use rayon::prelude::*;
 use thiserror::Error;
 
+pub mod state;
 pub mod stats;
 
+pub use state::STATE_FORMAT;
 pub use stats::STATS_LEN;
 
 /// Errors of the vectorised env. Each names what was wrong, where and what was expected.
@@ -94,6 +96,12 @@ pub enum VecEnvError {
     /// The thread pool could not be built.
     #[error("could not build a rayon pool of {0} threads")]
     ThreadPool(usize),
+    /// A saved state that cannot be restored into this env ([`state`]).
+    #[error("cannot restore the env state: {reason}")]
+    State {
+        /// Why.
+        reason: String,
+    },
 }
 
 /// Result alias of colav-vec-env.
@@ -135,7 +143,7 @@ pub enum ScenarioSource {
 pub const SERIAL_BELOW: usize = 16;
 
 /// One environment slot: episode, reference policy and the bookkeeping of its resets.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Slot {
     episode: Episode,
     policy: CaaNsbPolicy,
@@ -181,6 +189,16 @@ struct Shared {
     autoreset: AutoresetMode,
     obs_dim: usize,
     act_dim: usize,
+}
+
+impl Shared {
+    /// The scenario source in postcard, for [`VecEnv::fingerprint`].
+    fn source_bytes(&self) -> Vec<u8> {
+        match &self.source {
+            ScenarioSource::Sampler(p) => state::encode(&(0u8, p)),
+            ScenarioSource::Fixed(list) => state::encode(&(1u8, list)),
+        }
+    }
 }
 
 /// N episodes stepped in parallel into contiguous buffers.

@@ -297,6 +297,8 @@ class NativeBacked:
     """
 
     _native: Any
+    #: The constructor's keyword arguments (``type(self)(**_init_kwargs)`` rebuilds it).
+    _init_kwargs: dict[str, Any]
     env_id: str
     num_vessels: ClassVar[int]
     metadata: ClassVar[dict[str, Any]]
@@ -345,6 +347,37 @@ class NativeBacked:
         with self._lock:
             yield self._native
 
+    def get_state(self) -> bytes:
+        """The env's whole state as bytes: every episode, its reference policy, the
+        episode sequence and the last step's outputs. Versioned, and tied to this env's
+        set-up (config, scenarios, autoreset mode, number of envs).
+
+        :meth:`set_state` on an env made with the same arguments restores it, after which
+        the two continue bit-identically; ``pickle``, ``copy.deepcopy`` and ``ray.put``
+        work through these two (the env is rebuilt from its constructor arguments, then
+        its state restored).
+        """
+        with self._use("get_state") as native:
+            return bytes(native.get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restores a state from :meth:`get_state` (see there). Bytes of another set-up,
+        of another format version or no state at all raise
+        :class:`colavgym.InvalidInputError` and leave the env unchanged."""
+        if not isinstance(state, (bytes, bytearray, memoryview)):
+            raise InvalidInputError(
+                f"{self.env_id}: set_state({type(state).__name__}) (expected the bytes "
+                "of get_state())"
+            )
+        with self._use("set_state") as native:
+            native.set_state(bytes(state))
+        # The restored episodes carry their own episode sequence.
+        self._seeded = True
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`."""
+        return (_restore, (type(self), self._init_kwargs, self.get_state()))
+
     def _close_native(self) -> None:
         self._closed = True
 
@@ -362,3 +395,10 @@ class NativeBacked:
     def config(self) -> dict[str, Any]:
         """The full ``EnvConfig`` in use, as a nested dict."""
         return self._native.config()
+
+
+def _restore(cls: type[NativeBacked], kwargs: dict[str, Any], state: bytes) -> NativeBacked:
+    """Unpickles an env of ``cls``: rebuilt from ``kwargs``, then its saved state."""
+    env = cls(**kwargs)
+    env.set_state(state)
+    return env

@@ -32,6 +32,7 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, **kwargs: Any) -> None:
         """Keyword arguments: those of :class:`colavgym._options.EnvOptions` and any
         ``EnvConfig`` field by name (the class docs)."""
+        self._init_kwargs = dict(kwargs)
         self._open_native(1, num_threads=1, autoreset_mode="disabled", kwargs=kwargs)
         self.observation_space = spaces.Box(
             self._native.observation_low,

@@ -91,6 +91,12 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
                 raise _native.InvalidInputError(
                     f"{name} = {value!r} (expected an int >= 1)"
                 )
+        self._init_kwargs = {
+            "num_envs": int(num_envs),
+            "num_threads": int(num_threads),
+            "autoreset_mode": mode,
+            **kwargs,
+        }
         self._open_native(
             int(num_envs),
             num_threads=int(num_threads),
