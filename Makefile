@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce clean
+.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce clean wheel test-wheel
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 $(VENV)/.installed: Makefile
@@ -37,17 +37,17 @@ test-python: install
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo), installed once into .venv: the stamp makes reruns instant; it is redone when
 # pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
-TRAIN_EXTRAS := train rllib
+TRAIN_EXTRAS := train rllib torchrl
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	$(PY) -c 'import sys, tomllib; x = tomllib.load(open("python_pkg/pyproject.toml", "rb"))["project"]["optional-dependencies"]; print("\n".join(r for e in sys.argv[1:] for r in x[e]))' $(TRAIN_EXTRAS) > $(VENV)/train-requirements.txt
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 
 # The training integrations with the real libraries: the tests of tests/python that skip
-# without them (SB3), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# without them (SB3, TorchRL), then tests/train (RLlib, the Ray bench, the README's recipes; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
-	$(PY) -m pytest -W error tests/python/test_sb3.py -q
+	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py -q
 	$(PY) -m pytest tests/train -q
 
 # Needs the built extension for the stub check, so it does its own `install` first.
@@ -88,6 +88,22 @@ demo: install
 	$(CARGO) run --release -p colav-env --example plant_demo
 	$(VENV)/bin/colavgym demo --out $(OUT)
 
+# The distributions, into dist/: an abi3 manylinux2014 wheel (glibc >= 2.17, any CPython
+# >= 3.10), linked by zig (maturin's `zig` extra brings the ziglang package) so that it
+# does not depend on this machine's glibc, and the sdist.
+DIST ?= dist
+wheel: $(VENV)/.installed
+	$(PY) -m pip install --quiet "maturin[zig]>=1.9,<2"
+	rm -f $(DIST)/colavgym-*.whl $(DIST)/colavgym-*.tar.gz
+	PATH=$(abspath $(VENV))/bin:$$PATH VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --manifest-path python_pkg/Cargo.toml --out $(DIST)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin sdist --manifest-path python_pkg/Cargo.toml --out $(DIST)
+	@ls -l $(DIST)
+
+# The wheel as a user gets it: installed into a fresh virtualenv outside the repository,
+# run with the source tree hidden (tests/wheel; a few minutes, so not part of `test`).
+test-wheel: wheel
+	$(PY) -m pytest -W error tests/wheel -q -p no:cacheprovider
+
 clean:
 	$(CARGO) clean
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(OUT) $(DIST)

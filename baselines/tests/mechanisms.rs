@@ -22,6 +22,7 @@ use colav_env::episode::Episode;
 use colav_env::evaluation::Situation;
 use colav_env::geometry::wrap_angle;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
+use colav_env::scenario::Scenario;
 
 /// Runs `seed` of `sampler` with the reference policy, calling `check` after every
 /// decision with the episode and the policy.
@@ -32,7 +33,7 @@ fn run(
 ) {
     let cfg = EnvConfig::default();
     let enc = sample_encounter(&cfg, sampler, seed);
-    let mut ep = Episode::new(&cfg, &enc.spec, enc.rng).unwrap();
+    let mut ep = Episode::new(&cfg, &Scenario::new(&enc.spec, &cfg).unwrap(), enc.rng);
     let mut policy = CaaNsbPolicy::new(&cfg, &ep);
     let mut action = [0f32; 2];
     while !ep.is_done() {

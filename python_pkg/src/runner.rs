@@ -11,13 +11,14 @@
 
 use std::path::PathBuf;
 
-use colav_baselines::mode::{CaaParams, Mode};
+use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_baselines::reproduction::{self as repro, ReproRow};
+use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
 use colav_env::guidance::nsb::formation_error_p;
-use colav_env::scenario::ScenarioSpec;
+use colav_env::scenario::{Scenario, ScenarioSpec};
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use pyo3::prelude::*;
@@ -147,7 +148,8 @@ fn opt(apply: bool, v: f64) -> Option<f64> {
 
 #[pymethods]
 impl NativeRun {
-    /// Scenario file `scenario` under the defaults, its `[config]`, then `config`
+    /// Scenario `scenario` (a file path or a built-in name such as `thesis/05_head_on`)
+    /// under the defaults, its `[config]`, then `config`
     /// (EnvConfig overrides, a dict or TOML text) and `action_level`; the episode's RNG is
     /// `episode_rng(seed, 0, 0)`, the reference policy is tuned by the file's `[policy]`.
     #[new]
@@ -158,8 +160,8 @@ impl NativeRun {
         seed: u64,
         config: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let file = scenario.display().to_string();
-        let spec = ScenarioSpec::from_file(&scenario).map_err(Error::from)?;
+        let (file, read) = ScenarioFile::load(&scenario).map_err(Error::from)?;
+        let (spec, params) = (read.spec, read.policy);
         let mut overrides = match config {
             Some(c) if !c.is_none() => table(c, "config")?,
             _ => toml::Table::new(),
@@ -173,10 +175,12 @@ impl NativeRun {
             &overrides,
             &[(file.clone(), spec.clone())],
         )?;
-        let params = CaaParams::from_table(&spec.policy)
-            .map_err(|e| Error::config(format!("{file}: {e}")))?;
         let (episode, policy) = guard("NativeRun()", || {
-            let ep = Episode::new(&cfg, &spec, colav_env::episode_rng(seed, 0, 0))?;
+            let ep = Episode::new(
+                &cfg,
+                &Scenario::new(&spec, &cfg)?,
+                colav_env::episode_rng(seed, 0, 0),
+            );
             let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
             Ok::<_, colav_env::ConfigError>((ep, policy))
         })?
@@ -485,14 +489,9 @@ fn result_dict<'py>(
     Ok(d)
 }
 
-/// The folder of the thesis reproduction scenario files (in the source tree).
-#[pyfunction]
-pub fn thesis_scenario_dir() -> String {
-    repro::thesis_scenario_dir().display().to_string()
-}
-
 /// Runs the thesis reproduction set (`colav_baselines::repro::run` on every
-/// `*.toml` of `scenario_dir`, default the thesis folder, under the default config) and
+/// `*.toml` of `scenario_dir`, default the built-in set `thesis/`, under the default
+/// config) and
 /// returns `(document, results)`: the Markdown of docs/reproduction.md and one dict per
 /// scenario (file, name, table columns, difference note, per-agent-step samples).
 #[pyfunction]
@@ -505,7 +504,7 @@ pub fn reproduction<'py>(
         .detach(|| {
             guard("reproduction", || {
                 let specs = match &scenario_dir {
-                    Some(dir) => ScenarioSpec::load_dir(dir)?,
+                    Some(dir) => ScenarioFile::load_dir(dir)?,
                     None => repro::thesis_scenarios()?,
                 };
                 let base = EnvConfig::default();

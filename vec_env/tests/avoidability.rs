@@ -9,6 +9,7 @@ use colav_baselines::rollout::sample_encounter;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::scenario::sampler::SamplerParams;
+use colav_env::scenario::Scenario;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError};
 
 fn env(source: ScenarioSource, threads: usize) -> VecEnv {
@@ -43,7 +44,7 @@ fn the_encounter_of_a_seed_is_its_first_episode() {
         assert_eq!(params, CaaParams::default());
         // The same episode as env 0 reset with the seed.
         e.reset(None, Some(&[seed, 1, 2]), None).unwrap();
-        let ep = Episode::new(e.config(), &spec, rng).unwrap();
+        let ep = Episode::new(e.config(), &Scenario::new(&spec, e.config()).unwrap(), rng);
         // (The unused obstacle slots of a reused episode keep stale values: compare what
         // is in use.)
         let view = |ep: &Episode| {
@@ -63,8 +64,8 @@ fn the_encounter_of_a_seed_is_its_first_episode() {
     let e = env(ScenarioSource::Fixed(list.clone()), 1);
     for seed in 0..6 {
         let (spec, _, params) = e.encounter(seed);
-        let k = list.iter().position(|s| s.name == spec.name).unwrap();
-        assert_eq!(params, CaaParams::from_table(&list[k].policy).unwrap());
+        let k = list.iter().position(|s| s.spec.name == spec.name).unwrap();
+        assert_eq!(params, list[k].policy);
     }
 }
 
