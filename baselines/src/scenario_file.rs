@@ -19,7 +19,9 @@ use colav_env::{ConfigError, Result};
 use crate::mode::CaaParams;
 
 /// A scenario and the reference policy's tuning for it (module doc).
-#[derive(Debug, Clone, PartialEq)]
+/// Serialised only for the fingerprint of a saved env state (`colav_vec_env::state`);
+/// files are read with [`ScenarioFile::from_toml_str`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ScenarioFile {
     /// The scenario (everything but `[policy]`).
     pub spec: ScenarioSpec,

@@ -3,7 +3,6 @@
 //! reward terms split the single agent's as documented in `colav_env::episode::agents`.
 
 use colav_env::config::{ActionLevel, EnvConfig, RewardWeights};
-use colav_env::scenario::Scenario;
 use colav_env::episode::agents::{
     agent_observation_dim, agent_observation_layout, check_agent_config, AgentGroup, Own, Partner,
     AGENTS,
@@ -13,6 +12,7 @@ use colav_env::episode_rng;
 use colav_env::guidance::nsb::formation_error_p;
 use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::SamplerParams;
+use colav_env::scenario::Scenario;
 use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
 use rand::{Rng, SeedableRng};
 
@@ -120,7 +120,11 @@ fn the_layout_is_the_tables_and_every_entry_is_within_bounds() {
 fn at_the_start_each_vessel_sees_its_partner_abeam_and_its_lane_on_track() {
     let cfg = cfg(ActionLevel::Vessel);
     let spec = ScenarioSpec::default();
-    let ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(0, 0, 0),
+    );
     let d = agent_observation_dim(&cfg);
     let mut obs = vec![0f32; 2 * d];
     ep.observe_agents(&cfg, &mut obs);
@@ -291,7 +295,11 @@ fn a_hull_collision_is_charged_to_that_vessel_only() {
         behaviour: Behaviour::Static,
         ..Default::default()
     });
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(0, 0, 0),
+    );
     let mut per = [0.0; 2];
     let mut last = (0.0, [0.0; 2]);
     while !ep.is_done() {
@@ -317,7 +325,11 @@ fn the_goal_rewards_both() {
     };
     let mut spec = ScenarioSpec::default();
     spec.path.waypoints = vec![[0.0, 0.0], [300.0, 0.0]];
-    let mut ep = Episode::new(&cfg, &Scenario::new(&spec, &cfg).unwrap(), episode_rng(0, 0, 0));
+    let mut ep = Episode::new(
+        &cfg,
+        &Scenario::new(&spec, &cfg).unwrap(),
+        episode_rng(0, 0, 0),
+    );
     let mut per = [0.0; 2];
     let mut last = (0.0, [0.0; 2]);
     while !ep.is_done() {

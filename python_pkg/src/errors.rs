@@ -83,7 +83,8 @@ impl From<VecEnvError> for Error {
             | VecEnvError::ActionNotFinite { .. }
             | VecEnvError::AgentActionNotFinite { .. }
             | VecEnvError::BatchLength { .. }
-            | VecEnvError::Argument { .. } => Kind::InvalidInput,
+            | VecEnvError::Argument { .. }
+            | VecEnvError::State { .. } => Kind::InvalidInput,
             VecEnvError::ThreadPool(_) => Kind::Colav,
         };
         Self {

@@ -21,7 +21,7 @@ const _: () = assert!(MAX_OBSTACLES > 0, "MAX_OBSTACLES must be at least 1");
 /// At most [`MAX_OBSTACLES`] obstacles in scenario order, with the helm (ship handling and
 /// COLREGs logic) of each reactive one (behaviour `colregs`). A fixed-size value
 /// (no heap): copying it is a reset.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct ObstacleSet {
     states: [ObstacleState; MAX_OBSTACLES],
     /// The helm of obstacle `i` when it is reactive; a blank helm otherwise.

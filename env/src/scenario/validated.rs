@@ -43,7 +43,7 @@ pub(crate) struct Sampled<'a> {
 }
 
 /// A validated scenario under a config (module doc).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scenario {
     name: String,
     description: String,

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use crate::geometry::Vec2;
 
 /// Waypoints \[m\], NED, in route order.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum Waypoints {
     /// A buffer of its own, reused when the route is rewritten (sampled scenarios).
     Owned(Vec<Vec2>),
