@@ -427,7 +427,9 @@ class NativeBacked:
         return self._native.config()
 
 
-def _restore(cls: type[NativeBacked], kwargs: dict[str, Any], state: bytes) -> NativeBacked:
+def _restore(
+    cls: type[NativeBacked], kwargs: dict[str, Any], state: bytes
+) -> NativeBacked:
     """Unpickles an env of ``cls``: rebuilt from ``kwargs``, then its saved state."""
     env = cls(**kwargs)
     env.set_state(state)

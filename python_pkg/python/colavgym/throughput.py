@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from colavgym import _native
+from colavgym._argparse import namespace
 from colavgym.vector import VECTOR_ENVS
 
 #: One line of ``colavgym --help``.
@@ -530,9 +531,7 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     ``args``: the namespace of a parser set up by :func:`add_arguments`, or an argument
     list (``None``: ``sys.argv[1:]``).
     """
-    if not isinstance(args, argparse.Namespace):
-        parser = add_arguments(argparse.ArgumentParser(prog="colavgym throughput"))
-        args = parser.parse_args(args)
+    args = namespace(args, add_arguments, "colavgym throughput")
     from colavgym.cli import CliError, check_output, write_text
 
     if args.json:

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from colavgym import _native
+from colavgym._argparse import namespace
 from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.output import OUTPUT_FILES, check_out
 from colavgym.bench.runner import AVOIDABILITY_MAX
@@ -184,9 +185,7 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     ``args``: the namespace of a parser set up by :func:`add_arguments`, or an argument
     list (``None``: ``sys.argv[1:]``).
     """
-    if not isinstance(args, argparse.Namespace):
-        parser = add_arguments(argparse.ArgumentParser(prog="colavgym bench"))
-        args = parser.parse_args(args)
+    args = namespace(args, add_arguments, "colavgym bench")
     out = Path(args.out)
     nothing = f"nothing written to {str(out)!r}"
     t0 = time.perf_counter()
