@@ -6,11 +6,10 @@ from __future__ import annotations
 import copy
 import pickle
 
+import colavgym
 import gymnasium as gym
 import numpy as np
 import pytest
-
-import colavgym
 from colavgym.env import FormationEnv, SingleUSVEnv
 from colavgym.vector import FormationVectorEnv
 
@@ -19,7 +18,9 @@ def _roll(env, steps: int) -> list[tuple[bytes, float, bool, bool]]:
     """``steps`` reference-policy steps of a single env, resetting at the end."""
     out = []
     for _ in range(steps):
-        obs, reward, terminated, truncated, _ = env.step(env.unwrapped.reference_action())
+        obs, reward, terminated, truncated, _ = env.step(
+            env.unwrapped.reference_action()
+        )
         out.append((obs.tobytes(), reward, terminated, truncated))
         if terminated or truncated:
             env.reset()
@@ -57,7 +58,9 @@ def test_pickle_deepcopy_and_a_wrapped_env_copy_exactly():
 
 
 def test_vector_env_pickles_with_its_autoreset_mode_and_threads():
-    envs = FormationVectorEnv(5, num_threads=2, autoreset_mode="same_step", suite="colregs")
+    envs = FormationVectorEnv(
+        5, num_threads=2, autoreset_mode="same_step", suite="colregs"
+    )
     envs.reset(seed=7)
     _roll_vec(envs, 30)
     twin = pickle.loads(pickle.dumps(envs))
