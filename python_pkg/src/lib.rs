@@ -794,7 +794,10 @@ fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
 fn builtin_scenarios() -> PyResult<Vec<(&'static str, String)>> {
     embedded::EMBEDDED
         .iter()
-        .map(|e| Ok((e.name, e.spec().map_err(Error::from)?.description)))
+        .map(|e| {
+            let file = ScenarioFile::from_toml_str(e.text, e.name).map_err(Error::from)?;
+            Ok((e.name, file.spec.description))
+        })
         .collect()
 }
 

@@ -4,7 +4,7 @@
 //! continue bit-identically (the episodes hold no state outside what is saved).
 //!
 //! # Format
-//! `postcard` (a compact, stable serde encoding) of a [`Header`] and the payload:
+//! `postcard` (a compact, stable serde encoding) of a header and the payload:
 //! - the magic bytes `colavgym-state` and [`STATE_FORMAT`], the version of this layout,
 //!   bumped whenever a saved type changes, so that bytes of another format are refused
 //!   rather than misread;
