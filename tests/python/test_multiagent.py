@@ -169,7 +169,7 @@ def test_bad_construction_is_named() -> None:
         ConfigError, match="action_level = 'guidance' has no per-vessel form"
     ):
         ma.parallel_env(action_level="guidance")
-    with pytest.raises(ConfigError, match="unknown keyword argument 'num_agents'"):
+    with pytest.raises(TypeError, match=r"unexpected keyword argument .num_agents."):
         ma.parallel_env(num_agents=3)
     with pytest.raises(ConfigError, match="num_vessels is fixed"):
         ma.NativeMultiAgentVecEnv(2, num_vessels=1)
@@ -201,7 +201,7 @@ def test_the_readme_recipe_runs() -> None:
 
     readme = Path(__file__).resolve().parents[2] / "README.md"
     blocks = re.findall(r"```python\n(.*?)```", readme.read_text(), re.S)
-    recipe = [b for b in blocks if "colavgym.multiagent" in b]
+    recipe = [b for b in blocks if "NativeMultiAgentVecEnv" in b]
     assert len(recipe) == 1
     scope: dict = {}
     exec(recipe[0], scope)

@@ -37,11 +37,11 @@ def _roll_vec(envs, steps: int) -> list[tuple[bytes, bytes, bytes, bytes]]:
 
 @pytest.mark.parametrize("cls", [FormationEnv, SingleUSVEnv])
 def test_set_state_continues_bit_identically(cls):
-    a = cls(suite="colregs", dt=0.1)
+    a = cls(dt=0.1)
     a.reset(seed=11)
     _roll(a, 40)
     state = a.get_state()
-    b = cls(suite="colregs", dt=0.1)
+    b = cls(dt=0.1)
     b.reset(seed=12345)
     b.set_state(state)
     assert _roll(a, 200) == _roll(b, 200)
@@ -58,9 +58,7 @@ def test_pickle_deepcopy_and_a_wrapped_env_copy_exactly():
 
 
 def test_vector_env_pickles_with_its_autoreset_mode_and_threads():
-    envs = FormationVectorEnv(
-        5, num_threads=2, autoreset_mode="same_step", suite="colregs"
-    )
+    envs = FormationVectorEnv(5, num_threads=2, autoreset_mode="same_step")
     envs.reset(seed=7)
     _roll_vec(envs, 30)
     twin = pickle.loads(pickle.dumps(envs))
@@ -70,7 +68,7 @@ def test_vector_env_pickles_with_its_autoreset_mode_and_threads():
 
 
 def test_foreign_bytes_and_other_set_ups_are_refused_and_change_nothing():
-    env = FormationEnv(suite="colregs")
+    env = FormationEnv()
     env.reset(seed=1)
     _roll(env, 5)
     before = env.get_state()
@@ -81,7 +79,7 @@ def test_foreign_bytes_and_other_set_ups_are_refused_and_change_nothing():
         (b"\x00" * 64, "not a saved colavgym env state"),
         (before[: len(before) // 2], "damaged"),
         (other.get_state(), "another set-up"),
-        (FormationVectorEnv(2, suite="colregs").get_state(), "another set-up"),
+        (FormationVectorEnv(2).get_state(), "another set-up"),
     ]:
         with pytest.raises(colavgym.InvalidInputError, match=words):
             env.set_state(bad)
@@ -95,8 +93,8 @@ def test_foreign_bytes_and_other_set_ups_are_refused_and_change_nothing():
 
 
 def test_state_is_independent_of_the_thread_count():
-    a = FormationVectorEnv(4, num_threads=1, suite="colregs")
-    b = FormationVectorEnv(4, num_threads=2, suite="colregs")
+    a = FormationVectorEnv(4, num_threads=1)
+    b = FormationVectorEnv(4, num_threads=2)
     a.reset(seed=9)
     b.reset(seed=9)
     _roll_vec(a, 20)
