@@ -53,6 +53,7 @@ import json
 import os
 import sys
 import time
+import warnings
 from collections import deque
 from pathlib import Path
 from typing import Any
@@ -271,12 +272,21 @@ def train(args: argparse.Namespace) -> int:
     }
     (out / "policy.json").write_text(json.dumps(meta, indent=1), encoding="utf-8")
     t0 = time.perf_counter()
-    model.learn(
-        total_timesteps=args.steps,
-        callback=_callbacks(args, out),
-        tb_log_name="ppo",
-        progress_bar=args.progress_bar,
-    )
+    callbacks = _callbacks(args, out)
+    with warnings.catch_warnings():
+        # SB3's progress bar is tqdm's rich front end, which warns that it is
+        # experimental on every start; that says nothing about this run.
+        warnings.filterwarnings("ignore", message="rich is experimental")
+        try:
+            model.learn(
+                total_timesteps=args.steps,
+                callback=callbacks,
+                tb_log_name="ppo",
+                progress_bar=args.progress_bar,
+            )
+        finally:
+            # The learning curve's file, also when training stops early.
+            callbacks[0].file.close()
     model.save(out / "model.zip")
     print(
         f"trained {args.steps} steps in {time.perf_counter() - t0:.0f} s "
