@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use colav_env::config::EnvConfig;
 use colav_env::scenario::embedded;
-use colav_env::scenario::spec::read_scenario_text;
+use colav_env::scenario::spec::{read_scenario_text, scenario_files};
 use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{ConfigError, Result};
 
@@ -104,18 +104,7 @@ impl ScenarioFile {
     /// Every scenario file (`*.toml`) of the folder `dir`, parsed and validated, in
     /// file-name order.
     pub fn load_dir(dir: impl AsRef<Path>) -> Result<Vec<(PathBuf, ScenarioFile)>> {
-        let dir = dir.as_ref();
-        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-            .map_err(|e| ConfigError::Invalid {
-                field: dir.display().to_string(),
-                message: e.to_string(),
-                expected: "a folder of scenario files (*.toml)".into(),
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        files.sort();
-        files
+        scenario_files(dir.as_ref())?
             .into_iter()
             .map(|p| Self::from_file(&p).map(|s| (p, s)))
             .collect()

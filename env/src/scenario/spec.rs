@@ -390,18 +390,7 @@ impl ScenarioSpec {
     /// Every scenario file (`*.toml`) of the folder `dir`, parsed and validated, in
     /// file-name order.
     pub fn load_dir(dir: impl AsRef<Path>) -> Result<Vec<(std::path::PathBuf, ScenarioSpec)>> {
-        let dir = dir.as_ref();
-        let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
-            .map_err(|e| ConfigError::Invalid {
-                field: dir.display().to_string(),
-                message: e.to_string(),
-                expected: "a folder of scenario files (*.toml)".into(),
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        files.sort();
-        files
+        scenario_files(dir.as_ref())?
             .into_iter()
             .map(|p| Self::from_file(&p).map(|s| (p, s)))
             .collect()
@@ -550,6 +539,22 @@ fn refuse_foreign(table: &toml::Table, origin: &str) -> Result<()> {
 /// Largest scenario file [`read_scenario_text`] reads: 1 MiB, far above any hand-written
 /// scenario (the largest shipped one is a few KiB).
 pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// The scenario files (`*.toml`) of the folder `dir`, in file-name order (the readers'
+/// `load_dir`s parse them).
+pub fn scenario_files(dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| ConfigError::Invalid {
+            field: dir.display().to_string(),
+            message: e.to_string(),
+            expected: "a folder of scenario files (*.toml)".into(),
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
 
 /// The one reader of scenario files: the text of `path`, which must be a regular file
 /// (checked on its metadata before it is opened, so a FIFO, a character device such as
