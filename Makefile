@@ -35,11 +35,12 @@ test-python: install
 	$(PY) -m pytest -W error tests/python -q
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
-# PettingZoo), installed once into .venv: the stamp makes reruns instant; it is redone when
-# pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
-TRAIN_EXTRAS := train rllib torchrl
+# PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
+# when pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
+# An extra's `colavgym[...]` entries are left out (the package itself is `make install`'s).
+TRAIN_EXTRAS := train rllib torchrl zoo
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
-	$(PY) -c 'import sys, tomllib; x = tomllib.load(open("python_pkg/pyproject.toml", "rb"))["project"]["optional-dependencies"]; print("\n".join(r for e in sys.argv[1:] for r in x[e]))' $(TRAIN_EXTRAS) > $(VENV)/train-requirements.txt
+	$(PY) -c 'import sys, tomllib; x = tomllib.load(open("python_pkg/pyproject.toml", "rb"))["project"]["optional-dependencies"]; print("\n".join(r for e in sys.argv[1:] for r in x[e] if not r.startswith("colavgym")))' $(TRAIN_EXTRAS) > $(VENV)/train-requirements.txt
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 

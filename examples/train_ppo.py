@@ -64,6 +64,33 @@ import numpy as np
 DEFAULT_RUN = Path("out") / "ppo"
 
 
+#: Discount factor of PPO and of the reward normalisation.
+GAMMA = 0.99
+
+
+def ppo_hyperparameters(
+    direct: bool, n_steps: int = 256, batch_size: int = 1024
+) -> dict[str, Any]:
+    """PPO's keyword arguments (besides policy, env, seed and logging): the settings
+    examples/rl_zoo3/ppo.yml gives rl-zoo3 with ``direct=True`` (a test keeps them equal).
+    A residual policy starts with a smaller action noise (``log_std_init`` −1: std 0.37 of
+    the [−1, 1] action range) so that it starts near the reference policy."""
+    return {
+        "n_steps": n_steps,
+        "batch_size": batch_size,
+        "n_epochs": 10,
+        "learning_rate": 3e-4,
+        "gamma": GAMMA,
+        "gae_lambda": 0.95,
+        "clip_range": 0.2,
+        "ent_coef": 0.0,
+        "policy_kwargs": {
+            "net_arch": [128, 128],
+            "log_std_init": 0.0 if direct else -1.0,
+        },
+    }
+
+
 def make_env(
     num_envs: int,
     *,
@@ -239,22 +266,13 @@ def train(args: argparse.Namespace) -> int:
     )
     # SB3VecEnv already reports `episode` infos; VecMonitor keeps EvalCallback's check
     # for a Monitor quiet and matches the eval env's wrappers.
-    env = VecNormalize(VecMonitor(venv), norm_obs=False, norm_reward=True, gamma=0.99)
+    env = VecNormalize(VecMonitor(venv), norm_obs=False, norm_reward=True, gamma=GAMMA)
     model = PPO(
         "MlpPolicy",
         env,
-        n_steps=args.n_steps,
-        batch_size=args.batch_size,
-        n_epochs=10,
-        learning_rate=3e-4,
-        gamma=0.99,
-        gae_lambda=0.95,
-        clip_range=0.2,
-        ent_coef=0.0,
-        policy_kwargs={
-            "net_arch": [128, 128],
-            "log_std_init": -1.0 if not args.direct else 0.0,
-        },
+        **ppo_hyperparameters(
+            direct=args.direct, n_steps=args.n_steps, batch_size=args.batch_size
+        ),
         seed=args.seed,
         device="cpu",
         tensorboard_log=str(out / "tb") if args.tensorboard else None,
