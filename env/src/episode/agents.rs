@@ -38,7 +38,7 @@
 //! formation ends as one: both agents terminate (or are truncated) in the same step.
 
 use super::monitor::{Collision, Measured};
-use super::observation::{markdown_rows, obs_group, ObsEntry, ObsField, Writer};
+use super::observation::{markdown_rows, obs_group, obs_groups, ObsEntry, ObsField, Writer};
 use super::{Episode, StepOutcome, MAX_OBSTACLES, MAX_VESSELS};
 use crate::config::{ActionLevel, EnvConfig};
 use crate::error::{ConfigError, Result};
@@ -163,99 +163,30 @@ obs_group! {
         "1 if the slot holds an obstacle, else 0";
 }
 
-/// Entries of an agent's observation before its obstacle blocks.
-pub const AGENT_HEADER: usize = AgentGroup::Obstacle.offset();
-
-/// A group of an agent's observation fields and how often it repeats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AgentGroup {
+obs_groups! {
+    /// A group of an agent's observation fields and how often it repeats.
+    enum AgentGroup;
     /// [`OWN`], once.
-    Own,
+    Own: "own", OWN, 1, None;
     /// [`PARTNER`], once.
-    Partner,
+    Partner: "partner", PARTNER, 1, None;
+    @per_obstacle
     /// [`AGENT_OBSTACLE`], once per observed obstacle (`{k}` = 0 … K − 1).
-    Obstacle,
+    Obstacle: "obstacle", AGENT_OBSTACLE, "{k}";
 }
 
-impl AgentGroup {
-    /// The groups in observation order.
-    pub const ALL: [AgentGroup; 3] = [AgentGroup::Own, AgentGroup::Partner, AgentGroup::Obstacle];
-
-    /// Snake-case name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            AgentGroup::Own => "own",
-            AgentGroup::Partner => "partner",
-            AgentGroup::Obstacle => "obstacle",
-        }
-    }
-
-    /// The fields of one block of the group.
-    pub const fn fields(self) -> &'static [ObsField] {
-        match self {
-            AgentGroup::Own => &OWN,
-            AgentGroup::Partner => &PARTNER,
-            AgentGroup::Obstacle => &AGENT_OBSTACLE,
-        }
-    }
-
-    /// Index of the group's first entry.
-    pub const fn offset(self) -> usize {
-        match self {
-            AgentGroup::Own => 0,
-            AgentGroup::Partner => OWN.len(),
-            AgentGroup::Obstacle => OWN.len() + PARTNER.len(),
-        }
-    }
-
-    /// Number of blocks under `cfg`.
-    pub fn blocks(self, cfg: &EnvConfig) -> usize {
-        match self {
-            AgentGroup::Own | AgentGroup::Partner => 1,
-            AgentGroup::Obstacle => cfg.observed_obstacles,
-        }
-    }
-
-    /// The placeholder of the block index in the field names (`{k}`), if any.
-    pub const fn placeholder(self) -> Option<&'static str> {
-        match self {
-            AgentGroup::Own | AgentGroup::Partner => None,
-            AgentGroup::Obstacle => Some("{k}"),
-        }
-    }
-
-    /// Index of entry `slot` of block `block`.
-    #[inline]
-    pub const fn entry(self, block: usize, slot: usize) -> usize {
-        self.offset() + block * self.fields().len() + slot
-    }
-}
+/// Entries of an agent's observation before its obstacle blocks.
+pub const AGENT_HEADER: usize = AgentGroup::HEADER_LEN;
 
 /// Number of entries of one agent's observation for a config: `20 + 9K`.
 pub fn agent_observation_dim(cfg: &EnvConfig) -> usize {
-    AGENT_HEADER + AGENT_OBSTACLE.len() * cfg.observed_obstacles
+    AgentGroup::dim(cfg)
 }
 
 /// One agent's observation layout (names and bounds from the field tables; the same for
 /// both agents), for the PettingZoo spaces.
 pub fn agent_observation_layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
-    let mut v = Vec::with_capacity(agent_observation_dim(cfg));
-    for group in AgentGroup::ALL {
-        for block in 0..group.blocks(cfg) {
-            for f in group.fields() {
-                let name = match group.placeholder() {
-                    Some(p) => f.name.replace(p, &block.to_string()),
-                    None => f.name.to_owned(),
-                };
-                v.push(ObsEntry {
-                    name,
-                    low: f.low as f32,
-                    high: f.high as f32,
-                });
-            }
-        }
-    }
-    v
+    AgentGroup::layout(cfg)
 }
 
 /// The per-vessel field tables as a markdown section (the last section of
@@ -273,9 +204,7 @@ pub fn agent_observation_markdown() -> String {
          |---|---|---|---|---|\n",
         AGENT_OBSTACLE.len()
     );
-    for group in AgentGroup::ALL {
-        markdown_rows(&mut s, group.fields(), group.offset(), group.placeholder());
-    }
+    AgentGroup::markdown_rows(&mut s);
     s
 }
 

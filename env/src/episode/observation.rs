@@ -95,6 +95,134 @@ macro_rules! obs_group {
 
 pub(super) use obs_group;
 
+/// Declares the groups of an observation: an enum of groups in observation order, each a
+/// field table repeated a fixed number of times, the last one once per observed obstacle
+/// (`observed_obstacles` blocks), with the offsets, the layout and the markdown rows
+/// derived from that list (one declaration per observation, the single-agent one here and
+/// the per-vessel one of [`super::agents`]).
+macro_rules! obs_groups {
+    (
+        $(#[$doc:meta])* enum $Group:ident;
+        $($(#[$vdoc:meta])* $Variant:ident: $name:literal, $TABLE:ident, $blocks:expr, $ph:expr;)+
+        @per_obstacle $(#[$ldoc:meta])* $Last:ident: $lname:literal, $LTABLE:ident, $lph:literal;
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum $Group {
+            $($(#[$vdoc])* $Variant,)+
+            $(#[$ldoc])* $Last,
+        }
+
+        impl $Group {
+            /// The groups in observation order.
+            pub const ALL: [$Group; [$(stringify!($Variant),)+ stringify!($Last)].len()] =
+                [$($Group::$Variant,)+ $Group::$Last];
+
+            /// Snake-case name.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($Group::$Variant => $name,)+
+                    $Group::$Last => $lname,
+                }
+            }
+
+            /// The fields of one block of the group.
+            pub const fn fields(self) -> &'static [ObsField] {
+                match self {
+                    $($Group::$Variant => &$TABLE,)+
+                    $Group::$Last => &$LTABLE,
+                }
+            }
+
+            /// Blocks of a group before the per-obstacle one (0 for that one).
+            const fn fixed_blocks(self) -> usize {
+                match self {
+                    $($Group::$Variant => $blocks,)+
+                    $Group::$Last => 0,
+                }
+            }
+
+            /// Index of the group's first entry.
+            pub const fn offset(self) -> usize {
+                let (mut sum, mut g) = (0, 0);
+                while g < self as usize {
+                    sum += Self::ALL[g].fixed_blocks() * Self::ALL[g].fields().len();
+                    g += 1;
+                }
+                sum
+            }
+
+            /// Number of blocks under `cfg`.
+            pub fn blocks(self, cfg: &EnvConfig) -> usize {
+                match self {
+                    $Group::$Last => cfg.observed_obstacles,
+                    g => g.fixed_blocks(),
+                }
+            }
+
+            /// The placeholder of the block index in the field names (`{i}`, `{k}`), if any.
+            pub const fn placeholder(self) -> Option<&'static str> {
+                match self {
+                    $($Group::$Variant => $ph,)+
+                    $Group::$Last => Some($lph),
+                }
+            }
+
+            /// Entries per block of a repeated group (0 for a group without blocks).
+            pub const fn stride(self) -> usize {
+                match self.placeholder() {
+                    None => 0,
+                    Some(_) => self.fields().len(),
+                }
+            }
+
+            /// Index of entry `slot` of block `block`.
+            #[inline]
+            pub const fn entry(self, block: usize, slot: usize) -> usize {
+                self.offset() + block * self.fields().len() + slot
+            }
+
+            /// Entries before the per-obstacle blocks.
+            pub const HEADER_LEN: usize = $Group::$Last.offset();
+
+            /// Number of entries under `cfg`.
+            pub fn dim(cfg: &EnvConfig) -> usize {
+                Self::HEADER_LEN + $LTABLE.len() * cfg.observed_obstacles
+            }
+
+            /// The layout under `cfg`: each entry's name (block index filled in) and bounds.
+            pub fn layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
+                let mut v = Vec::with_capacity(Self::dim(cfg));
+                for group in Self::ALL {
+                    for block in 0..group.blocks(cfg) {
+                        for f in group.fields() {
+                            let name = match group.placeholder() {
+                                Some(p) => f.name.replace(p, &block.to_string()),
+                                None => f.name.to_owned(),
+                            };
+                            v.push(ObsEntry {
+                                name,
+                                low: f.low as f32,
+                                high: f.high as f32,
+                            });
+                        }
+                    }
+                }
+                v
+            }
+
+            /// Appends every group's markdown table rows to `s`.
+            fn markdown_rows(s: &mut String) {
+                for group in Self::ALL {
+                    markdown_rows(s, group.fields(), group.offset(), group.placeholder());
+                }
+            }
+        }
+    };
+}
+
+pub(super) use obs_groups;
+
 obs_group! {
     /// The slots of the observation header.
     enum Header;
@@ -162,81 +290,26 @@ obs_group! {
         "1 if the slot holds an obstacle, else 0";
 }
 
+obs_groups! {
+    /// A group of observation fields and how often it repeats.
+    enum ObsGroup;
+    /// [`HEADER`], once.
+    Header: "header", HEADER, 1, None;
+    /// [`VESSEL`], once per vessel slot (`{i}` = 0 … [`MAX_VESSELS`] − 1).
+    Vessel: "vessel", VESSEL, MAX_VESSELS, Some("{i}");
+    @per_obstacle
+    /// [`OBSTACLE`], once per observed obstacle (`{k}` = 0 … K − 1).
+    Obstacle: "obstacle", OBSTACLE, "{k}";
+}
+
 /// Observation entries before the per-obstacle block.
-pub const OBS_HEADER: usize = ObsGroup::Obstacle.offset();
+pub const OBS_HEADER: usize = ObsGroup::HEADER_LEN;
 /// Observation entries per observed obstacle.
 pub const OBS_PER_OBSTACLE: usize = OBSTACLE.len();
 
-/// A group of observation fields and how often it repeats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ObsGroup {
-    /// [`HEADER`], once.
-    Header,
-    /// [`VESSEL`], once per vessel slot (`{i}` = 0 … [`MAX_VESSELS`] − 1).
-    Vessel,
-    /// [`OBSTACLE`], once per observed obstacle (`{k}` = 0 … K − 1).
-    Obstacle,
-}
-
-impl ObsGroup {
-    /// The groups in observation order.
-    pub const ALL: [ObsGroup; 3] = [ObsGroup::Header, ObsGroup::Vessel, ObsGroup::Obstacle];
-
-    /// Snake-case name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            ObsGroup::Header => "header",
-            ObsGroup::Vessel => "vessel",
-            ObsGroup::Obstacle => "obstacle",
-        }
-    }
-
-    /// The fields of one block of the group.
-    pub const fn fields(self) -> &'static [ObsField] {
-        match self {
-            ObsGroup::Header => &HEADER,
-            ObsGroup::Vessel => &VESSEL,
-            ObsGroup::Obstacle => &OBSTACLE,
-        }
-    }
-
-    /// Index of the group's first entry.
-    pub const fn offset(self) -> usize {
-        match self {
-            ObsGroup::Header => 0,
-            ObsGroup::Vessel => HEADER.len(),
-            ObsGroup::Obstacle => HEADER.len() + MAX_VESSELS * VESSEL.len(),
-        }
-    }
-
-    /// Number of blocks under `cfg`.
-    pub fn blocks(self, cfg: &EnvConfig) -> usize {
-        match self {
-            ObsGroup::Header => 1,
-            ObsGroup::Vessel => MAX_VESSELS,
-            ObsGroup::Obstacle => cfg.observed_obstacles,
-        }
-    }
-
-    /// The placeholder of the block index in the field names (`{i}`, `{k}`), if any.
-    pub const fn placeholder(self) -> Option<&'static str> {
-        match self {
-            ObsGroup::Header => None,
-            ObsGroup::Vessel => Some("{i}"),
-            ObsGroup::Obstacle => Some("{k}"),
-        }
-    }
-
-    /// Index of entry `slot` of block `block`.
-    #[inline]
-    pub const fn entry(self, block: usize, slot: usize) -> usize {
-        self.offset() + block * self.fields().len() + slot
-    }
-}
-
 /// Number of observation entries for a config: `19 + 9K`.
 pub fn observation_dim(cfg: &EnvConfig) -> usize {
-    OBS_HEADER + OBS_PER_OBSTACLE * cfg.observed_obstacles
+    ObsGroup::dim(cfg)
 }
 
 /// One entry of the observation layout.
@@ -252,23 +325,7 @@ pub struct ObsEntry {
 
 /// The observation layout (names and bounds from the field tables), for Gymnasium spaces.
 pub fn observation_layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
-    let mut v = Vec::with_capacity(observation_dim(cfg));
-    for group in ObsGroup::ALL {
-        for block in 0..group.blocks(cfg) {
-            for f in group.fields() {
-                let name = match group.placeholder() {
-                    Some(p) => f.name.replace(p, &block.to_string()),
-                    None => f.name.to_owned(),
-                };
-                v.push(ObsEntry {
-                    name,
-                    low: f.low as f32,
-                    high: f.high as f32,
-                });
-            }
-        }
-    }
-    v
+    ObsGroup::layout(cfg)
 }
 
 /// The field tables as a markdown document (`docs/observation.md`), the per-vessel
@@ -287,9 +344,7 @@ pub fn observation_markdown() -> String {
          | index | name | meaning | scale | range |\n\
          |---|---|---|---|---|\n",
     );
-    for group in ObsGroup::ALL {
-        markdown_rows(&mut s, group.fields(), group.offset(), group.placeholder());
-    }
+    ObsGroup::markdown_rows(&mut s);
     s.push('\n');
     s.push_str(&super::agents::agent_observation_markdown());
     s
