@@ -25,17 +25,28 @@
 //! `static` with a speed above 0 is an error. `num_vessels` belongs at the top level: a
 //! `[config] num_vessels` that contradicts it is an error.
 
+//!
+//! This module holds the scenario and its path and start; [`obstacle`] the obstacles (their
+//! text form and the checks of reactive targets), [`files`] the one bounded reader of
+//! scenario files.
+
+pub mod files;
+pub mod obstacle;
+
+pub use files::{read_scenario_text, scenario_files, MAX_SCENARIO_BYTES};
+pub use obstacle::ObstacleSpec;
+
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::config::EnvConfig;
-use crate::error::{check_positive, check_range, check_range_with, ConfigError, Result};
+use crate::error::{check_range, check_range_with, ConfigError, Result};
 use crate::geometry::Vec2;
 use crate::guidance::path::WaypointRoute;
 use crate::model::obstacle::Behaviour;
-use crate::model::target_ship::ShipKind;
-use crate::traffic::{ComplianceKind, TargetHelm};
+
+use obstacle::obstacles;
 
 /// The barycenter path of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,217 +59,11 @@ pub struct PathSpec {
     pub speed: f64,
 }
 
-/// One obstacle at the start of the scenario.
-///
-/// An obstacle of behaviour `colregs` is a reactive target ship ([`crate::traffic`]) and
-/// may override how it sails: `ship` (`"small_craft"`, the default, or `"coaster"`: the
-/// preset of the config's `traffic` section), `compliance` (`"compliant"`, the default,
-/// `"late"` or `"rogue"`), `late_range` (the range a late target looks within \[m\];
-/// default the traffic default 150, only with `compliance = "late"`), and the Nomoto
-/// `nomoto_t` \[s\] and `nomoto_k` [1/s] of its ship (the autopilot keeps the preset's
-/// natural frequency and damping). These keys are errors on other behaviours.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(try_from = "ObstacleSpecText")]
-pub struct ObstacleSpec {
-    /// Centre `[north, east]` \[m\].
-    pub position: [f64; 2],
-    /// NED course \[deg\].
-    pub course_deg: f64,
-    /// Speed [m/s].
-    pub speed: f64,
-    /// Radius \[m\].
-    pub radius: f64,
-    /// How it moves; when a file leaves it out, `static` at speed 0 and
-    /// `constant_velocity` otherwise.
-    pub behaviour: Behaviour,
-    /// `colregs` only: the ship preset (default small craft).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub ship: Option<ShipKind>,
-    /// `colregs` only: how it keeps the rules (default compliant).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub compliance: Option<ComplianceKind>,
-    /// `colregs` with `compliance = "late"` only: its late range \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub late_range: Option<f64>,
-    /// `colregs` only: the Nomoto time constant T of its ship \[s\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub nomoto_t: Option<f64>,
-    /// `colregs` only: the Nomoto gain K of its ship [1/s].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub nomoto_k: Option<f64>,
-}
-
-/// [`ObstacleSpec`] as written in a file, with `behaviour` optional and the names
-/// (`behaviour`, `ship`, `compliance`) as text, parsed with the obstacle's index in the
-/// error ([`obstacles`]).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ObstacleSpecText {
-    #[serde(deserialize_with = "point")]
-    position: [f64; 2],
-    course_deg: f64,
-    speed: f64,
-    radius: f64,
-    #[serde(default)]
-    behaviour: Option<String>,
-    #[serde(default)]
-    ship: Option<String>,
-    #[serde(default)]
-    compliance: Option<String>,
-    #[serde(default)]
-    late_range: Option<f64>,
-    #[serde(default)]
-    nomoto_t: Option<f64>,
-    #[serde(default)]
-    nomoto_k: Option<f64>,
-}
-
-impl ObstacleSpecText {
-    /// The obstacle, its names parsed; errors name `obstacles[i].<key>` (`i` the index
-    /// when known, else `obstacles.<key>`).
-    fn parse(self, i: Option<usize>) -> Result<ObstacleSpec> {
-        let at = |e: ConfigError| match i {
-            Some(i) => prefix(&format!("obstacles[{i}]"), ".", e),
-            None => prefix("obstacles", ".", e),
-        };
-        let behaviour = match self.behaviour {
-            Some(b) => Behaviour::parse(&b).map_err(at)?,
-            None if self.speed > 0.0 => Behaviour::ConstantVelocity,
-            None => Behaviour::Static,
-        };
-        Ok(ObstacleSpec {
-            position: self.position,
-            course_deg: self.course_deg,
-            speed: self.speed,
-            radius: self.radius,
-            behaviour,
-            ship: self
-                .ship
-                .map(|n| ShipKind::parse(&n))
-                .transpose()
-                .map_err(at)?,
-            compliance: self
-                .compliance
-                .map(|n| ComplianceKind::parse(&n))
-                .transpose()
-                .map_err(at)?,
-            late_range: self.late_range,
-            nomoto_t: self.nomoto_t,
-            nomoto_k: self.nomoto_k,
-        })
-    }
-}
-
-impl TryFrom<ObstacleSpecText> for ObstacleSpec {
-    type Error = ConfigError;
-    fn try_from(o: ObstacleSpecText) -> Result<Self> {
-        o.parse(None)
-    }
-}
-
-/// The `obstacles` list; a bad name's error names the obstacle's index.
-fn obstacles<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> std::result::Result<Vec<ObstacleSpec>, D::Error> {
-    Vec::<ObstacleSpecText>::deserialize(d)?
-        .into_iter()
-        .enumerate()
-        .map(|(i, o)| o.parse(Some(i)).map_err(serde::de::Error::custom))
-        .collect()
-}
-
-impl ObstacleSpec {
-    /// Checks the reactive-traffic keys of obstacle `i` (struct doc): only on `colregs`,
-    /// `late_range` only for a late target, every number positive; errors name
-    /// `obstacles[i].<key>`.
-    pub fn validate_traffic(&self, i: usize) -> Result<()> {
-        let reactive = self.behaviour == Behaviour::Colregs;
-        let given = [
-            ("ship", self.ship.is_some()),
-            ("compliance", self.compliance.is_some()),
-            ("late_range", self.late_range.is_some()),
-            ("nomoto_t", self.nomoto_t.is_some()),
-            ("nomoto_k", self.nomoto_k.is_some()),
-        ];
-        if let (false, Some((key, _))) = (reactive, given.iter().find(|g| g.1)) {
-            return Err(ConfigError::Invalid {
-                field: format!("obstacles[{i}].{key}"),
-                message: format!(
-                    "is set on an obstacle of behaviour \"{}\"",
-                    self.behaviour.name()
-                ),
-                expected: "behaviour = \"colregs\" (a reactive target ship) for ship, \
-                           compliance, late_range, nomoto_t and nomoto_k"
-                    .into(),
-            });
-        }
-        // The field names are formatted only on error: a reset allocates nothing.
-        let positive = |key: &str, v: f64, hi: f64| {
-            if v.is_finite() && v > 0.0 && v <= hi {
-                Ok(())
-            } else {
-                check_positive(&format!("obstacles[{i}].{key}"), v, hi)
-            }
-        };
-        if let Some(r) = self.late_range {
-            positive("late_range", r, 1e5)?;
-            if self.compliance != Some(ComplianceKind::Late) {
-                return Err(ConfigError::Inconsistent {
-                    fields: format!("obstacles[{i}].late_range, obstacles[{i}].compliance"),
-                    reason: format!(
-                        "late_range is the range of a late target, but obstacle {i} is {}",
-                        self.compliance.unwrap_or_default().name()
-                    ),
-                });
-            }
-        }
-        if let Some(t) = self.nomoto_t {
-            positive("nomoto_t", t, 1e4)?;
-        }
-        if let Some(k) = self.nomoto_k {
-            positive("nomoto_k", k, 100.0)?;
-        }
-        Ok(())
-    }
-
-    /// The helm of obstacle `i` if it is a reactive target (behaviour `colregs`): its
-    /// ship (the preset of `cfg.traffic`, with its own Nomoto T and K), validated at
-    /// `cfg.dt` (errors name `obstacles[i].<ship>.<field>` and `dt`), and its watch
-    /// officer on the obstacle's course and speed.
-    pub fn target_helm(&self, i: usize, cfg: &EnvConfig) -> Result<Option<TargetHelm>> {
-        if self.behaviour != Behaviour::Colregs {
-            return Ok(None);
-        }
-        self.validate_traffic(i)?;
-        let kind = self.ship.unwrap_or_default();
-        let preset = *cfg.traffic.ship(kind);
-        // The presets are validated at dt with the config; an obstacle's own T and K here
-        // (the only allocating check of a reset, and only with them).
-        let handling = if self.nomoto_t.is_some() || self.nomoto_k.is_some() {
-            let h = preset.with_nomoto(
-                self.nomoto_t.unwrap_or(preset.t),
-                self.nomoto_k.unwrap_or(preset.k),
-            );
-            h.validate_at(&format!("obstacles[{i}].{}", kind.name()), cfg.dt)?;
-            h
-        } else {
-            preset
-        };
-        let late_range = self
-            .late_range
-            .unwrap_or(crate::traffic::ComplianceMix::default().late_range);
-        Ok(Some(TargetHelm::new(
-            handling,
-            self.course_deg.to_radians(),
-            self.speed,
-            self.compliance.unwrap_or_default().with_range(late_range),
-        )))
-    }
-}
-
 /// One `[north, east]` point: exactly two numbers (serde's fixed-size arrays would drop a
 /// third one silently).
-fn point<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 2], D::Error> {
+pub(super) fn point<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<[f64; 2], D::Error> {
     let v = Vec::<f64>::deserialize(d)?;
     <[f64; 2]>::try_from(v.as_slice()).map_err(|_| {
         serde::de::Error::custom(format!(
@@ -269,7 +74,9 @@ fn point<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 2]
 }
 
 /// A list of `[north, east]` points; the error names the index of a malformed one.
-fn points<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<[f64; 2]>, D::Error> {
+pub(super) fn points<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<[f64; 2]>, D::Error> {
     let v = Vec::<Vec<f64>>::deserialize(d)?;
     v.iter()
         .enumerate()
@@ -533,95 +340,6 @@ fn refuse_foreign(table: &toml::Table, origin: &str) -> Result<()> {
             message: format!("the [{key}] table is not read by the environment's scenario reader"),
             expected: format!("a scenario without [{key}], or {reader}"),
         }),
-    }
-}
-
-/// Largest scenario file [`read_scenario_text`] reads: 1 MiB, far above any hand-written
-/// scenario (the largest shipped one is a few KiB).
-pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
-
-/// The scenario files (`*.toml`) of the folder `dir`, in file-name order (the readers'
-/// `load_dir`s parse them).
-pub fn scenario_files(dir: &Path) -> Result<Vec<std::path::PathBuf>> {
-    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| ConfigError::Invalid {
-            field: dir.display().to_string(),
-            message: e.to_string(),
-            expected: "a folder of scenario files (*.toml)".into(),
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    Ok(files)
-}
-
-/// The one reader of scenario files: the text of `path`, which must be a regular file
-/// (checked on its metadata before it is opened, so a FIFO, a character device such as
-/// `/dev/zero` or a folder is refused without blocking) of at most
-/// [`MAX_SCENARIO_BYTES`] bytes of UTF-8 (at most that many are read, so a file that
-/// grows while being read cannot exhaust memory either). Errors name the path.
-pub fn read_scenario_text(path: &Path) -> Result<String> {
-    use std::io::Read;
-    let origin = || path.display().to_string();
-    let io_err = |e: std::io::Error| ConfigError::Invalid {
-        field: origin(),
-        message: e.to_string(),
-        expected: "a readable TOML scenario file".into(),
-    };
-    let meta = std::fs::metadata(path).map_err(io_err)?;
-    if !meta.is_file() {
-        return Err(ConfigError::Invalid {
-            field: origin(),
-            message: format!("is not a regular file ({})", file_kind(&meta.file_type())),
-            expected: "a regular TOML scenario file".into(),
-        });
-    }
-    let file = std::fs::File::open(path).map_err(io_err)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_SCENARIO_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io_err)?;
-    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
-        return Err(ConfigError::Invalid {
-            field: origin(),
-            message: format!(
-                "is larger than the scenario file limit of {MAX_SCENARIO_BYTES} bytes"
-            ),
-            expected: format!("a scenario file of at most {MAX_SCENARIO_BYTES} bytes (1 MiB)"),
-        });
-    }
-    String::from_utf8(bytes).map_err(|e| ConfigError::Invalid {
-        field: origin(),
-        message: format!("is not UTF-8 text ({e})"),
-        expected: "a UTF-8 TOML scenario file".into(),
-    })
-}
-
-/// A file type in words, for the error of [`read_scenario_text`].
-fn file_kind(t: &std::fs::FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if t.is_fifo() {
-            return "a named pipe";
-        }
-        if t.is_char_device() {
-            return "a character device";
-        }
-        if t.is_block_device() {
-            return "a block device";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    if t.is_dir() {
-        "a folder"
-    } else if t.is_symlink() {
-        "a symbolic link"
-    } else {
-        "not a file"
     }
 }
 
