@@ -18,6 +18,8 @@
 //! - [`reward`]: the reward terms (SPEC 7.3), weights in
 //!   [`RewardWeights`](crate::config::RewardWeights).
 //! - [`monitor`]: collision detection, [`EpisodeMetrics`] (SPEC 7.4), the evaluators.
+//! - `targets`: the reactive obstacles' step (their views of the others, their helms).
+//! - `soundness`: the bounds of a sound state ([`NUMERICAL_LIMITS`]) and their check.
 //! - [`agents`]: the formation as two agents — the per-vessel observation (its own field
 //!   tables) and the per-vessel reward terms, beside the single-agent ones.
 //!
@@ -32,6 +34,8 @@ pub mod monitor;
 pub mod observation;
 pub mod obstacle_set;
 pub mod reward;
+mod soundness;
+mod targets;
 
 pub use action::{action_dim, scale_centered, unscale_centered};
 pub use monitor::{segment_distance, Collision, CollisionKind, EpisodeMetrics};
@@ -39,6 +43,7 @@ pub use observation::{
     observation_dim, observation_layout, ObsEntry, ObsField, ObsGroup, OBS_HEADER, OBS_PER_OBSTACLE,
 };
 pub use obstacle_set::ObstacleSet;
+pub use soundness::{NumericalLimits, NUMERICAL_LIMITS};
 
 use rand::Rng;
 
@@ -49,11 +54,11 @@ use crate::guidance::nsb::{formation_commands, SurgeHeading, VesselMotion};
 use crate::guidance::path::{
     along_speed, los_course, path_errors, theta_dot, PathPoint, ReferencePath, WaypointRoute,
 };
-use crate::model::obstacle::{Behaviour, ObstacleState};
+use crate::model::obstacle::ObstacleState;
 use crate::model::vessel::VesselState;
 use crate::plant::Usv;
 use crate::scenario::Scenario;
-use crate::traffic::{TargetHelm, VesselView};
+use crate::traffic::TargetHelm;
 use crate::EpisodeRng;
 use action::Decoded;
 
@@ -65,28 +70,6 @@ pub const MAX_OBSTACLES: usize = 8;
 /// to come within the evaluation range (the evaluator is 344 B; all eight would break the
 /// 4 KiB state budget per episode).
 pub const MAX_EVALUATED: usize = 4;
-
-/// Bounds of a sound state, beyond which an episode ends with
-/// [`EpisodeMetrics::numerical`]: |position| (vessels and obstacles) at most 1e8 m (ten
-/// times the waypoint limit), speed at most 1e3 m/s, |yaw rate| at most 1e3 rad/s, and
-/// every state and θ finite. No valid config gets near them; they catch a diverging
-/// integration before it turns into ±∞ and NaN.
-pub const NUMERICAL_LIMITS: NumericalLimits = NumericalLimits {
-    position: 1e8,
-    speed: 1e3,
-    yaw_rate: 1e3,
-};
-
-/// See [`NUMERICAL_LIMITS`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NumericalLimits {
-    /// Largest |north|, |east| \[m\].
-    pub position: f64,
-    /// Largest |u|, |v| of a vessel and speed of an obstacle [m/s].
-    pub speed: f64,
-    /// Largest |r| [rad/s].
-    pub yaw_rate: f64,
-}
 
 /// What one agent step returned.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -350,58 +333,6 @@ impl Episode {
         reward::physics_step(&cfg.reward, self.u_d, &m)
     }
 
-    /// One physics step of `dt` \[s\] of the reactive obstacles, all from the state at the
-    /// step's start. A target that decides in this step (every `traffic.decision_interval`)
-    /// sees the own ship(s) as one vessel — the barycenter `p_b` \[m\] with the barycenter
-    /// velocity and the system radius R_sys ([`Episode::system_radius`]) — and every other
-    /// obstacle, in index order (its own slot taken by the last one); between decisions a
-    /// target only follows its held command, so the views are built only in a step where
-    /// some target decides. They live on the stack: no allocation, no random number.
-    fn step_targets(&mut self, cfg: &EnvConfig, p_b: &Vec2, dt: f64) {
-        let n = self.obstacles.len();
-        let reactive = |o: &ObstacleState| o.behaviour == Behaviour::Colregs;
-        let due = (0..n).any(|j| {
-            self.obstacles
-                .helm(j)
-                .is_some_and(|h| h.controller.decision_due())
-        });
-        let own_velocity = if due {
-            self.barycenter_velocity()
-        } else {
-            Vec2::zeros()
-        };
-        let own_radius = if due { self.system_radius(cfg) } else { 0.0 };
-        let (obstacles, helms) = self.obstacles.split_mut();
-        let mut views = [VesselView {
-            position: *p_b,
-            velocity: Vec2::zeros(),
-            radius: 0.0,
-        }; MAX_OBSTACLES + 1];
-        if due {
-            views[0].velocity = own_velocity;
-            views[0].radius = own_radius;
-            for (v, o) in views[1..].iter_mut().zip(obstacles.iter()) {
-                *v = VesselView {
-                    position: o.position(),
-                    velocity: o.velocity(),
-                    radius: o.radius,
-                };
-            }
-        }
-        for j in 0..n {
-            if !reactive(&obstacles[j]) {
-                continue;
-            }
-            // Obstacle j's view out, the last one in its place: its others are views[..n]
-            // (read only when it decides).
-            views.swap(j + 1, n);
-            let mut ship = obstacles[j].ship();
-            helms[j].step(&mut ship, &cfg.traffic, &views[..n], dt);
-            obstacles[j].follow_ship(&ship, dt);
-            views.swap(j + 1, n);
-        }
-    }
-
     /// Terminates on a collision or on reaching the last waypoint (then the goal's
     /// metrics: time to goal, full progress).
     fn check_end(&mut self, finished: bool) {
@@ -413,28 +344,6 @@ impl Episode {
             m.time_to_goal = Some(self.t);
             m.progress = 1.0;
         }
-    }
-
-    /// Whether every vessel and obstacle state and θ are finite and within
-    /// [`NUMERICAL_LIMITS`].
-    fn state_is_sound(&self) -> bool {
-        let l = &NUMERICAL_LIMITS;
-        let vessels = self.usvs[..self.num_vessels].iter().all(|u| {
-            let s = &u.state;
-            s.x.abs() <= l.position
-                && s.y.abs() <= l.position
-                && s.psi.is_finite()
-                && s.u.abs() <= l.speed
-                && s.v.abs() <= l.speed
-                && s.r.abs() <= l.yaw_rate
-                && u.jets.rpm.is_finite()
-                && u.jets.nozzle.is_finite()
-        });
-        let obstacles =
-            self.obstacles.states().iter().all(|o| {
-                o.x.abs() <= l.position && o.y.abs() <= l.position && o.u.abs() <= l.speed
-            });
-        vessels && obstacles && self.theta.is_finite()
     }
 
     /// Recomputes the path point, errors and LOS course of the current state.
