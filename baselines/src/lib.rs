@@ -4,8 +4,10 @@
 //!
 //! Modules: `caa` (vision cones, compensation, merging), `colregs` (classifier and turn
 //! rules), `mode` (the mode machine), `trajectory` (path updates), `policy`
-//! ([`policy::CaaNsbPolicy`]), `bounds` (chapter 7), `rollout` (one encounter run to its
-//! end), `avoidability` (could a simple manoeuvre have avoided an encounter's collision?).
+//! ([`policy::CaaNsbPolicy`]), `bounds` (chapter 7), `record` (one scenario run and
+//! recorded, for the CLI's `run` and the reproduction set), `reproduction` (the thesis
+//! set), `rollout` (one encounter run to its end), `avoidability` (could a simple
+//! manoeuvre have avoided an encounter's collision?).
 
 pub mod avoidability;
 pub mod bounds;
@@ -13,6 +15,7 @@ pub mod caa;
 pub mod colregs;
 pub mod mode;
 pub mod policy;
+pub mod record;
 pub mod reproduction;
 pub mod rollout;
 pub mod scenario_file;

@@ -5,16 +5,14 @@
 use std::path::PathBuf;
 
 use colav_env::config::EnvConfig;
-use colav_env::episode::{Collision, Episode};
-use colav_env::geometry::{cpa, unit};
-use colav_env::scenario::{embedded, Scenario, ScenarioSpec};
-
-use crate::scenario_file::ScenarioFile;
+use colav_env::episode::Collision;
+use colav_env::scenario::{embedded, ScenarioSpec};
 
 use crate::caa::{Compensation, Side};
 use crate::colregs::{Action, Rule};
 use crate::mode::{CaaParams, Mode};
-use crate::policy::CaaNsbPolicy;
+use crate::record::Recorder;
+use crate::scenario_file::ScenarioFile;
 
 /// The reproduction scenarios, in file-name order: the built-in set `thesis`
 /// ([`colav_env::scenario::embedded`], compiled in, so an installed package has them),
@@ -209,7 +207,8 @@ pub fn thesis_rules(chapter: u8, params: CaaParams) -> CaaParams {
     }
 }
 
-/// One physics-step sample of a run (for figures and the CLI's trajectory file).
+/// One sample of a run per agent step, at the decision (for figures and tests; the
+/// trajectory file has one row per physics step, [`crate::record::columns`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
     /// Time \[s\].
@@ -296,87 +295,26 @@ pub fn run(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproResu
     run_with(base, &file.spec, file.policy)
 }
 
-/// [`run`] with the policy tuned by `params` instead of the scenario's `[policy]` table.
+/// [`run`] with the policy tuned by `params` instead of the scenario's `[policy]` table
+/// (the episode seeded with `episode_rng(0, 0, 0)`).
 pub fn run_with(
     base: &EnvConfig,
     spec: &ScenarioSpec,
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
-    let cfg = spec.config(base)?;
-    let mut ep = Episode::new(
-        &cfg,
-        &Scenario::new(spec, &cfg)?,
-        colav_env::episode_rng(0, 0, 0),
-    );
-    let mut policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
-    let mut action = [0f32; 4];
-    let mut first: Option<(Rule, Action)> = None;
-    let mut max_mode = Mode::PathFollowing;
-    let mut samples = Vec::new();
-    let mut ideal_bound = None;
-    while !ep.is_done() {
-        policy.act(&cfg, &ep, &mut action);
-        let st = policy.mode_state();
-        if first.is_none() && st.mode != Mode::PathFollowing {
-            first = Some((st.rule, st.action));
-        }
-        if ideal_bound.is_none() && st.mode != Mode::PathFollowing {
-            if let Action::Turn(_) = st.action {
-                let p_b = ep.barycenter();
-                let v_b = unit(st.avoidance_course) * ep.desired_speed();
-                ideal_bound = ep
-                    .obstacles()
-                    .iter()
-                    .enumerate()
-                    .filter(|(j, _)| st.trigger & (1 << j) != 0)
-                    .map(|(_, o)| cpa(&(o.position() - p_b), &(o.velocity() - v_b)).dcpa)
-                    .reduce(f64::min);
-            }
-        }
-        if st.mode.code() > max_mode.code() {
-            max_mode = st.mode;
-        }
-        let p_b = ep.barycenter();
-        let d = ep
-            .obstacles()
-            .iter()
-            .map(|o| (o.position() - p_b).norm())
-            .fold(f64::INFINITY, f64::min);
-        samples.push(Sample {
-            t: ep.time(),
-            barycenter: [p_b.x, p_b.y],
-            obstacle_distance: d,
-            cross_track: ep.guidance_view().errors.y,
-            mode: st.mode.code(),
-        });
-        ep.step(&cfg, &action);
-    }
-    let m = ep.metrics();
-    let (rule, action) = first.unwrap_or((Rule::NoObstacle, Action::NoAction));
-    Ok(ReproResult {
-        name: spec.name.clone(),
-        min_distance: m.min_barycenter_obstacle,
-        rule,
-        action,
-        max_mode,
-        min_turn_radius: m.min_turn_radius,
-        cross_track_max: m.cross_track_max,
-        cross_track_final: ep.guidance_view().errors.y.abs(),
-        formation_max: m.formation_max,
-        collision: m.collision,
-        inter_vessel_min: m.inter_vessel_min,
-        sweep_violation_time: m.sweep_violation_time,
-        ideal_bound,
-        max_entries: policy
-            .mode_state()
-            .entries
-            .iter()
-            .copied()
-            .max()
-            .unwrap_or(0),
-        time: m.time,
-        samples,
-    })
+    Ok(run_recorded(base, spec, params, false)?.result())
+}
+
+/// The run of [`run_with`] as its [`Recorder`], keeping the trajectory rows if `keep_rows`.
+fn run_recorded(
+    base: &EnvConfig,
+    spec: &ScenarioSpec,
+    params: CaaParams,
+    keep_rows: bool,
+) -> colav_env::Result<Recorder> {
+    let mut rec = Recorder::new(spec.config(base)?, spec, params, 0)?.keep_rows(keep_rows);
+    rec.run_reference();
+    Ok(rec)
 }
 
 /// One row of the reproduction table: the scenario run with the default reference policy
@@ -393,12 +331,25 @@ pub struct ReproRow {
 /// Runs `file` both ways (see [`ReproRow`]); a scenario outside the set counts as
 /// chapter 8.
 pub fn run_row(base: &EnvConfig, file: &ScenarioFile) -> colav_env::Result<ReproRow> {
+    Ok(record_row(base, file, false)?.0)
+}
+
+/// [`run_row`], with the recorder of the run with our reference policy (`ours`): its
+/// episode, policy and, if `keep_rows`, its trajectory rows — the trajectory and metrics
+/// of the very run the table row reports.
+pub fn record_row(
+    base: &EnvConfig,
+    file: &ScenarioFile,
+    keep_rows: bool,
+) -> colav_env::Result<(ReproRow, Recorder)> {
     let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
-    Ok(ReproRow {
-        ours: run_with(base, spec, params)?,
+    let ours = run_recorded(base, spec, params, keep_rows)?;
+    let row = ReproRow {
+        ours: ours.result(),
         thesis: run_with(base, spec, thesis_rules(chapter, params))?,
-    })
+    };
+    Ok((row, ours))
 }
 
 /// The whole of `docs/reproduction.md` for `rows`: an introduction, the table and one

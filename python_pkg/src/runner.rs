@@ -2,23 +2,25 @@
 //! `run` and `reproduce` and their figures; and the thesis reproduction set of
 //! `colav_baselines::reproduction`.
 //!
-//! [`NativeRun`] owns the config (defaults, the scenario's `[config]`, then the caller's
-//! overrides), an [`Episode`] seeded with `episode_rng(seed, 0, 0)` (the first episode of
-//! env 0, exactly what `NativeVecEnv(1, scenarios=[file]).reset(seed=seed)` runs) and the
-//! reference policy tuned by the scenario's `[policy]` table. Whatever policy acts, the
-//! reference policy's mode machine advances only in `reference_action()`, so a caller that
-//! wants the `mode` column calls it once per agent step (the CLI always does).
+//! Both go through the one run loop of `colav_baselines::record::Recorder`: [`NativeRun`]
+//! owns one over the config (defaults, the scenario's `[config]`, then the caller's
+//! overrides), an episode seeded with `episode_rng(seed, 0, 0)` (the first episode of env
+//! 0, exactly what `NativeVecEnv(1, scenarios=[file]).reset(seed=seed)` runs) and the
+//! reference policy tuned by the scenario's `[policy]` table; [`reproduction`] returns,
+//! with each table row, the trajectory and the metrics of that row's own run. Whatever
+//! policy acts, the reference policy's mode machine advances only in `reference_action()`,
+//! so a caller that wants the `mode` column calls it once per agent step (the CLI always
+//! does).
 
 use std::path::PathBuf;
 
-use colav_baselines::mode::Mode;
-use colav_baselines::policy::CaaNsbPolicy;
+use colav_baselines::record::Recorder;
+pub use colav_baselines::record::LEADING_COLUMNS;
 use colav_baselines::reproduction::{self as repro, ReproRow};
 use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
-use colav_env::episode::{action_dim, observation_dim, Collision, Episode};
-use colav_env::guidance::nsb::formation_error_p;
-use colav_env::scenario::{Scenario, ScenarioSpec};
+use colav_env::episode::{observation_dim, Collision};
+use colav_env::scenario::ScenarioSpec;
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use pyo3::prelude::*;
@@ -28,74 +30,92 @@ use crate::build_config;
 use crate::convert::{array2, table, table_to_dict, type_name};
 use crate::errors::{guard, Error};
 
-/// Columns of a trajectory row before the obstacles (the CLI's documented header).
-pub const LEADING_COLUMNS: [&str; 16] = [
-    "t", "x1", "y1", "psi1", "u1", "v1", "r1", "x2", "y2", "psi2", "u2", "v2", "r2", "xb", "yb",
-    "mode",
-];
-
-/// Columns of a trajectory row after the obstacles: the path errors of the barycenter
-/// (6.23) and the formation error σ̃_f^p (6.20), all in metres.
-pub const ERROR_COLUMNS: [&str; 4] = [
-    "along_track",
-    "cross_track",
-    "formation_along",
-    "formation_cross",
-];
-
 /// One scenario run step by step, recording every physics step.
 #[pyclass(module = "colavgym._native")]
 pub struct NativeRun {
-    cfg: EnvConfig,
-    spec: ScenarioSpec,
     file: String,
-    seed: u64,
-    episode: Episode,
-    policy: CaaNsbPolicy,
+    rec: Recorder,
     action: Vec<f32>,
-    rows: Vec<f64>,
-    max_mode: Mode,
 }
 
-/// The columns of a trajectory row with `m` obstacles.
-fn columns(m: usize) -> Vec<String> {
-    let mut c: Vec<String> = LEADING_COLUMNS.iter().map(|s| (*s).to_owned()).collect();
-    for j in 1..=m {
-        c.push(format!("ox{j}"));
-        c.push(format!("oy{j}"));
-    }
-    c.extend(ERROR_COLUMNS.iter().map(|s| (*s).to_owned()));
-    c
-}
-
-/// Appends the row of the current state of `ep` to `rows` (vessel 2 and the formation
-/// error NaN for one vessel).
-fn push_row(rows: &mut Vec<f64>, cfg: &EnvConfig, ep: &Episode, mode: Mode) {
-    rows.push(ep.time());
-    let n = ep.num_vessels();
-    for i in 0..2 {
-        match ep.usvs().get(i).filter(|_| i < n) {
-            Some(u) => {
-                let s = &u.state;
-                rows.extend_from_slice(&[s.x, s.y, s.psi, s.u, s.v, s.r]);
-            }
-            None => rows.extend_from_slice(&[f64::NAN; 6]),
-        }
-    }
-    let p_b = ep.barycenter();
-    rows.extend_from_slice(&[p_b.x, p_b.y, f64::from(mode.code())]);
-    for o in ep.obstacles() {
-        rows.extend_from_slice(&[o.x, o.y]);
-    }
-    let e = ep.guidance_view().errors;
-    rows.extend_from_slice(&[e.x, e.y]);
-    if n == 2 {
-        let (p1, p2) = (ep.usvs()[0].state.position(), ep.usvs()[1].state.position());
-        let f = formation_error_p(&cfg.nsb, &p1, &p2, ep.formation_angle());
-        rows.extend_from_slice(&[f.x, f.y]);
+/// A run's name: the scenario's `name`, else its file name's stem.
+fn run_name(spec: &ScenarioSpec, file: &str) -> String {
+    if spec.name.is_empty() {
+        std::path::Path::new(file)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
     } else {
-        rows.extend_from_slice(&[f64::NAN; 2]);
+        spec.name.clone()
     }
+}
+
+/// The episode metrics of `rec` so far (see [`NativeRun::metrics`]).
+fn metrics_dict<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyDict>> {
+    let (ep, cfg) = (rec.episode(), rec.cfg());
+    let m = ep.metrics();
+    let two = ep.num_vessels() == 2;
+    let d = PyDict::new(py);
+    d.set_item("scenario", &rec.spec().name)?;
+    d.set_item("seed", rec.seed())?;
+    d.set_item("action_level", cfg.action_level.name())?;
+    d.set_item("num_vessels", ep.num_vessels())?;
+    d.set_item("success", m.success())?;
+    d.set_item("terminated", ep.terminated())?;
+    d.set_item("truncated", ep.truncated())?;
+    d.set_item("collision", m.collision.code())?;
+    d.set_item("collision_name", m.collision.name())?;
+    let (vessel, obstacle) = match m.collision {
+        Collision::Hull { vessel, obstacle } => (Some(vessel), Some(obstacle)),
+        Collision::Sweep { obstacle } => (None, Some(obstacle)),
+        _ => (None, None),
+    };
+    d.set_item("collision_vessel", vessel)?;
+    d.set_item("collision_obstacle", obstacle)?;
+    d.set_item("situation", m.first_situation.code())?;
+    d.set_item("situation_name", m.first_situation.name())?;
+    let situations: Vec<&str> = ep.situations().iter().map(|s| s.name()).collect();
+    d.set_item("situations", PyList::new(py, situations)?)?;
+    d.set_item("return", m.episode_return)?;
+    d.set_item("agent_steps", m.agent_steps)?;
+    d.set_item("time", m.time)?;
+    d.set_item("time_to_goal", m.time_to_goal)?;
+    d.set_item("progress", m.progress)?;
+    d.set_item("min_barycenter_obstacle", m.min_barycenter_obstacle)?;
+    d.set_item("min_vessel_obstacle", m.min_vessel_obstacle)?;
+    d.set_item("min_sweep_obstacle", opt(two, m.min_sweep_obstacle))?;
+    d.set_item("cross_track_rms", m.cross_track_rms())?;
+    d.set_item("cross_track_max", m.cross_track_max)?;
+    d.set_item("formation_rms", opt(two, m.formation_rms()))?;
+    d.set_item("formation_max", opt(two, m.formation_max))?;
+    d.set_item("inter_vessel_min", opt(two, m.inter_vessel_min))?;
+    d.set_item("inter_vessel_max", opt(two, m.inter_vessel_max))?;
+    d.set_item("min_turn_radius", m.min_turn_radius)?;
+    d.set_item("max_yaw_rate", m.max_yaw_rate)?;
+    d.set_item("sweep_violation_time", m.sweep_violation_time)?;
+    d.set_item("colregs_violation_time", m.colregs_violation_time)?;
+    d.set_item("speed_mean", m.speed_mean())?;
+    d.set_item("speed_std", m.speed_std())?;
+    d.set_item("time_in_ca_mode", rec.policy().time_in_ca_mode())?;
+    d.set_item("max_mode", rec.max_mode().code())?;
+    Ok(d)
+}
+
+/// Waypoints of the barycenter path of `spec`, `(k, 2)` float64 `[north, east]` [m].
+fn waypoints<'py>(py: Python<'py>, spec: &ScenarioSpec) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let w: Vec<f64> = spec.path.waypoints.iter().flatten().copied().collect();
+    array2(py, &w, spec.path.waypoints.len(), 2)
+}
+
+/// Obstacle radii R_o [m] of `rec`'s episode, in scenario order.
+fn obstacle_radii(rec: &Recorder) -> Vec<f64> {
+    rec.episode().obstacles().iter().map(|o| o.radius).collect()
+}
+
+/// The rows `rec` kept, float64 `(rows, len(columns))`.
+fn rows_array<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let width = rec.columns().len();
+    array2(py, rec.rows(), rec.rows().len() / width, width)
 }
 
 /// Copies a float32 action of shape `(dim,)` into `out`, checking type, shape, dtype and
@@ -175,33 +195,21 @@ impl NativeRun {
             &overrides,
             &[(file.clone(), spec.clone())],
         )?;
-        let (episode, policy) = guard("NativeRun()", || {
-            let ep = Episode::new(
-                &cfg,
-                &Scenario::new(&spec, &cfg)?,
-                colav_env::episode_rng(seed, 0, 0),
-            );
-            let policy = CaaNsbPolicy::with_params(params, &cfg, &ep);
-            Ok::<_, colav_env::ConfigError>((ep, policy))
-        })?
-        .map_err(|e| Error::config(format!("{file}: {e}")))?;
+        let rec = guard("NativeRun()", || Recorder::new(cfg, &spec, params, seed))?
+            .map_err(|e| Error::config(format!("{file}: {e}")))?
+            .keep_rows(true);
         Ok(Self {
-            action: vec![0.0; action_dim(cfg.action_level, spec.num_vessels)],
-            rows: Vec::new(),
-            max_mode: Mode::PathFollowing,
-            cfg,
-            spec,
+            action: vec![0.0; rec.action_dim()],
             file,
-            seed,
-            episode,
-            policy,
+            rec,
         })
     }
 
     /// The observation of the current state, float32 `(observation_dim,)`.
     fn observe<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        let mut obs = vec![0f32; observation_dim(&self.cfg)];
-        self.episode.observe(&self.cfg, &mut obs);
+        let cfg = self.rec.cfg();
+        let mut obs = vec![0f32; observation_dim(cfg)];
+        self.rec.episode().observe(cfg, &mut obs);
         PyArray1::from_vec(py, obs)
     }
 
@@ -210,11 +218,8 @@ impl NativeRun {
     /// call it once per agent step, whichever policy acts.
     fn reference_action<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let mut out = vec![0f32; self.action.len()];
-        let (policy, cfg, ep) = (&mut self.policy, &self.cfg, &self.episode);
-        guard("reference_action", || policy.act(cfg, ep, &mut out))?;
-        if self.policy.mode().code() > self.max_mode.code() {
-            self.max_mode = self.policy.mode();
-        }
+        let rec = &mut self.rec;
+        guard("reference_action", || rec.reference_action(&mut out))?;
         Ok(PyArray1::from_vec(py, out))
     }
 
@@ -227,28 +232,24 @@ impl NativeRun {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyArray2<f64>>)> {
         copy_action(action, self.action.len(), &mut self.action)?;
-        if self.episode.is_done() {
+        let ep = self.rec.episode();
+        if ep.is_done() {
             return Err(Error::invalid(format!(
                 "the episode of {} has ended at t = {:.1} s ({}); make a new NativeRun to run it again",
                 self.file,
-                self.episode.time(),
-                if self.episode.terminated() { "terminated" } else { "truncated" }
+                ep.time(),
+                if ep.terminated() { "terminated" } else { "truncated" }
             ))
             .into());
         }
-        let width = columns(self.episode.obstacles().len()).len();
-        let mode = self.policy.mode();
-        let (ep, cfg, act, rows) = (&mut self.episode, &self.cfg, &self.action, &mut self.rows);
-        rows.clear();
-        let out = guard("step", || {
-            ep.step_observed(cfg, act, |e| push_row(rows, cfg, e, mode))
-        })?;
-        let k = self.rows.len() / width;
+        let (rec, act) = (&mut self.rec, &self.action);
+        rec.clear_rows();
+        let out = guard("step", || rec.step(act))?;
         Ok((
             out.reward,
             out.terminated,
             out.truncated,
-            array2(py, &self.rows, k, width)?,
+            rows_array(py, &self.rec)?,
         ))
     }
 
@@ -259,53 +260,7 @@ impl NativeRun {
     /// under a statistic's name is its code (`collision`, `situation`); its name is
     /// beside it under `<key>_name` (`collision_name`, `situation_name`).
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let ep = &self.episode;
-        let m = ep.metrics();
-        let two = ep.num_vessels() == 2;
-        let d = PyDict::new(py);
-        d.set_item("scenario", &self.spec.name)?;
-        d.set_item("seed", self.seed)?;
-        d.set_item("action_level", self.cfg.action_level.name())?;
-        d.set_item("num_vessels", ep.num_vessels())?;
-        d.set_item("success", m.success())?;
-        d.set_item("terminated", ep.terminated())?;
-        d.set_item("truncated", ep.truncated())?;
-        d.set_item("collision", m.collision.code())?;
-        d.set_item("collision_name", m.collision.name())?;
-        let (vessel, obstacle) = match m.collision {
-            Collision::Hull { vessel, obstacle } => (Some(vessel), Some(obstacle)),
-            Collision::Sweep { obstacle } => (None, Some(obstacle)),
-            _ => (None, None),
-        };
-        d.set_item("collision_vessel", vessel)?;
-        d.set_item("collision_obstacle", obstacle)?;
-        d.set_item("situation", m.first_situation.code())?;
-        d.set_item("situation_name", m.first_situation.name())?;
-        let situations: Vec<&str> = ep.situations().iter().map(|s| s.name()).collect();
-        d.set_item("situations", PyList::new(py, situations)?)?;
-        d.set_item("return", m.episode_return)?;
-        d.set_item("agent_steps", m.agent_steps)?;
-        d.set_item("time", m.time)?;
-        d.set_item("time_to_goal", m.time_to_goal)?;
-        d.set_item("progress", m.progress)?;
-        d.set_item("min_barycenter_obstacle", m.min_barycenter_obstacle)?;
-        d.set_item("min_vessel_obstacle", m.min_vessel_obstacle)?;
-        d.set_item("min_sweep_obstacle", opt(two, m.min_sweep_obstacle))?;
-        d.set_item("cross_track_rms", m.cross_track_rms())?;
-        d.set_item("cross_track_max", m.cross_track_max)?;
-        d.set_item("formation_rms", opt(two, m.formation_rms()))?;
-        d.set_item("formation_max", opt(two, m.formation_max))?;
-        d.set_item("inter_vessel_min", opt(two, m.inter_vessel_min))?;
-        d.set_item("inter_vessel_max", opt(two, m.inter_vessel_max))?;
-        d.set_item("min_turn_radius", m.min_turn_radius)?;
-        d.set_item("max_yaw_rate", m.max_yaw_rate)?;
-        d.set_item("sweep_violation_time", m.sweep_violation_time)?;
-        d.set_item("colregs_violation_time", m.colregs_violation_time)?;
-        d.set_item("speed_mean", m.speed_mean())?;
-        d.set_item("speed_std", m.speed_std())?;
-        d.set_item("time_in_ca_mode", self.policy.time_in_ca_mode())?;
-        d.set_item("max_mode", self.max_mode.code())?;
-        Ok(d)
+        metrics_dict(py, &self.rec)
     }
 
     /// Names of the columns of the rows `step` returns: `t, x1, y1, psi1, u1, v1, r1, x2,
@@ -313,30 +268,23 @@ impl NativeRun {
     /// then `along_track, cross_track, formation_along, formation_cross`. NED metres,
     /// radians, m/s and rad/s; vessel 2 and the formation error are NaN for one vessel.
     fn columns(&self) -> Vec<String> {
-        columns(self.episode.obstacles().len())
+        self.rec.columns()
     }
 
     /// The config in use, as a nested dict (every field).
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        table_to_dict(py, &self.cfg.to_table())
+        table_to_dict(py, &self.rec.cfg().to_table())
     }
 
     /// Scenario name (its file name's stem when it has none).
     #[getter]
     fn name(&self) -> String {
-        if self.spec.name.is_empty() {
-            std::path::Path::new(&self.file)
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        } else {
-            self.spec.name.clone()
-        }
+        run_name(self.rec.spec(), &self.file)
     }
     /// Scenario description.
     #[getter]
     fn description(&self) -> &str {
-        &self.spec.description
+        &self.rec.spec().description
     }
     /// The scenario file.
     #[getter]
@@ -346,43 +294,42 @@ impl NativeRun {
     /// The seed of the episode's RNG.
     #[getter]
     fn seed(&self) -> u64 {
-        self.seed
+        self.rec.seed()
     }
     /// Waypoints of the barycenter path, `(k, 2)` float64 `[north, east]` [m].
     #[getter]
     fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let w: Vec<f64> = self.spec.path.waypoints.iter().flatten().copied().collect();
-        array2(py, &w, self.spec.path.waypoints.len(), 2)
+        waypoints(py, self.rec.spec())
     }
     /// Obstacle radii R_o [m], in scenario order.
     #[getter]
     fn obstacle_radii(&self) -> Vec<f64> {
-        self.episode.obstacles().iter().map(|o| o.radius).collect()
+        obstacle_radii(&self.rec)
     }
     /// Collision-avoidance range d_ca [m] of the reference policy.
     #[getter]
     fn d_ca(&self) -> f64 {
-        self.policy.params().d_ca
+        self.rec.policy().params().d_ca
     }
     /// Hull radius of each vessel [m].
     #[getter]
     fn vessel_radius(&self) -> f64 {
-        self.cfg.vessel_radius
+        self.rec.cfg().vessel_radius
     }
     /// Number of vessels (1 or 2).
     #[getter]
     fn num_vessels(&self) -> usize {
-        self.episode.num_vessels()
+        self.rec.episode().num_vessels()
     }
     /// Number of obstacles.
     #[getter]
     fn num_obstacles(&self) -> usize {
-        self.episode.obstacles().len()
+        self.rec.episode().obstacles().len()
     }
     /// Observation entries.
     #[getter]
     fn observation_dim(&self) -> usize {
-        observation_dim(&self.cfg)
+        observation_dim(self.rec.cfg())
     }
     /// Action components.
     #[getter]
@@ -392,42 +339,42 @@ impl NativeRun {
     /// "guidance", "vessel" or "actuator".
     #[getter]
     fn action_level(&self) -> &'static str {
-        self.cfg.action_level.name()
+        self.rec.cfg().action_level.name()
     }
     /// Physics step [s].
     #[getter]
     fn dt(&self) -> f64 {
-        self.cfg.dt
+        self.rec.cfg().dt
     }
     /// Physics steps per agent step.
     #[getter]
     fn substeps(&self) -> usize {
-        self.cfg.substeps()
+        self.rec.cfg().substeps()
     }
     /// Elapsed time [s].
     #[getter]
     fn time(&self) -> f64 {
-        self.episode.time()
+        self.rec.episode().time()
     }
     /// Scenario duration [s].
     #[getter]
     fn duration(&self) -> f64 {
-        self.episode.duration()
+        self.rec.episode().duration()
     }
     /// The reference policy's mode, 0/1/2, as of the last `reference_action()`.
     #[getter]
     fn mode(&self) -> u8 {
-        self.policy.mode().code()
+        self.rec.policy().mode().code()
     }
     /// The mode's name.
     #[getter]
     fn mode_name(&self) -> &'static str {
-        self.policy.mode().name()
+        self.rec.policy().mode().name()
     }
     /// The episode has ended (terminated or truncated).
     #[getter]
     fn done(&self) -> bool {
-        self.episode.is_done()
+        self.rec.episode().is_done()
     }
 
     fn __repr__(&self) -> String {
@@ -435,23 +382,27 @@ impl NativeRun {
             "NativeRun({:?}, action_level={:?}, seed={}, t={:.1})",
             self.file,
             self.action_level(),
-            self.seed,
-            self.episode.time()
+            self.rec.seed(),
+            self.rec.episode().time()
         )
     }
 }
 
-/// One reproduction result as a dict (the columns of the table, and the per-agent-step
-/// samples as arrays); `collision` is its code, `collision_name` its name (the
+/// One reproduction result as a dict: the columns of the table, the per-agent-step
+/// samples as arrays, and of the same run (ours) its `trajectory` (the fields of
+/// `colavgym.plots.Trajectory`: every physics step's row) and its `metrics` (those of
+/// [`NativeRun::metrics`]); `collision` is its code, `collision_name` its name (the
 /// convention of [`NativeRun::metrics`]).
 fn result_dict<'py>(
     py: Python<'py>,
     file: &std::path::Path,
     row: &ReproRow,
+    rec: &Recorder,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = &row.ours;
+    let file = file.display().to_string();
     let d = PyDict::new(py);
-    d.set_item("file", file.display().to_string())?;
+    d.set_item("file", &file)?;
     d.set_item("name", &r.name)?;
     d.set_item("thesis", repro::thesis_reported(&r.name))?;
     d.set_item("min_distance", r.min_distance)?;
@@ -486,14 +437,25 @@ fn result_dict<'py>(
     )?;
     samples.set_item("mode", PyArray1::from_vec(py, col(|s| f64::from(s.mode))))?;
     d.set_item("samples", samples)?;
+    let traj = PyDict::new(py);
+    traj.set_item("columns", rec.columns())?;
+    traj.set_item("rows", rows_array(py, rec)?)?;
+    traj.set_item("name", run_name(rec.spec(), &file))?;
+    traj.set_item("num_vessels", rec.episode().num_vessels())?;
+    traj.set_item("waypoints", waypoints(py, rec.spec())?)?;
+    traj.set_item("obstacle_radii", obstacle_radii(rec))?;
+    traj.set_item("d_ca", rec.policy().params().d_ca)?;
+    d.set_item("trajectory", traj)?;
+    d.set_item("metrics", metrics_dict(py, rec)?)?;
     Ok(d)
 }
 
-/// Runs the thesis reproduction set (`colav_baselines::repro::run` on every
+/// Runs the thesis reproduction set (`colav_baselines::reproduction::record_row` on every
 /// `*.toml` of `scenario_dir`, default the built-in set `thesis/`, under the default
-/// config) and
-/// returns `(document, results)`: the Markdown of docs/reproduction.md and one dict per
-/// scenario (file, name, table columns, difference note, per-agent-step samples).
+/// config, each scenario's run with our reference policy recorded) and returns
+/// `(document, results)`: the Markdown of docs/reproduction.md and one dict per scenario
+/// (file, name, table columns, difference note, per-agent-step samples, and the
+/// trajectory and metrics of the run the table row reports).
 #[pyfunction]
 #[pyo3(signature = (scenario_dir=None))]
 pub fn reproduction<'py>(
@@ -510,25 +472,24 @@ pub fn reproduction<'py>(
                 let base = EnvConfig::default();
                 let mut out = Vec::with_capacity(specs.len());
                 for (path, spec) in specs {
-                    let r = repro::run_row(&base, &spec).map_err(|e| {
+                    let (row, rec) = repro::record_row(&base, &spec, true).map_err(|e| {
                         colav_env::ConfigError::Invalid {
                             field: path.display().to_string(),
                             message: e.to_string(),
                             expected: "a runnable reproduction scenario".into(),
                         }
                     })?;
-                    out.push((path, r));
+                    out.push((path, row, rec));
                 }
                 Ok::<_, colav_env::ConfigError>(out)
             })
         })?
         .map_err(Error::from)?;
-    let (paths, results): (Vec<PathBuf>, Vec<ReproRow>) = runs.into_iter().unzip();
-    let doc = repro::document(&results);
-    let dicts = paths
+    let rows: Vec<ReproRow> = runs.iter().map(|(_, row, _)| row.clone()).collect();
+    let doc = repro::document(&rows);
+    let dicts = runs
         .iter()
-        .zip(&results)
-        .map(|(p, r)| result_dict(py, p, r))
+        .map(|(p, row, rec)| result_dict(py, p, row, rec))
         .collect::<PyResult<Vec<_>>>()?;
     Ok((doc, dicts))
 }

@@ -562,7 +562,7 @@ def test_throughput_json_is_checked_first_and_written_atomically(
 def test_demo_beyond_the_thread_bound_is_bad_input(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(cli, "reproduce", lambda *a, **k: [])
+    monkeypatch.setattr(cli._reproduce, "reproduce", lambda *a, **k: [])
     code, _, err = _run(
         capsys, "demo", "--num-threads", "100000", "--episodes", "2",
         "--no-sensitivity", "--out", str(tmp_path / "d"),
