@@ -291,3 +291,45 @@ fn an_unknown_compensation_is_an_error_naming_the_field() {
         "{e}"
     );
 }
+
+#[test]
+fn the_recorded_run_is_the_table_run_and_its_rows_hold_its_figures() {
+    use colav_baselines::record::{columns, LEADING_COLUMNS};
+    use colav_baselines::reproduction::{record_row, run_row};
+    let base = EnvConfig::default();
+    for (_, file) in thesis_scenarios().unwrap() {
+        let (row, rec) = record_row(&base, &file, true).unwrap();
+        // Keeping the rows changes nothing of the run.
+        assert_eq!(row, run_row(&base, &file).unwrap(), "{}", row.ours.name);
+        let m = file.spec.obstacles.len();
+        let width = columns(m).len();
+        assert_eq!(width, LEADING_COLUMNS.len() + 2 * m + 4);
+        assert_eq!(rec.rows().len() % width, 0);
+        let rows: Vec<&[f64]> = rec.rows().chunks(width).collect();
+        // One row per physics step, the last at the end of the episode.
+        assert!(rows.len() > row.ours.samples.len());
+        assert_eq!(rows.last().unwrap()[0], row.ours.time);
+        assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]));
+        // The table's closest distance is the closest over the rows (the same states,
+        // the distance computed apart: equal to rounding).
+        let (xb, yb) = (LEADING_COLUMNS.len() - 3, LEADING_COLUMNS.len() - 2);
+        let closest = rows
+            .iter()
+            .flat_map(|r| {
+                (0..m).map(move |j| {
+                    let o = LEADING_COLUMNS.len() + 2 * j;
+                    math::hypot(r[o] - r[xb], r[o + 1] - r[yb])
+                })
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (closest - row.ours.min_distance).abs() <= 1e-9,
+            "{}: {closest} vs {} m",
+            row.ours.name,
+            row.ours.min_distance
+        );
+        // The mode column is the policy's mode of each decision, its maximum the table's.
+        let modes = rows.iter().map(|r| r[LEADING_COLUMNS.len() - 1] as u8);
+        assert_eq!(modes.max(), Some(row.ours.max_mode.code()));
+    }
+}

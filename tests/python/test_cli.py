@@ -3,8 +3,9 @@
 Contracts: ``run`` writes exactly the documented leading columns, one row per physics
 step, empty vessel-2 cells for one vessel, and one JSON line (the metrics) on stdout;
 every bad input — scenario, policy spec, a policy's shape, dtype or NaN — exits non-zero
-with a message naming the culprit; ``reproduce`` writes the table and every figure; the
-recorded baseline run is the very episode of the reproduction table.
+with a message naming the culprit; ``reproduce`` writes the table and every figure; each
+scenario of the reproduction table runs once, and its trajectory and metrics are those
+of that run (and of ``run`` with the baseline).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import colavgym
 import numpy as np
 import pytest
 from colavgym import _native, cli
+from colavgym.plots import Trajectory
 from colavgym.policies import PolicyError, load_policy
 from conftest import SINGLE_SCENARIO, THESIS_DIR
 
@@ -439,8 +441,27 @@ def test_reproduce_writes_the_table_and_every_figure(
         assert header[:16] == LEADING
     assert (out / "reproduction.md").read_text() == _native.reproduction()[0]
     assert "figures (10)" in log
-    # The recorded runs are the table's episodes (reproduce warns otherwise).
-    assert "warning" not in log
+
+
+def test_reproduction_records_the_run_its_table_reports() -> None:
+    # Each scenario runs once: the trajectory and metrics of a result are those of the
+    # run its table row reports, and the very run `colavgym run` records.
+    _doc, results = _native.reproduction()
+    for r in results:
+        traj = Trajectory(**r["trajectory"])
+        closest = min(
+            traj.obstacle_distance(j).min() for j in range(traj.num_obstacles)
+        )
+        assert closest == pytest.approx(r["min_distance"], rel=1e-12), r["name"]
+        assert traj.col("t")[-1] == r["time"]
+        assert traj.col("mode").max() == r["max_mode"]
+        assert r["metrics"]["min_barycenter_obstacle"] == r["min_distance"]
+        assert r["metrics"]["agent_steps"] == len(r["samples"]["t"])
+        run, metrics = cli.run_scenario(r["file"], "baseline")
+        np.testing.assert_array_equal(run.rows, traj.rows)
+        assert run.columns == traj.columns and run.name == traj.name == r["name"]
+        del metrics["policy"], metrics["file"]
+        assert metrics == r["metrics"]
 
 
 def _md_table(text: str, header_start: str) -> list[list[str]]:

@@ -197,7 +197,8 @@ class NativeMultiVecEnv:
 
 @final
 class NativeRun:
-    """One scenario file run step by step, recording every physics step (the CLI's ``run``).
+    """One scenario file run step by step, recording every physics step (the CLI's ``run``;
+    :func:`reproduction` records its runs with the same recorder and row schema).
 
     The reference policy's mode machine advances only in :meth:`reference_action`: call it
     once per agent step, whichever policy acts, for the ``mode`` column to be its mode.
@@ -262,7 +263,15 @@ class NativeRun:
 
 def reproduction(
     scenario_dir: str | os.PathLike[str] | None = None,
-) -> tuple[str, list[dict[str, Any]]]: ...
+) -> tuple[str, list[dict[str, Any]]]:
+    """The thesis reproduction set (or the scenario files of ``scenario_dir``), each
+    scenario run once per rule set: ``(document, results)``, the Markdown of
+    docs/reproduction.md and one dict per scenario with the table's columns, the
+    per-decision ``samples``, and of the run with our reference policy its
+    ``trajectory`` (the fields of :class:`colavgym.plots.Trajectory`, one row per physics
+    step as :meth:`NativeRun.step` returns them) and its ``metrics`` (as
+    :meth:`NativeRun.metrics`)."""
+
 def builtin_scenarios() -> list[tuple[str, str]]: ...
 def builtin_scenario_text(name: str) -> str: ...
 def default_config(num_vessels: int = 2) -> dict[str, Any]: ...
