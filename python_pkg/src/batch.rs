@@ -1,0 +1,405 @@
+//! The native batch base: what `NativeVecEnv` ([`VecEnv`]) and `NativeMultiVecEnv`
+//! ([`MultiAgentVecEnv`]) share, written once. [`NativeBatch`] is their Python base
+//! class `colavgym._native._NativeBatch` (no constructor of its own): the lock around
+//! the env ([`NativeBatch::core`]), the opening of the env with the GIL released, the
+//! reset argument checks (seed/seeds/mask), the checked, GIL-free step, and the methods
+//! and read-only properties both classes have (`reset`, `reference_actions`,
+//! `episode_state`, `config`, `num_envs`, …, `seeds`, `__repr__`).
+//!
+//! A pyo3 class cannot be generic, so the two envs are the two variants of [`Batch`];
+//! the subclasses reach their own env through [`Batch::single`] / [`Batch::multi`].
+
+use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
+
+use colav_env::config::EnvConfig;
+use colav_env::episode::observation::ObsEntry;
+use colav_vec_env::multi::NUM_AGENTS;
+use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, VecEnv, VecEnvError};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{bool_1d, copy_f32_2d};
+use crate::errors::{self, guard, Error};
+
+/// The env of a native batch: one of the two vector envs. (One per Python object, made
+/// once and never moved afterwards: the variants' size difference costs nothing.)
+#[allow(clippy::large_enum_variant)]
+pub enum Batch {
+    /// `NativeVecEnv`: `num_envs` single-agent episodes.
+    Single(VecEnv),
+    /// `NativeMultiVecEnv`: `num_envs` formations of [`NUM_AGENTS`] agents.
+    Multi(MultiAgentVecEnv),
+}
+
+impl Batch {
+    /// The underlying single-agent vector env (a formation's episodes and policies).
+    pub fn vec_env(&self) -> &VecEnv {
+        match self {
+            Self::Single(e) => e,
+            Self::Multi(e) => e.vec_env(),
+        }
+    }
+
+    /// The [`VecEnv`] of a `NativeVecEnv`.
+    pub fn single(&mut self) -> errors::Result<&mut VecEnv> {
+        match self {
+            Self::Single(e) => Ok(e),
+            Self::Multi(_) => Err(Error::internal(
+                "a NativeVecEnv holds a MultiAgentVecEnv (expected a VecEnv)",
+            )),
+        }
+    }
+
+    /// The [`MultiAgentVecEnv`] of a `NativeMultiVecEnv`.
+    pub fn multi(&mut self) -> errors::Result<&mut MultiAgentVecEnv> {
+        match self {
+            Self::Multi(e) => Ok(e),
+            Self::Single(_) => Err(Error::internal(
+                "a NativeMultiVecEnv holds a VecEnv (expected a MultiAgentVecEnv)",
+            )),
+        }
+    }
+
+    /// Number of envs (formations).
+    pub fn num_envs(&self) -> usize {
+        self.vec_env().num_envs()
+    }
+
+    /// The config in use.
+    pub fn config(&self) -> &EnvConfig {
+        self.vec_env().config()
+    }
+
+    /// Threads of the env's pool.
+    fn num_threads(&self) -> usize {
+        match self {
+            Self::Single(e) => e.num_threads(),
+            Self::Multi(e) => e.num_threads(),
+        }
+    }
+
+    /// What happens after an episode ends.
+    fn autoreset_mode(&self) -> AutoresetMode {
+        match self {
+            Self::Single(e) => e.autoreset_mode(),
+            Self::Multi(e) => e.autoreset_mode(),
+        }
+    }
+
+    /// What one env is called in messages: "env" or "formation".
+    fn unit(&self) -> &'static str {
+        match self {
+            Self::Single(_) => "env",
+            Self::Multi(_) => "formation",
+        }
+    }
+
+    /// The shape of one env's observation: `[observation_dim]` or `[2, agent_observation_dim]`.
+    fn observation_shape(&self) -> Vec<usize> {
+        match self {
+            Self::Single(e) => vec![e.observation_dim()],
+            Self::Multi(e) => vec![NUM_AGENTS, e.agent_observation_dim()],
+        }
+    }
+
+    /// The shape of one env's action: `[action_dim]` or `[2, 2]` (agent, component).
+    fn action_shape(&self) -> Vec<usize> {
+        match self {
+            Self::Single(e) => vec![e.action_dim()],
+            Self::Multi(_) => vec![NUM_AGENTS, colav_env::episode::agents::AGENT_ACTION_DIM],
+        }
+    }
+
+    /// Action components of one env, as `step` takes them (one row of `actions`).
+    pub fn action_width(&self) -> usize {
+        self.action_shape().iter().product()
+    }
+
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<(), VecEnvError> {
+        match self {
+            Self::Single(e) => e.reset(seed, seeds, mask),
+            Self::Multi(e) => e.reset(seed, seeds, mask),
+        }
+    }
+
+    fn step(&mut self, actions: &[f32]) -> Result<(), VecEnvError> {
+        match self {
+            Self::Single(e) => e.step(actions),
+            Self::Multi(e) => e.step(actions),
+        }
+    }
+
+    fn reference_actions(&mut self, out: &mut [f32]) -> Result<(), VecEnvError> {
+        match self {
+            Self::Single(e) => e.reference_actions(out),
+            Self::Multi(e) => e.reference_actions(out),
+        }
+    }
+
+    fn observations(&self) -> &[f32] {
+        match self {
+            Self::Single(e) => e.observations(),
+            Self::Multi(e) => e.observations(),
+        }
+    }
+
+    fn has_final(&self) -> &[bool] {
+        match self {
+            Self::Single(e) => e.has_final(),
+            Self::Multi(e) => e.has_final(),
+        }
+    }
+}
+
+/// The mutable part of a native batch, behind its lock.
+pub struct Core {
+    /// The env.
+    pub env: Batch,
+    /// Actions copied from numpy before the GIL is released.
+    pub actions: Vec<f32>,
+    /// Set when a panic interrupted a step or reset; cleared by a full reset or `set_state`.
+    pub poisoned: bool,
+}
+
+impl Core {
+    /// One step of every env with `actions` (float32 `(num_envs, action_width)`, checked
+    /// and copied before anything is stepped; the GIL released around the step). Returns
+    /// the envs whose episode ended in this step, ascending.
+    pub fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+        let (n, a) = (self.env.num_envs(), self.env.action_width());
+        copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
+        if self.poisoned {
+            return Err(Error::internal(
+                "an earlier internal error left the batch inconsistent: call reset() (without a mask) first",
+            )
+            .into());
+        }
+        let (env, acts) = (&mut self.env, &self.actions);
+        let out = py.detach(|| guard("step", || env.step(acts)));
+        let out = out.inspect_err(|_| self.poisoned = true)?;
+        out.map_err(Error::from)?;
+        let has_final = self.env.has_final();
+        Ok((0..n).filter(|&i| has_final[i]).collect())
+    }
+}
+
+/// A row-major copy of `data` as a numpy array of shape `[rows, row_shape…]`.
+fn array_rows<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    data: &[T],
+    rows: usize,
+    row_shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape: Vec<usize> = std::iter::once(rows)
+        .chain(row_shape.iter().copied())
+        .collect();
+    Ok(PyArray1::from_slice(py, data).reshape(shape)?.into_any())
+}
+
+/// The base class of the native envs (`colavgym._native._NativeBatch`): the env behind a
+/// lock and the observation bounds and names.
+///
+/// One env may be shared between Python threads: its calls are serialised by the lock
+/// (a second thread waits, with the GIL released, until the first thread's call
+/// returns) instead of failing with pyo3's "Already borrowed". What never changes after
+/// construction (bounds, names) is read without the lock.
+#[pyclass(module = "colavgym._native", name = "_NativeBatch", subclass, frozen)]
+pub struct NativeBatch {
+    core: Mutex<Core>,
+    /// Lower bounds of (an agent's) observation entries.
+    pub obs_low: Vec<f32>,
+    /// Upper bounds of (an agent's) observation entries.
+    pub obs_high: Vec<f32>,
+    /// Names of (an agent's) observation entries.
+    pub obs_names: Vec<String>,
+}
+
+impl NativeBatch {
+    /// Opens the env with `open` (named `what` in a panic's message), the GIL released;
+    /// `layout` is the observation (of an agent) that `observation_low` and the rest
+    /// describe.
+    pub fn open(
+        py: Python<'_>,
+        what: &str,
+        layout: Vec<ObsEntry>,
+        open: impl FnOnce() -> Result<Batch, VecEnvError> + Send,
+    ) -> PyResult<Self> {
+        let env = py.detach(|| guard(what, open))?.map_err(Error::from)?;
+        Ok(Self {
+            obs_low: layout.iter().map(|e| e.low).collect(),
+            obs_high: layout.iter().map(|e| e.high).collect(),
+            obs_names: layout.into_iter().map(|e| e.name).collect(),
+            core: Mutex::new(Core {
+                actions: vec![0.0; env.num_envs() * env.action_width()],
+                poisoned: false,
+                env,
+            }),
+        })
+    }
+
+    /// The locked core. Tried with the GIL held; when another thread holds the lock, the
+    /// GIL is released while waiting for it (that thread may need the GIL to finish), then
+    /// the lock is tried again. A panic while locked is already reported by `guard` and
+    /// marks the core `poisoned`, so a poisoned mutex is taken over as it is.
+    pub fn core(&self, py: Python<'_>) -> MutexGuard<'_, Core> {
+        loop {
+            match self.core.try_lock() {
+                Ok(g) => return g,
+                Err(TryLockError::Poisoned(e)) => return e.into_inner(),
+                Err(TryLockError::WouldBlock) => {
+                    py.detach(|| drop(self.core.lock().unwrap_or_else(PoisonError::into_inner)))
+                }
+            }
+        }
+    }
+}
+
+#[pymethods]
+impl NativeBatch {
+    /// Resets the envs (formations) selected by `mask` (all when `None`): env `i` gets
+    /// `seeds[i]`, or `seed + i`, or continues its own episode sequence. Returns the
+    /// observations float32, `(num_envs, observation_dim)` of a `NativeVecEnv` or
+    /// `(num_envs, 2, agent_observation_dim)` of a `NativeMultiVecEnv` (a copy;
+    /// unselected rows are unchanged).
+    #[pyo3(signature = (seed=None, seeds=None, mask=None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        seeds: Option<Vec<u64>>,
+        mask: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut locked = self.core(py);
+        let core = &mut *locked;
+        let n = core.env.num_envs();
+        if seed.is_some() && seeds.is_some() {
+            return Err(Error::invalid("give seed or seeds, not both").into());
+        }
+        let mask = match mask {
+            Some(m) if !m.is_none() => Some(bool_1d(m, "reset_mask", n)?),
+            _ => None,
+        };
+        let env = &mut core.env;
+        let full = mask.is_none();
+        let out = py.detach(|| {
+            guard("reset", || {
+                env.reset(seed, seeds.as_deref(), mask.as_deref())
+            })
+        });
+        let out = out.inspect_err(|_| core.poisoned = true)?;
+        out.map_err(Error::from)?;
+        if full {
+            core.poisoned = false;
+        }
+        let shape = core.env.observation_shape();
+        array_rows(py, core.env.observations(), n, &shape)
+    }
+
+    /// The reference (CAA/NSB) policy's action for every env's current state, float32
+    /// `(num_envs, action_dim)` of a `NativeVecEnv` or `(num_envs, 2, 2)` (per agent) of
+    /// a `NativeMultiVecEnv`. Envs waiting for a next-step reset get zeros.
+    fn reference_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut locked = self.core(py);
+        let core = &mut *locked;
+        let (n, shape) = (core.env.num_envs(), core.env.action_shape());
+        let mut out = vec![0f32; n * core.env.action_width()];
+        let env = &mut core.env;
+        let res = py.detach(|| guard("reference_actions", || env.reference_actions(&mut out)))?;
+        res.map_err(Error::from)?;
+        array_rows(py, &out, n, &shape)
+    }
+
+    /// What a renderer needs of env (formation) `index` (NED metres and radians):
+    /// `vessels` (n, 6) `[x, y, psi, u, v, r]`; `obstacles` (m, 5) `[x, y, heading,
+    /// speed, radius]`; `waypoints` (k, 2); `next_waypoint`; `path_point` `[x, y, gamma]`
+    /// at θ; `barycenter`, `barycenter_velocity`; `system_radius`, `vessel_radius`; the
+    /// policy's `mode` (0/1/2) and `mode_name`; `vision_cones` (m, 5) `[bearing,
+    /// half_width, distance, in_range, active]` of the extended vision cones (5.11) the
+    /// policy built at its last decision (from the barycenter then, with the α₀ it used;
+    /// zero rows before its first decision, `in_range` 0 and zero width for an obstacle
+    /// without a cone); `avoiding` and `policy_path_point`; `time`, `duration`,
+    /// `terminated`, `truncated`.
+    fn episode_state<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyDict>> {
+        let core = self.core(py);
+        let n = core.env.num_envs();
+        if index < 0 || index as usize >= n {
+            return Err(Error::invalid(format!(
+                "{} index {index} is out of range (expected 0..{n})",
+                core.env.unit()
+            ))
+            .into());
+        }
+        crate::state::episode_state(py, core.env.vec_env(), index as usize)
+    }
+
+    /// The config in use, as a nested dict (every field).
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        crate::convert::table_to_dict(py, &self.core(py).env.config().to_table())
+    }
+
+    /// Number of envs (formations).
+    #[getter]
+    fn num_envs(&self, py: Python<'_>) -> usize {
+        self.core(py).env.num_envs()
+    }
+    /// The action level: "guidance", "vessel" or "actuator" (a `NativeMultiVecEnv`:
+    /// "vessel" or "actuator").
+    #[getter]
+    fn action_level(&self, py: Python<'_>) -> &'static str {
+        self.core(py).env.config().action_level.name()
+    }
+    /// Threads of the env's pool.
+    #[getter]
+    fn num_threads(&self, py: Python<'_>) -> usize {
+        self.core(py).env.num_threads()
+    }
+    /// "next_step", "same_step" or "disabled".
+    #[getter]
+    fn autoreset_mode(&self, py: Python<'_>) -> &'static str {
+        self.core(py).env.autoreset_mode().name()
+    }
+    /// Lower bounds of the observation entries (an agent's), float32 `(D,)`.
+    #[getter]
+    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.obs_low)
+    }
+    /// Upper bounds of the observation entries (an agent's), float32 `(D,)`.
+    #[getter]
+    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.obs_high)
+    }
+    /// Names of the observation entries (an agent's).
+    #[getter]
+    fn observation_names(&self) -> Vec<String> {
+        self.obs_names.clone()
+    }
+    /// Seed of each env's (formation's) current episode sequence.
+    #[getter]
+    fn seeds(&self, py: Python<'_>) -> Vec<u64> {
+        let core = self.core(py);
+        let e = core.env.vec_env();
+        (0..e.num_envs()).map(|i| e.seed(i)).collect()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let core = self.core(py);
+        let (e, cfg) = (&core.env, core.env.config());
+        let (class, vessels) = match core.env {
+            Batch::Single(_) => ("NativeVecEnv", format!(", num_vessels={}", cfg.num_vessels)),
+            Batch::Multi(_) => ("NativeMultiVecEnv", String::new()),
+        };
+        format!(
+            "{class}(num_envs={}{vessels}, action_level={:?}, num_threads={}, autoreset_mode={:?})",
+            e.num_envs(),
+            cfg.action_level.name(),
+            e.num_threads(),
+            e.autoreset_mode().name()
+        )
+    }
+}
