@@ -6,6 +6,7 @@ import ast
 from pathlib import Path
 
 import colavgym
+import pytest
 from colavgym import _native
 
 STUB = Path(colavgym.__file__).with_name("_native.pyi")
@@ -21,9 +22,16 @@ def _stub_names() -> tuple[set[str], dict[str, set[str]]]:
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             names.add(node.target.id)
         if isinstance(node, ast.ClassDef):
-            members[node.name] = {
-                n.name for n in node.body if isinstance(n, ast.FunctionDef)
-            }
+            # A class's members include those of its stubbed bases (defined above it).
+            inherited = [
+                members[b.id]
+                for b in node.bases
+                if isinstance(b, ast.Name) and b.id in members
+            ]
+            members[node.name] = set().union(
+                {n.name for n in node.body if isinstance(n, ast.FunctionDef)},
+                *inherited,
+            )
     return names, members
 
 
@@ -42,14 +50,23 @@ def test_every_module_name_is_in_the_stub_and_back() -> None:
     )
 
 
-def test_every_method_of_the_native_class_is_in_the_stub_and_back() -> None:
+@pytest.mark.parametrize("name", ["NativeVecEnv", "NativeMultiVecEnv"])
+def test_every_method_of_the_native_class_is_in_the_stub_and_back(name: str) -> None:
     _, members = _stub_names()
-    native = {
-        n for n in dir(_native.NativeVecEnv) if not n.startswith("_") or n == "__init__"
-    }
-    stubbed = members["NativeVecEnv"]
+    cls = getattr(_native, name)
+    native = {n for n in dir(cls) if not n.startswith("_") or n == "__init__"}
+    stubbed = members[name]
     assert native - {"__init__"} == {n for n in stubbed if not n.startswith("_")}
-    assert all(hasattr(_native.NativeVecEnv, n) for n in stubbed if n != "__init__")
+    assert all(hasattr(cls, n) for n in stubbed if n != "__init__")
+
+
+def test_the_stubbed_base_is_the_runtime_base() -> None:
+    # The shared methods are stubbed once, on the class both envs derive from at run time.
+    for cls in (_native.NativeVecEnv, _native.NativeMultiVecEnv):
+        assert cls.__mro__[1:] == (_native._NativeBatch, object)
+    _, members = _stub_names()
+    shared = {n for n in dir(_native._NativeBatch) if not n.startswith("_")}
+    assert shared == {n for n in members["_NativeBatch"] if not n.startswith("_")}
 
 
 def test_exception_classes_have_the_stubbed_bases() -> None:
