@@ -307,7 +307,31 @@ def as_actions(
     return np.ascontiguousarray(arr, dtype=np.float32)
 
 
-class NativeBacked:
+class NativeViews:
+    """The read-only properties of every env over a native batch (``_native``: a
+    ``NativeVecEnv`` or a ``NativeMultiVecEnv``, whose common base has them): the single,
+    vector and multi-agent envs."""
+
+    _native: Any
+
+    @property
+    def observation_names(self) -> list[str]:
+        """Name of each observation entry (of an agent's, in the multi-agent envs)."""
+        return self._native.observation_names
+
+    @property
+    def action_level(self) -> str:
+        """``"guidance"``, ``"vessel"`` or ``"actuator"`` (only the last two in the
+        multi-agent envs)."""
+        return self._native.action_level
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The full ``EnvConfig`` in use, as a nested dict."""
+        return self._native.config()
+
+
+class NativeBacked(NativeViews):
     """The native-backed base of the single and the vector env: both are a
     ``NativeVecEnv`` in ``self._native``, opened by :meth:`_open_native` from the one
     keyword set (:class:`EnvOptions` and the ``EnvConfig`` fields); their shared
@@ -319,7 +343,6 @@ class NativeBacked:
     raise :class:`colavgym.ColavError`.
     """
 
-    _native: Any
     #: The constructor's keyword arguments (``type(self)(**_init_kwargs)`` rebuilds it).
     _init_kwargs: dict[str, Any]
     env_id: str
@@ -410,21 +433,6 @@ class NativeBacked:
 
     def _close_native(self) -> None:
         self._closed = True
-
-    @property
-    def observation_names(self) -> list[str]:
-        """Name of each observation entry."""
-        return self._native.observation_names
-
-    @property
-    def action_level(self) -> str:
-        """``"guidance"``, ``"vessel"`` or ``"actuator"``."""
-        return self._native.action_level
-
-    @property
-    def config(self) -> dict[str, Any]:
-        """The full ``EnvConfig`` in use, as a nested dict."""
-        return self._native.config()
 
 
 def _restore(

@@ -79,7 +79,7 @@ def _stats_dict(row: np.ndarray) -> dict[str, float]:
     return dict(zip(_native.STAT_NAMES, row.tolist(), strict=True))
 
 
-class NativeMultiAgentVecEnv:
+class NativeMultiAgentVecEnv(_options.NativeViews):
     """``num_envs`` formations × 2 agents stepped in one Rust call.
 
     Keyword arguments: those of ``gymnasium.make("colavgym/Formation-v0", ...)``
@@ -133,29 +133,14 @@ class NativeMultiAgentVecEnv:
         return self._native.agent_observation_dim
 
     @property
-    def observation_names(self) -> list[str]:
-        """Name of each entry of an agent's observation."""
-        return self._native.observation_names
-
-    @property
     def state_names(self) -> list[str]:
         """Name of each entry of a state row (the single-agent observation's names)."""
         return self._native.state_names
 
     @property
-    def action_level(self) -> str:
-        """``"vessel"`` or ``"actuator"``."""
-        return self._native.action_level
-
-    @property
     def autoreset_mode(self) -> str:
         """``"next_step"``, ``"same_step"`` or ``"disabled"``."""
         return self._native.autoreset_mode
-
-    @property
-    def config(self) -> dict[str, Any]:
-        """The full ``EnvConfig`` in use, as a nested dict."""
-        return self._native.config()
 
     def reset(
         self,
@@ -225,7 +210,9 @@ class NativeMultiAgentVecEnv:
         return self._native
 
 
-class FormationParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
+class FormationParallelEnv(
+    _options.NativeViews, ParallelEnv[str, np.ndarray, np.ndarray]
+):
     """The formation of ``colavgym/Formation-v0`` as a PettingZoo ``ParallelEnv`` of two
     agents, ``"odin"`` and ``"frigg"``; make it with :func:`parallel_env`.
 
@@ -294,21 +281,6 @@ class FormationParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         """The agent's action space, ``Box(-1, 1, (2,))`` (one object per agent, so
         seeding it seeds that agent's samples)."""
         return self._action_spaces[self._agent(agent)]
-
-    @property
-    def observation_names(self) -> list[str]:
-        """Name of each entry of an agent's observation."""
-        return self._native.observation_names
-
-    @property
-    def action_level(self) -> str:
-        """``"vessel"`` or ``"actuator"``."""
-        return self._native.action_level
-
-    @property
-    def config(self) -> dict[str, Any]:
-        """The full ``EnvConfig`` in use, as a nested dict."""
-        return self._native.config()
 
     def _check_open(self, what: str) -> None:
         if self._closed:
