@@ -17,45 +17,37 @@ use crate::errors::Error;
 /// and `stride` (entries per block; 0 for the header).
 #[pyfunction]
 pub fn observation_fields(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let groups = ObsGroup::ALL.map(|g| (g.name(), g.fields(), g.placeholder()));
+    field_table(py, groups, |g, slot| ObsGroup::ALL[g].entry(0, slot))
+}
+
+/// The rows of an observation field table, one dict per field of each group `(name,
+/// fields, placeholder)` in order: `entry(group index, slot)` is the field's index in
+/// block 0; the stride is the group's number of fields, or 0 for a group without blocks
+/// (no placeholder).
+fn field_table<'py>(
+    py: Python<'py>,
+    groups: impl IntoIterator<Item = (&'static str, &'static [ObsField], Option<&'static str>)>,
+    entry: impl Fn(usize, usize) -> usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let mut out = Vec::new();
-    for group in ObsGroup::ALL {
-        let stride = match group {
-            ObsGroup::Header => 0,
-            _ => group.fields().len(),
-        };
-        for (slot, f) in group.fields().iter().enumerate() {
-            out.push(field_dict(
-                py,
-                group.name(),
-                f,
-                group.entry(0, slot),
-                stride,
-            )?);
+    for (g, (group, fields, placeholder)) in groups.into_iter().enumerate() {
+        let stride = placeholder.map_or(0, |_| fields.len());
+        for (slot, f) in fields.iter().enumerate() {
+            let d = PyDict::new(py);
+            d.set_item("group", group)?;
+            d.set_item("name", f.name)?;
+            d.set_item("unit", f.unit)?;
+            d.set_item("scale", f.scale)?;
+            d.set_item("low", f.low)?;
+            d.set_item("high", f.high)?;
+            d.set_item("meaning", f.meaning)?;
+            d.set_item("offset", entry(g, slot))?;
+            d.set_item("stride", stride)?;
+            out.push(d);
         }
     }
     Ok(out)
-}
-
-/// One row of an observation field table: `f` of group `group`, at index `offset` in
-/// block 0, `stride` entries per block.
-fn field_dict<'py>(
-    py: Python<'py>,
-    group: &str,
-    f: &ObsField,
-    offset: usize,
-    stride: usize,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("group", group)?;
-    d.set_item("name", f.name)?;
-    d.set_item("unit", f.unit)?;
-    d.set_item("scale", f.scale)?;
-    d.set_item("low", f.low)?;
-    d.set_item("high", f.high)?;
-    d.set_item("meaning", f.meaning)?;
-    d.set_item("offset", offset)?;
-    d.set_item("stride", stride)?;
-    Ok(d)
 }
 
 /// The action's component table of `level` (`colav_env::episode::action`), one dict per
@@ -151,21 +143,6 @@ pub fn stat_columns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 /// `scale`, `low`, `high`, `meaning`, `offset` and `stride` (0 for a group without blocks).
 #[pyfunction]
 pub fn agent_observation_fields(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    let mut out = Vec::new();
-    for group in AgentGroup::ALL {
-        let stride = match group.placeholder() {
-            None => 0,
-            Some(_) => group.fields().len(),
-        };
-        for (slot, f) in group.fields().iter().enumerate() {
-            out.push(field_dict(
-                py,
-                group.name(),
-                f,
-                group.entry(0, slot),
-                stride,
-            )?);
-        }
-    }
-    Ok(out)
+    let groups = AgentGroup::ALL.map(|g| (g.name(), g.fields(), g.placeholder()));
+    field_table(py, groups, |g, slot| AgentGroup::ALL[g].entry(0, slot))
 }
