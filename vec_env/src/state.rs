@@ -19,7 +19,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Result, Slot, VecEnv, VecEnvError};
+use crate::batch::Buffers;
+use crate::envs::Slot;
+use crate::{Result, VecEnv, VecEnvError};
 
 /// Version of the saved-state layout; bumped whenever a saved type changes.
 pub const STATE_FORMAT: u32 = 1;
@@ -43,19 +45,7 @@ struct Header {
 struct Saved<'a> {
     header: Header,
     slots: &'a [Slot],
-    buffers: BuffersRef<'a>,
-}
-
-/// The batch buffers, borrowed.
-#[derive(Serialize)]
-struct BuffersRef<'a> {
-    obs: &'a [f32],
-    rewards: &'a [f32],
-    terminated: &'a [bool],
-    truncated: &'a [bool],
-    final_obs: &'a [f32],
-    has_final: &'a [bool],
-    stats: &'a [f64],
+    buffers: &'a Buffers,
 }
 
 /// The saved state, decoded.
@@ -65,18 +55,6 @@ struct Loaded {
     _header: Header,
     slots: Vec<Slot>,
     buffers: Buffers,
-}
-
-/// The batch buffers, owned.
-#[derive(Deserialize)]
-struct Buffers {
-    obs: Vec<f32>,
-    rewards: Vec<f32>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    final_obs: Vec<f32>,
-    has_final: Vec<bool>,
-    stats: Vec<f64>,
 }
 
 /// FNV-1a (64 bit) of `bytes`, continuing from `hash`: a stable fingerprint, the same on
@@ -101,10 +79,11 @@ impl VecEnv {
     /// the autoreset mode and the number of envs (module doc).
     pub fn fingerprint(&self) -> u64 {
         let mut h = FNV_OFFSET;
-        h = fnv1a(h, &encode(&self.shared.cfg));
-        h = fnv1a(h, &self.shared.source_bytes());
-        h = fnv1a(h, &[self.shared.autoreset.code()]);
-        fnv1a(h, &(self.slots.len() as u64).to_le_bytes())
+        let shared = &self.envs.shared;
+        h = fnv1a(h, &encode(&shared.cfg));
+        h = fnv1a(h, &shared.scenarios.source_bytes());
+        h = fnv1a(h, &[shared.autoreset.code()]);
+        fnv1a(h, &(self.envs.slots.len() as u64).to_le_bytes())
     }
 
     /// The state of every env and the batch buffers, as bytes (module doc). Restore with
@@ -117,16 +96,8 @@ impl VecEnv {
                 package: env!("CARGO_PKG_VERSION").to_owned(),
                 fingerprint: self.fingerprint(),
             },
-            slots: &self.slots,
-            buffers: BuffersRef {
-                obs: &self.obs,
-                rewards: &self.rewards,
-                terminated: &self.terminated,
-                truncated: &self.truncated,
-                final_obs: &self.final_obs,
-                has_final: &self.has_final,
-                stats: &self.stats,
-            },
+            slots: &self.envs.slots,
+            buffers: &self.buf,
         };
         postcard::to_stdvec(&saved).expect("the state types serialise without failing")
     }
@@ -159,28 +130,11 @@ impl VecEnv {
         }
         let loaded: Loaded = postcard::from_bytes(bytes)
             .map_err(|e| invalid(format!("the saved state is damaged ({e})")))?;
-        let n = self.slots.len();
-        let b = &loaded.buffers;
-        let sizes_ok = loaded.slots.len() == n
-            && b.obs.len() == self.obs.len()
-            && b.rewards.len() == n
-            && b.terminated.len() == n
-            && b.truncated.len() == n
-            && b.final_obs.len() == self.final_obs.len()
-            && b.has_final.len() == n
-            && b.stats.len() == self.stats.len();
-        if !sizes_ok {
+        if loaded.slots.len() != self.envs.slots.len() || !loaded.buffers.same_shape(&self.buf) {
             return Err(invalid("the saved state is damaged (buffer sizes)"));
         }
-        self.slots = loaded.slots;
-        let b = loaded.buffers;
-        self.obs = b.obs;
-        self.rewards = b.rewards;
-        self.terminated = b.terminated;
-        self.truncated = b.truncated;
-        self.final_obs = b.final_obs;
-        self.has_final = b.has_final;
-        self.stats = b.stats;
+        self.envs.slots = loaded.slots;
+        self.buf = loaded.buffers;
         Ok(())
     }
 }

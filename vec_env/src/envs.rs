@@ -1,0 +1,238 @@
+//! The N episodes of a batch: their shared set-up, one slot per env (episode, reference
+//! policy, reset bookkeeping), seeding and restarts, and the thread pool that runs work
+//! over the slots in chunks.
+
+use colav_baselines::mode::CaaParams;
+use colav_baselines::policy::CaaNsbPolicy;
+use colav_env::config::EnvConfig;
+use colav_env::episode::{action_dim, observation_dim, Episode};
+use colav_env::scenario::sampler::EncounterKind;
+use colav_env::scenario::Scenario;
+
+use crate::source::Scenarios;
+use crate::{AutoresetMode, Result, ScenarioSource, VecEnvError};
+
+/// Below this many envs a step runs on the calling thread: the rayon fork/join costs
+/// more than it saves for a handful of episodes.
+pub const SERIAL_BELOW: usize = 16;
+
+/// One environment slot: episode, reference policy and the bookkeeping of its resets.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub(crate) struct Slot {
+    pub(crate) episode: Episode,
+    pub(crate) policy: CaaNsbPolicy,
+    /// The buffer the sampler writes each episode's scenario into (unused for fixed
+    /// scenarios, which the episode reads from the batch's [`Scenarios`]).
+    pub(crate) scenario: Scenario,
+    /// The kind the sampler drew for the current episode (`None` for a fixed scenario).
+    pub(crate) kind: Option<EncounterKind>,
+    pub(crate) seed: u64,
+    pub(crate) episode_index: u64,
+    pub(crate) needs_reset: bool,
+}
+
+/// What a batched step shares read-only with every chunk.
+pub(crate) struct Shared {
+    pub(crate) cfg: EnvConfig,
+    pub(crate) scenarios: Scenarios,
+    pub(crate) autoreset: AutoresetMode,
+    /// Entries of the single-agent observation.
+    pub(crate) obs_dim: usize,
+    /// Components of the single-agent (joint) action.
+    pub(crate) act_dim: usize,
+}
+
+/// The episodes of a batch and the pool that steps them.
+pub(crate) struct Envs {
+    /// Set-up, borrowed read-only by every chunk beside `&mut slots`.
+    pub(crate) shared: Shared,
+    pub(crate) slots: Vec<Slot>,
+    pub(crate) pool: rayon::ThreadPool,
+}
+
+impl Envs {
+    /// `num_envs` episodes of `cfg` with scenarios from `source` on a pool of
+    /// `num_threads` threads (≥ 1); env `i` starts seeded with `i`.
+    pub(crate) fn new(
+        cfg: EnvConfig,
+        source: ScenarioSource,
+        num_envs: usize,
+        num_threads: usize,
+        autoreset: AutoresetMode,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        if num_envs == 0 {
+            return Err(VecEnvError::Argument {
+                what: "num_envs",
+                value: 0,
+                expected: "at least 1",
+            });
+        }
+        if num_threads == 0 {
+            return Err(VecEnvError::Argument {
+                what: "num_threads",
+                value: 0,
+                expected: "at least 1",
+            });
+        }
+        let scenarios = Scenarios::new(&cfg, source)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(num_threads)
+            .build()
+            .map_err(|_| VecEnvError::ThreadPool(num_threads))?;
+        let mut slots = Vec::with_capacity(num_envs);
+        for i in 0..num_envs {
+            let mut scenario = Scenario::default();
+            let (rng, drawn) = scenarios.draw(&cfg, i as u64, 0, &mut scenario);
+            let params = scenarios
+                .policy_params(drawn)
+                .unwrap_or_else(CaaParams::default);
+            let episode = Episode::new(&cfg, scenarios.start(drawn, &scenario), rng);
+            let policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
+            slots.push(Slot {
+                episode,
+                policy,
+                scenario,
+                kind: drawn.kind(),
+                seed: i as u64,
+                episode_index: 0,
+                needs_reset: false,
+            });
+        }
+        Ok(Self {
+            shared: Shared {
+                obs_dim: observation_dim(&cfg),
+                act_dim: action_dim(cfg.action_level, cfg.num_vessels),
+                cfg,
+                scenarios,
+                autoreset,
+            },
+            slots,
+            pool,
+        })
+    }
+
+    /// Restarts the envs selected by `mask` (all when `None`). Env `i` gets the seed
+    /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given,
+    /// else it continues its own episode sequence. Checks every argument first: on error
+    /// nothing is reset.
+    pub(crate) fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<()> {
+        let n = self.slots.len();
+        if let Some(s) = seed {
+            // Env i gets s + i; wrapping past 2^64 would give the envs of this batch the
+            // seeds (and episodes) of a batch seeded near 0.
+            let last = n.saturating_sub(1) as u64;
+            if s.checked_add(last).is_none() {
+                return Err(VecEnvError::Config(colav_env::ConfigError::Invalid {
+                    field: "seed".into(),
+                    message: format!(
+                        "seed {s} + env index {last} overflows 2^64 (env i is seeded s + i)"
+                    ),
+                    expected: format!("a seed of at most {} for {n} envs", u64::MAX - last),
+                }));
+            }
+        }
+        check_len("seeds", seeds, n)?;
+        check_len("reset_mask", mask, n)?;
+        for (i, slot) in self.slots.iter_mut().enumerate() {
+            if mask.is_some_and(|m| !m[i]) {
+                continue;
+            }
+            if let Some(s) = seeds {
+                slot.seed = s[i];
+                slot.episode_index = 0;
+            } else if let Some(s) = seed {
+                slot.seed = s + i as u64;
+                slot.episode_index = 0;
+            } else {
+                slot.episode_index += 1;
+            }
+            restart(&self.shared, slot);
+        }
+        Ok(())
+    }
+}
+
+/// Runs `f` over `rows` (one row per env) split into chunks of [`chunk_size`] envs, on
+/// `pool`; on the calling thread below [`SERIAL_BELOW`] envs or with one thread.
+pub(crate) fn for_each_chunk<R: Split>(pool: &rayon::ThreadPool, rows: R, f: impl Fn(R) + Sync) {
+    let n = rows.len();
+    let threads = pool.current_num_threads();
+    if n < SERIAL_BELOW || threads == 1 {
+        f(rows);
+    } else {
+        let chunk = chunk_size(n, threads);
+        pool.install(|| split_run(rows, chunk, &f));
+    }
+}
+
+/// The error of a per-env list of the wrong length.
+fn check_len<T>(what: &'static str, list: Option<&[T]>, n: usize) -> Result<()> {
+    match list {
+        Some(l) if l.len() != n => Err(VecEnvError::BatchLength {
+            what,
+            got: l.len(),
+            expected: n,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Starts the slot's next episode (its seed and episode index already set).
+pub(crate) fn restart(shared: &Shared, slot: &mut Slot) {
+    let (rng, drawn) = shared.scenarios.draw(
+        &shared.cfg,
+        slot.seed,
+        slot.episode_index,
+        &mut slot.scenario,
+    );
+    if let Some(params) = shared.scenarios.policy_params(drawn) {
+        slot.policy.set_params(params);
+    }
+    slot.kind = drawn.kind();
+    let scenario = shared.scenarios.start(drawn, &slot.scenario);
+    slot.episode.reset(&shared.cfg, scenario, rng);
+    slot.policy.reset(&shared.cfg, &slot.episode);
+    slot.needs_reset = false;
+}
+
+/// Per-env rows of a batch (slots beside their rows of buffers) that split in two at an
+/// env index, for [`for_each_chunk`].
+pub(crate) trait Split: Sized + Send {
+    /// Envs in these rows.
+    fn len(&self) -> usize;
+    /// Splits off the first `k` envs' rows, leaving the rest in `self`.
+    fn take_front(&mut self, k: usize) -> Self;
+}
+
+/// Envs per rayon task: 16 tasks per thread, so a thread that finishes its share early
+/// steals whole tasks (episodes cost different amounts: resets, active encounters), never
+/// below 8 envs per task.
+fn chunk_size(n: usize, threads: usize) -> usize {
+    (n / (16 * threads.max(1))).max(8).min(n.max(1))
+}
+
+/// Halves `rows` at a whole number of chunks until one chunk is left, each half its own
+/// rayon job (the splitting of `par_chunks_mut(chunk).with_max_len(1)`), and runs `f` on
+/// every chunk.
+fn split_run<R: Split>(mut rows: R, chunk: usize, f: &(impl Fn(R) + Sync)) {
+    let chunks = rows.len().div_ceil(chunk);
+    if chunks <= 1 {
+        f(rows);
+    } else {
+        let left = rows.take_front(chunks / 2 * chunk);
+        rayon::join(|| split_run(left, chunk, f), || split_run(rows, chunk, f));
+    }
+}
+
+/// The first `at` entries of `s`, leaving the rest in `s`.
+pub(crate) fn cut<'a, T>(s: &mut &'a mut [T], at: usize) -> &'a mut [T] {
+    let (head, tail) = std::mem::take(s).split_at_mut(at);
+    *s = tail;
+    head
+}

@@ -1,0 +1,85 @@
+//! The errors of the vectorised envs: [`VecEnvError`], each naming what was wrong, where
+//! and what was expected.
+
+use thiserror::Error;
+
+/// Errors of the vectorised env. Each names what was wrong, where and what was expected.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum VecEnvError {
+    /// The configuration or a scenario is invalid.
+    #[error(transparent)]
+    Config(#[from] colav_env::ConfigError),
+    /// The action batch has the wrong length.
+    #[error(
+        "action batch has {got} values, expected {expected} ({num_envs} envs × {dim} components)"
+    )]
+    ActionLength {
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+        /// Number of envs.
+        num_envs: usize,
+        /// Action components per env.
+        dim: usize,
+    },
+    /// An action component is NaN or infinite.
+    #[error(
+        "action of env {env} component {component} is {value}, expected a finite number in [-1, 1]"
+    )]
+    ActionNotFinite {
+        /// Env index.
+        env: usize,
+        /// Component index.
+        component: usize,
+        /// The value.
+        value: f32,
+    },
+    /// An action component of one agent of a formation is NaN or infinite
+    /// ([`MultiAgentVecEnv`](crate::MultiAgentVecEnv)).
+    #[error(
+        "action of formation {env} agent {agent:?} component {component} is {value}, expected a finite number in [-1, 1]"
+    )]
+    AgentActionNotFinite {
+        /// Formation index.
+        env: usize,
+        /// Agent name.
+        agent: &'static str,
+        /// Component index within the agent's action.
+        component: usize,
+        /// The value.
+        value: f32,
+    },
+    /// A per-env seed list or reset mask has the wrong length.
+    #[error("{what} has {got} entries, expected {expected} (one per env)")]
+    BatchLength {
+        /// Which argument.
+        what: &'static str,
+        /// Entries given.
+        got: usize,
+        /// Entries expected.
+        expected: usize,
+    },
+    /// A constructor argument is out of range.
+    #[error("{what} = {value} is out of range (expected {expected})")]
+    Argument {
+        /// Which argument.
+        what: &'static str,
+        /// The value.
+        value: usize,
+        /// What is accepted.
+        expected: &'static str,
+    },
+    /// The thread pool could not be built.
+    #[error("could not build a rayon pool of {0} threads")]
+    ThreadPool(usize),
+    /// A saved state that cannot be restored into this env ([`state`](crate::state)).
+    #[error("cannot restore the env state: {reason}")]
+    State {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Result alias of colav-vec-env.
+pub type Result<T> = std::result::Result<T, VecEnvError>;
