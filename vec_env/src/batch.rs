@@ -50,6 +50,8 @@ pub(crate) trait View {
         action: &[f32],
         rewards: &mut Self::Rewards,
     ) -> StepOutcome;
+    /// Checks that `cfg` suits the view (before the config itself is validated).
+    fn check_config(cfg: &EnvConfig) -> Result<()>;
     /// The error of a NaN or infinite action `component` (within the env's action) of
     /// env `env`.
     fn action_not_finite(env: usize, component: usize, value: f32) -> VecEnvError;
@@ -318,24 +320,80 @@ impl Split for Rows<'_> {
     }
 }
 
-/// The accessors of a batch's set-up and buffers, defined once for both envs: `envs` is
-/// the path of the [`Envs`] field from `self`, `buf` that of the [`Buffers`], `env` what
-/// one row is called ("env", "formation"), `rows` the shape of a per-agent buffer, `obs`
-/// that of the observations.
-macro_rules! batch_accessors {
+/// The public methods both batch types share, defined once: the constructor, reset,
+/// step, action check and the accessors of the set-up and buffers. `view` is the type's
+/// [`View`]; `envs` the path of its [`Envs`] from `self`, `buf` its [`Buffers`] field;
+/// `reset` the field whose `reset(seed, seeds, mask)` restarts the envs; `env` what one
+/// row is called; `config` what the config must be; `rows`, `obs` and `act` the shapes
+/// of a per-agent buffer, of the observations and of an action batch. The type
+/// provides `from_envs(Envs) -> Self`, which makes its buffers.
+macro_rules! batch_api {
     (
+        view: $view:ty,
         envs: $($envs:ident).+,
         buf: $buf:ident,
+        reset: $reset:ident,
         env: $env:literal,
+        config: $config:literal,
         rows: $rows:literal,
-        obs: $obs:literal $(,)?
+        obs: $obs:literal,
+        act: $act:literal $(,)?
     ) => {
+        #[doc = concat!(
+            "`num_envs` ", $env, "s of `cfg`", $config, " with scenarios from `source`, \
+             stepped on a dedicated pool of `num_threads` threads (≥ 1). Episodes start \
+             seeded with 0; call `reset`."
+        )]
+        pub fn new(
+            cfg: ::colav_env::config::EnvConfig,
+            source: $crate::ScenarioSource,
+            num_envs: usize,
+            num_threads: usize,
+            autoreset: $crate::AutoresetMode,
+        ) -> $crate::Result<Self> {
+            <$view as $crate::batch::View>::check_config(&cfg)?;
+            let envs = $crate::envs::Envs::new(cfg, source, num_envs, num_threads, autoreset)?;
+            Ok(Self::from_envs(envs))
+        }
+
+        #[doc = concat!(
+            "Resets the ", $env, "s selected by `mask` (all when `None`): ", $env,
+            " `i` gets the seed `seeds[i]` when a per-env list is given, else `seed + i` \
+             when `seed` is given, else it continues its own episode sequence. Writes the \
+             observations. Checks every argument first: on error nothing is reset."
+        )]
+        pub fn reset(
+            &mut self,
+            seed: Option<u64>,
+            seeds: Option<&[u64]>,
+            mask: Option<&[bool]>,
+        ) -> $crate::Result<()> {
+            self.$reset.reset(seed, seeds, mask)?;
+            self.$buf.observe_rows::<$view>(&self.$($envs).+, mask);
+            Ok(())
+        }
+
+        #[doc = concat!("Checks an action batch (`", $act, "`, row-major) without stepping.")]
+        pub fn validate_actions(&self, actions: &[f32]) -> $crate::Result<()> {
+            let envs = &self.$($envs).+;
+            $crate::batch::validate_actions::<$view>(&envs.shared.cfg, envs.slots.len(), actions)
+        }
+
+        #[doc = concat!(
+            "One agent step of every ", $env, " with `actions` (`", $act, "`, row-major, \
+             each in [−1, 1]; values outside are clipped). Validates the whole batch first: \
+             on error nothing is stepped. Results are in the buffers (`observations` etc.)."
+        )]
+        pub fn step(&mut self, actions: &[f32]) -> $crate::Result<()> {
+            $crate::batch::step::<$view>(&mut self.$($envs).+, &mut self.$buf, actions)
+        }
+
         #[doc = concat!("Number of ", $env, "s.")]
         pub fn num_envs(&self) -> usize {
             self.$($envs).+.slots.len()
         }
         /// The configuration.
-        pub fn config(&self) -> &colav_env::config::EnvConfig {
+        pub fn config(&self) -> &::colav_env::config::EnvConfig {
             &self.$($envs).+.shared.cfg
         }
         /// The autoreset mode.
@@ -346,8 +404,10 @@ macro_rules! batch_accessors {
         pub fn num_threads(&self) -> usize {
             self.$($envs).+.pool.current_num_threads()
         }
-        #[doc = concat!("The episode of ", $env, " `i` (read-only: rendering, trajectories, tests).")]
-        pub fn episode(&self, i: usize) -> &colav_env::episode::Episode {
+        #[doc = concat!(
+            "The episode of ", $env, " `i` (read-only: rendering, trajectories, tests)."
+        )]
+        pub fn episode(&self, i: usize) -> &::colav_env::episode::Episode {
             &self.$($envs).+.slots[i].episode
         }
         #[doc = concat!("Observations, `", $obs, "`.")]
@@ -390,4 +450,4 @@ macro_rules! batch_accessors {
         }
     };
 }
-pub(crate) use batch_accessors;
+pub(crate) use batch_api;

@@ -5,7 +5,7 @@
 use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
-use colav_env::episode::{action_dim, observation_dim, Episode};
+use colav_env::episode::Episode;
 use colav_env::scenario::sampler::EncounterKind;
 use colav_env::scenario::Scenario;
 
@@ -36,10 +36,6 @@ pub(crate) struct Shared {
     pub(crate) cfg: EnvConfig,
     pub(crate) scenarios: Scenarios,
     pub(crate) autoreset: AutoresetMode,
-    /// Entries of the single-agent observation.
-    pub(crate) obs_dim: usize,
-    /// Components of the single-agent (joint) action.
-    pub(crate) act_dim: usize,
 }
 
 /// The episodes of a batch and the pool that steps them.
@@ -101,8 +97,6 @@ impl Envs {
         }
         Ok(Self {
             shared: Shared {
-                obs_dim: observation_dim(&cfg),
-                act_dim: action_dim(cfg.action_level, cfg.num_vessels),
                 cfg,
                 scenarios,
                 autoreset,

@@ -9,8 +9,8 @@
 //!   [`colav_env::episode_rng`]`(s + i, 0, k)`; a seed `s` for which `s + num_envs − 1`
 //!   overflows `u64` is an error (it would repeat another batch's envs). Episodes never
 //!   share state, so results are bit-identical for any `num_threads` and any chunking,
-//!   and env `i` equals a single [`Episode`] driven with the same seed (the *align*
-//!   property).
+//!   and env `i` equals a single [`Episode`](colav_env::episode::Episode) driven with the
+//!   same seed (the *align* property).
 //! - **No allocation per step.** `step` and `reference_actions` write into buffers made by
 //!   `new`; resets reuse each env's scenario buffer.
 //! - **All or nothing.** A bad action batch (wrong length, NaN, ±∞) is an error naming the

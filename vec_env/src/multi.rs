@@ -35,8 +35,9 @@ use colav_env::episode::agents::{
 };
 use colav_env::episode::{Episode, StepOutcome, MAX_VESSELS};
 
-use crate::batch::{self, batch_accessors, Buffers, View};
-use crate::{AutoresetMode, Result, ScenarioSource, VecEnv, VecEnvError};
+use crate::batch::{batch_api, Buffers, View};
+use crate::envs::Envs;
+use crate::{Result, VecEnv, VecEnvError};
 
 /// Agents per formation.
 pub const NUM_AGENTS: usize = MAX_VESSELS;
@@ -71,6 +72,10 @@ impl View for Agents {
         episode.step_agents(cfg, action, rewards)
     }
 
+    fn check_config(cfg: &EnvConfig) -> Result<()> {
+        Ok(check_agent_config(cfg)?)
+    }
+
     fn action_not_finite(env: usize, component: usize, value: f32) -> VecEnvError {
         VecEnvError::AgentActionNotFinite {
             env,
@@ -90,46 +95,26 @@ pub struct MultiAgentVecEnv {
 }
 
 impl MultiAgentVecEnv {
-    /// `num_envs` formations of `cfg` (two vessels, vessel or actuator level:
-    /// [`check_agent_config`]) with scenarios from `source`, on a pool of `num_threads`
-    /// threads. Episodes start seeded with 0; call `reset`.
-    pub fn new(
-        cfg: EnvConfig,
-        source: ScenarioSource,
-        num_envs: usize,
-        num_threads: usize,
-        autoreset: AutoresetMode,
-    ) -> Result<Self> {
-        check_agent_config(&cfg)?;
-        let inner = VecEnv::new(cfg, source, num_envs, num_threads, autoreset)?;
-        let mut buf = Buffers::new::<Agents>(inner.config(), num_envs);
+    batch_api!(
+        view: Agents,
+        envs: inner.envs,
+        buf: buf,
+        reset: inner,
+        env: "formation",
+        config: " (two vessels, vessel or actuator level: \
+                  [`check_agent_config`](colav_env::episode::agents::check_agent_config))",
+        rows: "num_envs × 2",
+        obs: "num_envs × 2 × agent_observation_dim",
+        act: "num_envs × 2 × 2",
+    );
+
+    /// The single-agent batch over `envs` (its observation buffer holds the states)
+    /// beside the per-agent buffers, observed.
+    fn from_envs(envs: Envs) -> Self {
+        let inner = VecEnv::from_envs(envs);
+        let mut buf = Buffers::new::<Agents>(inner.config(), inner.num_envs());
         buf.observe_rows::<Agents>(&inner.envs, None);
-        Ok(Self { inner, buf })
-    }
-
-    /// Resets the formations selected by `mask` (all when `None`), with the seeds of
-    /// [`VecEnv::reset`]. Writes their observations.
-    pub fn reset(
-        &mut self,
-        seed: Option<u64>,
-        seeds: Option<&[u64]>,
-        mask: Option<&[bool]>,
-    ) -> Result<()> {
-        self.inner.reset(seed, seeds, mask)?;
-        self.buf.observe_rows::<Agents>(&self.inner.envs, mask);
-        Ok(())
-    }
-
-    /// Checks an action batch (`num_envs × 2 × 2`, row-major) without stepping.
-    pub fn validate_actions(&self, actions: &[f32]) -> Result<()> {
-        batch::validate_actions::<Agents>(self.config(), self.num_envs(), actions)
-    }
-
-    /// One agent step of every formation with `actions` (`num_envs × 2 × 2`, each in
-    /// [−1, 1]; values outside are clipped). Validates the whole batch first: on error
-    /// nothing is stepped. Results are in the buffers.
-    pub fn step(&mut self, actions: &[f32]) -> Result<()> {
-        batch::step::<Agents>(&mut self.inner.envs, &mut self.buf, actions)
+        Self { inner, buf }
     }
 
     /// The reference policy's per-agent actions for every formation's current state,
@@ -144,20 +129,12 @@ impl MultiAgentVecEnv {
     /// observation_dim` (the global state of a centralised critic; computed on call).
     pub fn states(&mut self) -> &[f32] {
         let envs = &self.inner.envs;
-        let d = envs.shared.obs_dim;
+        let d = self.inner.observation_dim();
         for (slot, o) in envs.slots.iter().zip(self.inner.buf.obs.chunks_mut(d)) {
             slot.episode.observe(&envs.shared.cfg, o);
         }
         &self.inner.buf.obs
     }
-
-    batch_accessors!(
-        envs: inner.envs,
-        buf: buf,
-        env: "formation",
-        rows: "num_envs × 2",
-        obs: "num_envs × 2 × agent_observation_dim",
-    );
 
     /// Observation entries per agent.
     pub fn agent_observation_dim(&self) -> usize {

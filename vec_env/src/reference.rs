@@ -16,7 +16,7 @@ impl VecEnv {
     /// action_dim` into `out`, computed in parallel. Envs waiting for a next-step reset get
     /// zeros (their action is ignored).
     pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
-        let (n, a) = (self.envs.slots.len(), self.envs.shared.act_dim);
+        let (n, a) = (self.num_envs(), self.action_dim());
         if out.len() != n * a {
             return Err(VecEnvError::ActionLength {
                 got: out.len(),

@@ -6,9 +6,9 @@ use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, observation_dim, Episode, StepOutcome};
 use colav_env::scenario::sampler::EncounterKind;
 
-use crate::batch::{self, batch_accessors, Buffers, View};
+use crate::batch::{batch_api, Buffers, View};
 use crate::envs::{Envs, Slot};
-use crate::{AutoresetMode, Result, ScenarioSource, VecEnvError};
+use crate::{Result, VecEnvError};
 
 /// The single-agent view: one agent, the formation's observation and joint action.
 pub(crate) struct Single;
@@ -30,15 +30,14 @@ impl View for Single {
         episode.observe(cfg, out);
     }
 
-    fn step(
-        episode: &mut Episode,
-        cfg: &EnvConfig,
-        action: &[f32],
-        rewards: &mut [f64; 1],
-    ) -> StepOutcome {
-        let out = episode.step(cfg, action);
+    fn step(ep: &mut Episode, cfg: &EnvConfig, act: &[f32], rewards: &mut [f64; 1]) -> StepOutcome {
+        let out = ep.step(cfg, act);
         rewards[0] = out.reward;
         out
+    }
+
+    fn check_config(_: &EnvConfig) -> Result<()> {
+        Ok(())
     }
 
     fn action_not_finite(env: usize, component: usize, value: f32) -> VecEnvError {
@@ -57,61 +56,31 @@ pub struct VecEnv {
 }
 
 impl VecEnv {
-    /// `num_envs` episodes of `cfg` with scenarios from `source`, stepped on a dedicated
-    /// pool of `num_threads` threads (≥ 1). Episodes start seeded with 0; call `reset`.
-    pub fn new(
-        cfg: EnvConfig,
-        source: ScenarioSource,
-        num_envs: usize,
-        num_threads: usize,
-        autoreset: AutoresetMode,
-    ) -> Result<Self> {
-        let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset)?;
-        let buf = Buffers::new::<Single>(&envs.shared.cfg, num_envs);
-        Ok(Self { envs, buf })
-    }
-
-    /// Resets the envs selected by `mask` (all when `None`). Env `i` gets the seed
-    /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given, else
-    /// it continues its own episode sequence. Writes the observations.
-    pub fn reset(
-        &mut self,
-        seed: Option<u64>,
-        seeds: Option<&[u64]>,
-        mask: Option<&[bool]>,
-    ) -> Result<()> {
-        self.envs.reset(seed, seeds, mask)?;
-        self.buf.observe_rows::<Single>(&self.envs, mask);
-        Ok(())
-    }
-
-    /// Checks an action batch (`num_envs × action_dim`, row-major) without stepping.
-    pub fn validate_actions(&self, actions: &[f32]) -> Result<()> {
-        batch::validate_actions::<Single>(&self.envs.shared.cfg, self.num_envs(), actions)
-    }
-
-    /// One agent step of every env with `actions` (`num_envs × action_dim`, row-major, each
-    /// in [−1, 1]; values outside are clipped). Validates the whole batch first: on error
-    /// nothing is stepped. Results are in the buffers ([`VecEnv::observations`] etc.).
-    pub fn step(&mut self, actions: &[f32]) -> Result<()> {
-        batch::step::<Single>(&mut self.envs, &mut self.buf, actions)
-    }
-
-    batch_accessors!(
+    batch_api!(
+        view: Single,
         envs: envs,
         buf: buf,
+        reset: envs,
         env: "env",
+        config: "",
         rows: "num_envs",
         obs: "num_envs × observation_dim",
+        act: "num_envs × action_dim",
     );
+
+    /// The batch over `envs`, its buffers zeroed.
+    pub(crate) fn from_envs(envs: Envs) -> Self {
+        let buf = Buffers::new::<Single>(&envs.shared.cfg, envs.slots.len());
+        Self { envs, buf }
+    }
 
     /// Observation entries per env.
     pub fn observation_dim(&self) -> usize {
-        self.envs.shared.obs_dim
+        Single::obs_dim(self.config())
     }
     /// Action components per env.
     pub fn action_dim(&self) -> usize {
-        self.envs.shared.act_dim
+        Single::act_dim(self.config())
     }
     /// The reference policy of env `i`.
     pub fn policy(&self, i: usize) -> &CaaNsbPolicy {
@@ -143,4 +112,3 @@ impl VecEnv {
         self.envs.shared.scenarios.shared_bytes()
     }
 }
-
