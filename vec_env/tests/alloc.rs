@@ -33,6 +33,8 @@ use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, SER
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
 /// Slots per block of crossbeam's `Injector` (`BLOCK_CAP`): one block allocation per this
 /// many jobs injected into a rayon pool.
 const INJECTOR_BLOCK_CAP: usize = 63;
@@ -123,15 +125,11 @@ fn allocations(f: impl FnOnce()) -> Counts {
 /// each env resets several times during warm-up and measurement.
 fn short_sampler() -> SamplerParams {
     SamplerParams {
-        tcpa_range: [20.0, 60.0],
-        min_start_distance: 100.0,
-        path_length: 400.0,
-        duration: Some(90.0),
         // Reactive traffic too (and late and rogue targets among it).
         reactive_probability: 0.5,
         late_probability: 0.2,
         rogue_probability: 0.1,
-        ..SamplerParams::default()
+        ..common::short_sampler()
     }
 }
 

@@ -29,6 +29,9 @@ use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError, STATS_LE
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+use common::{random_actions, short_sampler};
+
 const MODES: [AutoresetMode; 3] = [
     AutoresetMode::NextStep,
     AutoresetMode::SameStep,
@@ -37,21 +40,6 @@ const MODES: [AutoresetMode; 3] = [
 
 fn cfg() -> EnvConfig {
     EnvConfig::default()
-}
-
-/// Short encounters: every kind (traffic too), CPA after 20–60 s, a 400 m path and 90 s
-/// episodes, so 300 agent steps see several autoresets per env and episodes end by
-/// collision, by reaching the goal and by running out of time.
-fn short_sampler() -> SamplerParams {
-    let p = SamplerParams {
-        tcpa_range: [20.0, 60.0],
-        min_start_distance: 100.0,
-        path_length: 400.0,
-        duration: Some(90.0),
-        ..SamplerParams::default()
-    };
-    p.validate().unwrap();
-    p
 }
 
 fn make(n: usize, threads: usize, mode: AutoresetMode) -> VecEnv {
@@ -63,13 +51,6 @@ fn make(n: usize, threads: usize, mode: AutoresetMode) -> VecEnv {
         mode,
     )
     .unwrap()
-}
-
-/// Uniform in [−1.2, 1.2]: some components outside [−1, 1], which the episode clips.
-fn random_actions(rng: &mut ChaCha8Rng, out: &mut [f32]) {
-    for a in out {
-        *a = rng.random_range(-1.2f32..1.2);
-    }
 }
 
 fn bits32(x: &[f32]) -> Vec<u32> {

@@ -9,30 +9,19 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::agents::agent_observation_dim;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
-use colav_env::scenario::sampler::SamplerParams;
 use colav_env::scenario::Scenario;
 use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, VecEnvError};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+mod common;
+use common::{random_actions, short_sampler};
 
 fn cfg(level: ActionLevel) -> EnvConfig {
     EnvConfig {
         action_level: level,
         ..EnvConfig::default()
     }
-}
-
-/// Short encounters (several autoresets in 200 steps), as the vector env's contract test.
-fn short_sampler() -> SamplerParams {
-    let p = SamplerParams {
-        tcpa_range: [20.0, 60.0],
-        min_start_distance: 100.0,
-        path_length: 400.0,
-        duration: Some(90.0),
-        ..SamplerParams::default()
-    };
-    p.validate().unwrap();
-    p
 }
 
 fn make(n: usize, threads: usize, mode: AutoresetMode, level: ActionLevel) -> MultiAgentVecEnv {
@@ -44,12 +33,6 @@ fn make(n: usize, threads: usize, mode: AutoresetMode, level: ActionLevel) -> Mu
         mode,
     )
     .unwrap()
-}
-
-fn random_actions(rng: &mut ChaCha8Rng, out: &mut [f32]) {
-    for a in out {
-        *a = rng.random_range(-1.2f32..1.2);
-    }
 }
 
 /// Every output buffer of formation rows `rows`, as bits.

@@ -3,20 +3,11 @@
 //! are not a state of this env are refused and leave the env unchanged.
 
 use colav_env::config::EnvConfig;
-use colav_env::scenario::sampler::SamplerParams;
 use colav_env::scenario::ScenarioSpec;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError};
 
-/// Short encounters of every kind, so that 200 agent steps see several autoresets.
-fn short_sampler() -> SamplerParams {
-    SamplerParams {
-        tcpa_range: [20.0, 60.0],
-        min_start_distance: 100.0,
-        path_length: 400.0,
-        duration: Some(90.0),
-        ..SamplerParams::default()
-    }
-}
+mod common;
+use common::short_sampler;
 
 fn make(source: ScenarioSource, n: usize, threads: usize, mode: AutoresetMode) -> VecEnv {
     VecEnv::new(EnvConfig::default(), source, n, threads, mode).unwrap()
