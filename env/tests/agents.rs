@@ -295,17 +295,7 @@ fn a_hull_collision_is_charged_to_that_vessel_only() {
         behaviour: Behaviour::Static,
         ..Default::default()
     });
-    let mut ep = Episode::new(
-        &cfg,
-        &Scenario::new(&spec, &cfg).unwrap(),
-        episode_rng(0, 0, 0),
-    );
-    let mut per = [0.0; 2];
-    let mut last = (0.0, [0.0; 2]);
-    while !ep.is_done() {
-        let s = ep.step_agents(&cfg, &[0.0; 4], &mut per);
-        last = (s.reward, per);
-    }
+    let (ep, last) = run_idle(&cfg, &spec);
     assert_eq!(
         ep.metrics().collision,
         Collision::Hull {
@@ -314,6 +304,23 @@ fn a_hull_collision_is_charged_to_that_vessel_only() {
         }
     );
     assert_eq!(last, (-100.0, [-100.0, 0.0]));
+}
+
+/// Runs `spec` under `cfg` (seed 0) with zero actions to its end; returns the episode and
+/// the last step's team reward and per-agent rewards.
+fn run_idle(cfg: &EnvConfig, spec: &ScenarioSpec) -> (Episode, (f64, [f64; 2])) {
+    let mut ep = Episode::new(
+        cfg,
+        &Scenario::new(spec, cfg).unwrap(),
+        episode_rng(0, 0, 0),
+    );
+    let mut per = [0.0; 2];
+    let mut last = (0.0, [0.0; 2]);
+    while !ep.is_done() {
+        let s = ep.step_agents(cfg, &[0.0; 4], &mut per);
+        last = (s.reward, per);
+    }
+    (ep, last)
 }
 
 #[test]
@@ -325,17 +332,7 @@ fn the_goal_rewards_both() {
     };
     let mut spec = ScenarioSpec::default();
     spec.path.waypoints = vec![[0.0, 0.0], [300.0, 0.0]];
-    let mut ep = Episode::new(
-        &cfg,
-        &Scenario::new(&spec, &cfg).unwrap(),
-        episode_rng(0, 0, 0),
-    );
-    let mut per = [0.0; 2];
-    let mut last = (0.0, [0.0; 2]);
-    while !ep.is_done() {
-        let s = ep.step_agents(&cfg, &[0.0; 4], &mut per);
-        last = (s.reward, per);
-    }
+    let (ep, last) = run_idle(&cfg, &spec);
     assert!(ep.metrics().success());
     assert_eq!(last, (10.0, [10.0, 10.0]));
 }
