@@ -37,6 +37,11 @@ pub const ERROR_COLUMNS: [&str; 4] = [
     "formation_cross",
 ];
 
+/// Entries of a trajectory row with `m` obstacles: the length of [`columns`]`(m)`.
+pub const fn row_width(m: usize) -> usize {
+    LEADING_COLUMNS.len() + 2 * m + ERROR_COLUMNS.len()
+}
+
 /// The columns of a trajectory row with `m` obstacles: [`LEADING_COLUMNS`], then
 /// `ox{j}, oy{j}` \[m\] per obstacle (j from 1), then [`ERROR_COLUMNS`].
 pub fn columns(m: usize) -> Vec<String> {
@@ -208,6 +213,11 @@ impl Recorder {
     /// Forgets the rows kept so far (a caller streaming them agent step by agent step).
     pub fn clear_rows(&mut self) {
         self.rows.clear();
+    }
+
+    /// Entries of a row of this scenario ([`row_width`]).
+    pub fn row_width(&self) -> usize {
+        row_width(self.episode.obstacles().len())
     }
 
     /// The columns of a row of this scenario ([`columns`]).

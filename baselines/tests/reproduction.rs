@@ -303,6 +303,7 @@ fn the_recorded_run_is_the_table_run_and_its_rows_hold_its_figures() {
         assert_eq!(row, run_row(&base, &file).unwrap(), "{}", row.ours.name);
         let m = file.spec.obstacles.len();
         let width = columns(m).len();
+        assert_eq!(rec.row_width(), width);
         assert_eq!(width, LEADING_COLUMNS.len() + 2 * m + 4);
         assert_eq!(rec.rows().len() % width, 0);
         let rows: Vec<&[f64]> = rec.rows().chunks(width).collect();

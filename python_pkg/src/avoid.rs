@@ -1,5 +1,5 @@
 //! The avoidability check (`colav_baselines::avoidability`) for Python:
-//! `NativeVecEnv.avoidability(seeds, grid=None)` (the method lives in `lib.rs`'s one
+//! `NativeVecEnv.avoidability(seeds, grid=None)` (the method lives in `vec.rs`'s
 //! `#[pymethods]` block and calls [`avoidability`]) and `default_avoidability_grid()`.
 //!
 //! Each result is a dict, units in the key's doc:

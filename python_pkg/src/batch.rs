@@ -107,7 +107,7 @@ impl Batch {
     fn action_shape(&self) -> Vec<usize> {
         match self {
             Self::Single(e) => vec![e.action_dim()],
-            Self::Multi(_) => vec![NUM_AGENTS, colav_env::episode::agents::AGENT_ACTION_DIM],
+            Self::Multi(e) => vec![NUM_AGENTS, e.action_dim() / NUM_AGENTS],
         }
     }
 

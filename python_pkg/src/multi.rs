@@ -137,8 +137,8 @@ impl NativeMultiVecEnv {
         let mut core = slf.as_super().core(py);
         let env = core.env.multi()?;
         let (n, d) = (env.num_envs(), env.state_dim());
-        let s = guard("states", || env.states().to_vec())?;
-        array2(py, &s, n, d)
+        let s = guard("states", || env.states())?;
+        array2(py, s, n, d)
     }
 
     /// Observation entries per agent.

@@ -114,7 +114,7 @@ fn obstacle_radii(rec: &Recorder) -> Vec<f64> {
 
 /// The rows `rec` kept, float64 `(rows, len(columns))`.
 fn rows_array<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let width = rec.columns().len();
+    let width = rec.row_width();
     array2(py, rec.rows(), rec.rows().len() / width, width)
 }
 

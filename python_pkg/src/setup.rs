@@ -123,12 +123,13 @@ fn autoreset(mode: &str) -> errors::Result<AutoresetMode> {
         .map_err(|e| Error::invalid(e.to_string()))
 }
 
-/// Largest `num_envs` of one `NativeVecEnv`: 2^20 envs, about 4 KiB of buffers and
-/// episode state each (some 4 GiB in all). Checked before anything is allocated, so a
-/// huge batch is an `InvalidInputError` instead of an aborted interpreter.
+/// Largest `num_envs` of one `NativeVecEnv` or `NativeMultiVecEnv`: 2^20 envs, about 4 KiB
+/// of buffers and episode state each (some 4 GiB in all; a formation holds its per-agent
+/// buffers besides). Checked before anything is allocated, so a huge batch is an
+/// `InvalidInputError` instead of an aborted interpreter.
 pub const MAX_NUM_ENVS: i64 = 1 << 20;
 
-/// Largest `num_threads` of one `NativeVecEnv` (each is an OS thread of its pool).
+/// Largest `num_threads` of one native batch (each is an OS thread of its pool).
 pub const MAX_NUM_THREADS: i64 = 256;
 
 /// A count argument in `1..=max`.

@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::array2;
 
-/// The dict of env `i` (see `NativeVecEnv.episode_state`); `i` is in range.
+/// The dict of env `i` (see `episode_state` of the batch base, `batch.rs`); `i` is in range.
 pub fn episode_state<'py>(py: Python<'py>, env: &VecEnv, i: usize) -> PyResult<Bound<'py, PyDict>> {
     let cfg = env.config();
     let ep = env.episode(i);

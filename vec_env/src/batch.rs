@@ -322,17 +322,16 @@ impl Split for Rows<'_> {
 
 /// The public methods both batch types share, defined once: the constructor, reset,
 /// step, action check and the accessors of the set-up and buffers. `view` is the type's
-/// [`View`]; `envs` the path of its [`Envs`] from `self`, `buf` its [`Buffers`] field;
-/// `reset` the field whose `reset(seed, seeds, mask)` restarts the envs; `env` what one
-/// row is called; `config` what the config must be; `rows`, `obs` and `act` the shapes
-/// of a per-agent buffer, of the observations and of an action batch. The type
+/// [`View`]; `envs` the path of its [`Envs`] from `self` (whose `reset` restarts them),
+/// `buf` its [`Buffers`] field; `env` what one row is called; `config` what the config
+/// must be; `rows`, `obs` and `act` the shapes of a per-agent buffer, of the observations
+/// and of an action batch. The type
 /// provides `from_envs(Envs) -> Self`, which makes its buffers.
 macro_rules! batch_api {
     (
         view: $view:ty,
         envs: $($envs:ident).+,
         buf: $buf:ident,
-        reset: $reset:ident,
         env: $env:literal,
         config: $config:literal,
         rows: $rows:literal,
@@ -368,7 +367,7 @@ macro_rules! batch_api {
             seeds: Option<&[u64]>,
             mask: Option<&[bool]>,
         ) -> $crate::Result<()> {
-            self.$reset.reset(seed, seeds, mask)?;
+            self.$($envs).+.reset(seed, seeds, mask)?;
             self.$buf.observe_rows::<$view>(&self.$($envs).+, mask);
             Ok(())
         }
@@ -388,6 +387,10 @@ macro_rules! batch_api {
             $crate::batch::step::<$view>(&mut self.$($envs).+, &mut self.$buf, actions)
         }
 
+        /// Action components per env (all its agents).
+        pub fn action_dim(&self) -> usize {
+            <$view as $crate::batch::View>::act_dim(self.config())
+        }
         #[doc = concat!("Number of ", $env, "s.")]
         pub fn num_envs(&self) -> usize {
             self.$($envs).+.slots.len()

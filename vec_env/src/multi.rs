@@ -99,7 +99,6 @@ impl MultiAgentVecEnv {
         view: Agents,
         envs: inner.envs,
         buf: buf,
-        reset: inner,
         env: "formation",
         config: " (two vessels, vessel or actuator level: \
                   [`check_agent_config`](colav_env::episode::agents::check_agent_config))",

@@ -56,7 +56,7 @@ impl VecEnv {
     /// under this env's config, on the env's pool; results in the order of `seeds`, the
     /// same for any thread count. The grid is validated first (an error names
     /// `avoidability.<field>`; nothing runs). Does not touch the envs. Costs about 1 CPU s
-    /// per encounter with the default grid (see the module doc).
+    /// per encounter with the default grid.
     pub fn avoidability(
         &self,
         seeds: &[u64],

@@ -60,7 +60,6 @@ impl VecEnv {
         view: Single,
         envs: envs,
         buf: buf,
-        reset: envs,
         env: "env",
         config: "",
         rows: "num_envs",
@@ -77,10 +76,6 @@ impl VecEnv {
     /// Observation entries per env.
     pub fn observation_dim(&self) -> usize {
         Single::obs_dim(self.config())
-    }
-    /// Action components per env.
-    pub fn action_dim(&self) -> usize {
-        Single::act_dim(self.config())
     }
     /// The reference policy of env `i`.
     pub fn policy(&self, i: usize) -> &CaaNsbPolicy {

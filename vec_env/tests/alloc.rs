@@ -134,8 +134,8 @@ fn short_sampler() -> SamplerParams {
 }
 
 /// Fixed scenarios of different names and obstacle counts (sampled once), and a thesis
-/// scenario with a `[policy]` table: a reset copies one into the env's buffer, which must reuse its
-/// allocations.
+/// scenario with a `[policy]` table: a reset shares the batch's validated copy (no
+/// allocation).
 fn fixed_scenarios() -> Vec<ScenarioFile> {
     let p = short_sampler();
     let mut list: Vec<ScenarioFile> = (0..12)
@@ -183,7 +183,8 @@ fn run_multi(
     };
     let mut v = MultiAgentVecEnv::new(cfg, source, n, threads, mode).unwrap();
     v.reset(Some(42), None, None).unwrap();
-    measure(v, n, 4)
+    let dim = v.action_dim();
+    measure(v, n, dim)
 }
 
 /// The batches [`measure`] steps.

@@ -53,11 +53,6 @@ pub const AGENTS: [&str; MAX_VESSELS] = ["odin", "frigg"];
 /// (actuator level).
 pub const AGENT_ACTION_DIM: usize = 2;
 
-/// The index of the agent named `name`, if it is one of [`AGENTS`].
-pub fn agent_index(name: &str) -> Option<usize> {
-    AGENTS.iter().position(|&a| a == name)
-}
-
 /// Checks that `cfg` has a per-vessel form: two vessels, and the vessel or actuator
 /// action level (a guidance-level action steers the formation as a whole).
 pub fn check_agent_config(cfg: &EnvConfig) -> Result<()> {

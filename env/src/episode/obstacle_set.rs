@@ -134,10 +134,4 @@ impl ObstacleSet {
         let n = self.len as usize;
         (&mut self.states[..n], &mut self.helms[..n])
     }
-
-    /// Centre of obstacle `i` \[m\].
-    #[inline]
-    pub fn position(&self, i: usize) -> Vec2 {
-        self.states()[i].position()
-    }
 }

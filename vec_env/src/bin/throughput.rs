@@ -201,7 +201,7 @@ impl Batch for MultiAgentVecEnv {
         MultiAgentVecEnv::num_envs(self)
     }
     fn action_len(&self) -> usize {
-        MultiAgentVecEnv::num_envs(self) * 4
+        MultiAgentVecEnv::num_envs(self) * self.action_dim()
     }
     fn reference_actions(&mut self, out: &mut [f32]) {
         MultiAgentVecEnv::reference_actions(self, out).expect("buffer of the right length");

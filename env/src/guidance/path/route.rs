@@ -107,21 +107,6 @@ impl WaypointRoute {
         Ok(())
     }
 
-    /// Replaces the waypoints (validated as in [`WaypointRoute::validate_waypoints`]) and
-    /// starts over; reuses the allocation, so a reset with no more waypoints than before
-    /// allocates nothing. On error the route is unchanged.
-    pub fn assign(&mut self, waypoints: &[Vec2]) -> Result<()> {
-        self.assign_from(waypoints.len(), |i| waypoints[i])
-    }
-
-    /// [`WaypointRoute::assign`] from `n` waypoints given by `waypoint(i)`.
-    pub fn assign_from(&mut self, n: usize, waypoint: impl Fn(usize) -> Vec2) -> Result<()> {
-        Self::validate_waypoints_with(n, &waypoint)?;
-        self.waypoints.assign_from(n, waypoint);
-        self.reset();
-        Ok(())
-    }
-
     /// Replaces the waypoints by already validated ones (those of a
     /// [`Scenario`](crate::scenario::Scenario)) and starts over: a shared list is shared,
     /// an owned one copied into this route's buffer ([`Waypoints::assign`]). At least two
@@ -165,11 +150,6 @@ impl WaypointRoute {
     /// The waypoints \[m\], NED.
     pub fn waypoints(&self) -> &[Vec2] {
         self.waypoints.as_slice()
-    }
-
-    /// The waypoints as held: owned or shared.
-    pub fn waypoint_list(&self) -> &Waypoints {
-        &self.waypoints
     }
 
     /// Index of the next waypoint to reach (the last one once finished).

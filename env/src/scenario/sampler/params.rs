@@ -116,8 +116,8 @@ macro_rules! sampler_params {
 
 sampler_params! {
     /// Parameters of the encounter sampler; every field has a default. Call
-    /// [`SamplerParams::validate`] once before sampling: `sample_into` assumes valid
-    /// parameters. [`SamplerParams::describe`] tabulates them with their current values.
+    /// [`SamplerParams::validate_for`] with the config once before sampling: `sample_into`
+    /// assumes parameters valid under it. [`SamplerParams::describe`] tabulates them with their current values.
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     #[serde(deny_unknown_fields, default)]
     pub struct SamplerParams {

@@ -107,7 +107,8 @@ pub struct StartSpec {
     pub formation_error: [f64; 2],
 }
 
-/// A whole scenario: what `Episode::reset` starts from.
+/// A whole scenario as written: [`Scenario::new`](crate::scenario::Scenario::new) validates it
+/// into what `Episode::reset` starts from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
