@@ -9,6 +9,7 @@ import pytest
 from colavgym import _native
 from colavgym import multiagent as ma
 from colavgym._native import ColavError, ConfigError, InvalidInputError
+from colavgym.render import TEXT
 from pettingzoo.test import parallel_api_test, parallel_seed_test
 
 SHORT = {
@@ -193,6 +194,25 @@ def test_render_delegates_to_the_renderer() -> None:
     frame = env.render()
     assert frame is not None and frame.shape == (48, 64, 3) and frame.dtype == np.uint8
     assert frame.std() > 0
+
+
+def test_render_overlay_is_checked_and_drawn_as_in_the_single_env() -> None:
+    with pytest.raises(ConfigError, match="render_overlay = 'yes'"):
+        ma.parallel_env(render_overlay="yes")
+    with pytest.raises(ConfigError, match="render_overlay = 'yes'"):
+        ma.NativeMultiAgentVecEnv(1, render_overlay="yes")
+    frames = {}
+    for overlay in (False, True):
+        env = ma.parallel_env(render_mode="rgb_array", render_overlay=overlay)
+        assert env.render_overlay is overlay
+        env.reset(seed=0)
+        frames[overlay] = env.render()
+    differs = np.any(frames[True] != frames[False], axis=2)
+    rows, cols = np.nonzero(differs)
+    # Only the text strip at the top left differs, in the renderer's text colour.
+    assert rows.size > 0
+    assert rows.min() >= 5 and rows.max() < 5 + 14 and cols.min() >= 5
+    assert (frames[True][differs] == TEXT).all(axis=1).any()
 
 
 def test_the_readme_recipe_runs() -> None:

@@ -224,6 +224,52 @@ def render_span(span: Any, owner: str) -> float | None:
     return value
 
 
+@dataclass(frozen=True)
+class RenderOptions:
+    """The checked render keywords of an env: ``mode`` (None or one of the env's render
+    modes), ``size`` ``(width, height)`` in pixels, ``span`` (metres across the view, None
+    fits the scene) and ``overlay`` (draw the text line)."""
+
+    mode: str | None
+    size: tuple[int, int]
+    span: float | None
+    overlay: bool
+
+
+def split_options(
+    kwargs: Mapping[str, Any],
+    owner: str,
+    render_modes: Sequence[str],
+    defaults: Mapping[str, Any] | None = None,
+) -> tuple[EnvOptions, dict[str, Any], RenderOptions]:
+    """Splits an env's keyword arguments ``kwargs`` into :class:`EnvOptions` and the rest
+    (``EnvConfig`` fields, checked later by :func:`native_arguments`), and checks the
+    render options against ``render_modes``; ``defaults`` fills :class:`EnvOptions` names
+    that are absent or None. ``owner`` names the env in errors. The one keyword split of
+    the single, vector and multi-agent envs."""
+    known = {k: v for k, v in kwargs.items() if k in ENV_ARGUMENTS}
+    config = {k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS}
+    for name, value in (defaults or {}).items():
+        if known.get(name) is None:
+            known[name] = value
+    options = EnvOptions(**known)
+    if options.render_mode is not None and options.render_mode not in render_modes:
+        raise ConfigError(
+            f"{owner}: render_mode = {options.render_mode!r} (expected None or "
+            f"{', '.join(repr(m) for m in render_modes)})"
+        )
+    size = render_size(options.render_size, owner)
+    span = render_span(options.render_span, owner)
+    if not isinstance(options.render_overlay, (bool, np.bool_)):
+        raise ConfigError(
+            f"{owner}: render_overlay = {options.render_overlay!r} (expected True or False)"
+        )
+    render = RenderOptions(
+        options.render_mode, size, span, bool(options.render_overlay)
+    )
+    return options, config, render
+
+
 def check_seed(seed: Any, what: str = "seed") -> int:
     """``seed`` as an int in [0, 2**64), or an InvalidInputError."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
@@ -361,23 +407,10 @@ class NativeBacked(NativeViews):
         """Checks the keyword arguments ``kwargs`` (names of :class:`EnvOptions`, the
         rest ``EnvConfig`` fields) and opens the native env of ``num_envs`` envs; sets
         the render options."""
-        known = {k: v for k, v in kwargs.items() if k in ENV_ARGUMENTS}
-        config = {k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS}
-        options = EnvOptions(**known)
+        options, config, render = split_options(
+            kwargs, self.env_id, self.metadata["render_modes"]
+        )
         args = native_arguments(self.num_vessels, options, config, self.env_id)
-        modes = self.metadata["render_modes"]
-        if options.render_mode is not None and options.render_mode not in modes:
-            raise ConfigError(
-                f"{self.env_id}: render_mode = {options.render_mode!r} (expected None or "
-                f"{', '.join(repr(m) for m in modes)})"
-            )
-        size = render_size(options.render_size, self.env_id)
-        span = render_span(options.render_span, self.env_id)
-        if not isinstance(options.render_overlay, (bool, np.bool_)):
-            raise ConfigError(
-                f"{self.env_id}: render_overlay = {options.render_overlay!r} (expected "
-                "True or False)"
-            )
         self._native = _native.NativeVecEnv(
             num_envs, num_threads=num_threads, autoreset_mode=autoreset_mode, **args
         )
@@ -385,10 +418,10 @@ class NativeBacked(NativeViews):
         self._closed = False
         self._seeded = False
         self._warned_options: set[str] = set()
-        self.render_mode = options.render_mode
-        self.render_size = size
-        self.render_span = span
-        self.render_overlay = bool(options.render_overlay)
+        self.render_mode = render.mode
+        self.render_size = render.size
+        self.render_span = render.span
+        self.render_overlay = render.overlay
 
     @contextlib.contextmanager
     def _use(self, what: str) -> Iterator[Any]:

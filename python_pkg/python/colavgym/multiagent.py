@@ -49,30 +49,32 @@ AGENT_ACTION_DIM = 2
 AGENT_ACTION_LEVELS = ("vessel", "actuator")
 
 
+#: The render modes of :class:`FormationParallelEnv` (``metadata["render_modes"]``).
+RENDER_MODES = ("rgb_array",)
+
+
 def _open(
     num_envs: int, num_threads: int, autoreset_mode: str, kwargs: Mapping[str, Any]
-) -> tuple[_native.NativeMultiVecEnv, _options.EnvOptions]:
+) -> tuple[_native.NativeMultiVecEnv, _options.RenderOptions]:
     """The native batch for the keyword arguments of ``colavgym/Formation-v0``
     (:class:`colavgym._options.EnvOptions` and the ``EnvConfig`` fields), at the vessel
-    level unless ``action_level`` says otherwise."""
-    known = {k: v for k, v in kwargs.items() if k in _options.ENV_ARGUMENTS}
-    config = {k: v for k, v in kwargs.items() if k not in _options.ENV_ARGUMENTS}
-    if known.get("action_level") is None:
-        known["action_level"] = "vessel"
-    level = known["action_level"]
+    level unless ``action_level`` says otherwise; and the checked render options."""
+    options, config, render = _options.split_options(
+        kwargs, ENV_NAME, RENDER_MODES, defaults={"action_level": "vessel"}
+    )
+    level = options.action_level
     if level not in AGENT_ACTION_LEVELS:
         raise ConfigError(
             f"{ENV_NAME}: action_level = {level!r} has no per-vessel form (expected "
             f"{' or '.join(repr(a) for a in AGENT_ACTION_LEVELS)}; 'guidance' is one action "
             "for the whole formation: use colavgym/Formation-v0 for it)"
         )
-    options = _options.EnvOptions(**known)
     args = _options.native_arguments(2, options, config, ENV_NAME)
     del args["num_vessels"]
     native = _native.NativeMultiVecEnv(
         num_envs, num_threads=num_threads, autoreset_mode=autoreset_mode, **args
     )
-    return native, options
+    return native, render
 
 
 def _stats_dict(row: np.ndarray) -> dict[str, float]:
@@ -229,7 +231,7 @@ class FormationParallelEnv(
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (PettingZoo's attribute)
         "name": "colavgym_formation_v0",
-        "render_modes": ["rgb_array"],
+        "render_modes": list(RENDER_MODES),
         "render_fps": 10,
         "is_parallelizable": True,
     }
@@ -237,16 +239,11 @@ class FormationParallelEnv(
     def __init__(self, **kwargs: Any) -> None:
         """Keyword arguments: those of ``gymnasium.make("colavgym/Formation-v0", ...)``
         (``action_level`` "vessel" by default, or "actuator")."""
-        native, options = _open(1, 1, "disabled", kwargs)
-        modes = self.metadata["render_modes"]
-        if options.render_mode is not None and options.render_mode not in modes:
-            raise ConfigError(
-                f"{ENV_NAME}: render_mode = {options.render_mode!r} (expected None or "
-                f"{', '.join(repr(m) for m in modes)})"
-            )
-        self.render_mode = options.render_mode
-        self.render_size = _options.render_size(options.render_size, ENV_NAME)
-        self.render_span = _options.render_span(options.render_span, ENV_NAME)
+        native, render = _open(1, 1, "disabled", kwargs)
+        self.render_mode = render.mode
+        self.render_size = render.size
+        self.render_span = render.span
+        self.render_overlay = render.overlay
         self._native = native
         self.possible_agents: list[str] = list(AGENTS)
         self.agents: list[str] = []
@@ -436,7 +433,9 @@ class FormationParallelEnv(
             )
             return None
         w, h = self.render_size
-        return render_frame(self._native.episode_state(0), w, h, self.render_span)
+        return render_frame(
+            self._native.episode_state(0), w, h, self.render_span, self.render_overlay
+        )
 
     def close(self) -> None:
         """Closes the env: ``reset``, ``step`` and the rest raise ColavError afterwards
