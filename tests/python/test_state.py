@@ -57,13 +57,18 @@ def test_pickle_deepcopy_and_a_wrapped_env_copy_exactly():
     assert _roll(env, 150) == _roll(twin, 150)
 
 
-def test_vector_env_pickles_with_its_autoreset_mode_and_threads():
-    envs = FormationVectorEnv(5, num_threads=2, autoreset_mode="same_step")
+def test_vector_env_pickles_with_its_autoreset_mode_threads_and_render_indices():
+    envs = FormationVectorEnv(
+        5, num_threads=2, autoreset_mode="same_step", render_indices=[1, 3]
+    )
+    # The value set after construction is the one a copy keeps.
+    envs.render_indices = [4, 0]
     envs.reset(seed=7)
     _roll_vec(envs, 30)
     twin = pickle.loads(pickle.dumps(envs))
     assert twin.num_envs == 5 and twin.num_threads == 2
     assert twin.autoreset_mode == envs.autoreset_mode
+    assert twin.render_indices == copy.deepcopy(envs).render_indices == (4, 0)
     assert _roll_vec(envs, 120) == _roll_vec(twin, 120)
 
 

@@ -153,6 +153,8 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
                 f"{self.env_id}: render_indices is empty (expected at least one env index)"
             )
         self._render_indices = tuple(out)
+        # Pickling and deepcopy rebuild the env from _init_kwargs: keep the current value.
+        self._init_kwargs["render_indices"] = self._render_indices
 
     @property
     def num_threads(self) -> int:
