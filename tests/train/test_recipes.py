@@ -30,8 +30,6 @@ BUDGETS: dict[str, dict[str, str]] = {
     "ray-bench": {"--episodes": "8"},
     "pettingzoo": {},
 }
-#: Recipes that need the multi-agent env.
-MULTIAGENT = ("rllib-multiagent", "pettingzoo")
 #: Recipes that use Ray in this process.
 RAY = ("rllib", "rllib-multiagent")
 
@@ -65,8 +63,6 @@ def _small(name: str, lang: str, code: str) -> str:
 def test_recipe_runs(
     name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, request: Any
 ) -> None:
-    if name in MULTIAGENT:
-        pytest.importorskip("colavgym.multiagent")
     if name in RAY:
         request.getfixturevalue("ray_local")
     lang, code = recipes()[name]

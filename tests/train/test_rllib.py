@@ -3,7 +3,7 @@
 Single agent: every env runner (a remote Ray worker, which imports colavgym itself)
 holds the native vector env, not a SyncVectorEnv; the returns are finite and episodes
 finish. Multi-agent (odin and frigg, one policy each, through ParallelPettingZooEnv):
-the same, once ``colavgym.multiagent`` exists (it is skipped before).
+the same.
 """
 
 from __future__ import annotations
@@ -60,7 +60,6 @@ def test_single_agent_ppo_on_the_native_vector_env(ray_local: Any) -> None:
 
 
 def test_multi_agent_ppo_on_the_pettingzoo_env(ray_local: Any) -> None:
-    pytest.importorskip("colavgym.multiagent")
     ex = _example()
     config = ex.multi_agent_config(SHORT, envs_per_runner=2, **SMALL)
     _check(ex.train(config, 3, log=False), 3)
