@@ -26,8 +26,8 @@ rewards are normalised for training only (SB3's ``VecNormalize``), so the saved 
 needs no statistics.
 
 Threads: torch runs on ``--torch-threads`` (default 1). PPO's minibatches are small, so
-more torch threads mostly contend with the env's threads: on a loaded 2-core machine 2
-torch threads ran PPO 10–30 times slower than 1.
+more torch threads mostly contend with the env's threads: on a loaded 2-core machine PPO
+ran at 470–1 500 steps/s with 2 torch threads against 13–15 k steps/s with 1.
 
 Writes into ``--out``: ``model.zip`` (the final SB3 model), ``policy.json`` (how to apply
 it: mode, scale, observe_reference, env id), ``learning_curve.csv`` (one row per finished
