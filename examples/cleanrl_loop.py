@@ -30,14 +30,13 @@ def rollout(num_envs: int, steps: int, seed: int = 0) -> dict[str, float]:
     bootstrapped = 0
     for _ in range(steps):
         actions = envs.unwrapped.reference_action()  # your agent: policy(obs)
-        obs, rewards, terminated, truncated, infos = envs.step(actions)
+        obs, rewards, terminated, truncated, infos = envs.step(actions)  # noqa: RUF059
         returns += rewards
         # The value target of a truncated step bootstraps from the final observation,
-        # not from `obs` (already the next episode's first observation).
-        next_obs = obs.copy()
+        # infos["final_obs"][i], not from `obs` (already the next episode's first
+        # observation); here only those steps are counted.
         if "_final_obs" in infos:
             for i in np.flatnonzero(infos["_final_obs"]):
-                next_obs[i] = infos["final_obs"][i]
                 bootstrapped += int(truncated[i])
         done = terminated | truncated
         finished.extend(returns[done])

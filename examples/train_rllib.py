@@ -43,8 +43,6 @@ from typing import Any
 ENV_ID = "colavgym:colavgym/Formation-v0"
 #: The name the multi-agent creator is registered under (``ray.tune.register_env``).
 MULTIAGENT_ENV = "colavgym-formation-multiagent"
-#: The formation's agents in the multi-agent env, one policy each.
-AGENTS = ("odin", "frigg")
 
 
 def make_multiagent(env_config: dict[str, Any]) -> Any:
@@ -140,7 +138,8 @@ def multi_agent_config(
     seed: int = 0,
 ) -> Any:
     """Multi-agent PPO on the formation, one policy per vessel (``odin``,
-    ``frigg``)."""
+    ``frigg``, ``colavgym.multiagent.AGENTS``)."""
+    from colavgym.multiagent import AGENTS
     from ray.tune.registry import register_env
 
     register_env(MULTIAGENT_ENV, make_multiagent)
