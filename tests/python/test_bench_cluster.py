@@ -22,7 +22,8 @@ def test_blocks_cover_every_encounter_once(episodes: int, cpus: int) -> None:
     ids = np.concatenate([np.arange(a, b) for _, a, b in bl])
     np.testing.assert_array_equal(ids, np.arange(episodes))
     assert len(bl) <= max(1, cpus * cluster.BLOCKS_PER_CPU)
-    assert len(bl) == min(episodes, len(bl))  # no empty block
+    assert len(bl) == min(episodes, len(bl))
+    assert all(a < b for _, a, b in bl)  # no empty block
 
 
 def test_blocks_give_the_rows_of_one_run() -> None:

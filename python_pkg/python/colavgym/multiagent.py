@@ -41,6 +41,8 @@ __all__ = [
 
 #: The agents, in vessel order: agent i acts on vessel i.
 AGENTS: tuple[str, ...] = tuple(_native.AGENTS)
+#: Agent → its index on the agent axis (its vessel).
+_AGENT_INDEX: dict[str, int] = {a: i for i, a in enumerate(AGENTS)}
 #: The name of the env in errors and ``metadata["name"]``.
 ENV_NAME = "colavgym multi-agent formation"
 #: Action components per agent.
@@ -392,12 +394,11 @@ class FormationParallelEnv(
                         "metrics": dict(metrics),
                         "agent_return": float(returns[0, i]),
                     }
-        index = {a: i for i, a in enumerate(AGENTS)}
         out = (
-            {a: obs[0, index[a]] for a in live},
-            {a: float(rew[0, index[a]]) for a in live},
-            {a: bool(term[0, index[a]]) for a in live},
-            {a: bool(trunc[0, index[a]]) for a in live},
+            {a: obs[0, _AGENT_INDEX[a]] for a in live},
+            {a: float(rew[0, _AGENT_INDEX[a]]) for a in live},
+            {a: bool(term[0, _AGENT_INDEX[a]]) for a in live},
+            {a: bool(trunc[0, _AGENT_INDEX[a]]) for a in live},
             infos,
         )
         self.agents = [a for a in live if not (out[2][a] or out[3][a])]
