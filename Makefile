@@ -44,11 +44,11 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 
-# The training integrations with the real libraries: the tests of tests/python that skip
-# without them (SB3, TorchRL), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# The training integrations with the real libraries: test_sb3.py and the TorchRL test of
+# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the README's recipes; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
-	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py -q
+	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q
 	$(PY) -m pytest tests/train -q
 
 # Needs the built extension for the stub check, so it does its own `install` first.
