@@ -28,8 +28,8 @@ test: test-rust test-python
 # The binding crate is not a default member (it needs Python to link); its unit tests
 # run here on their own, without starting an interpreter.
 test-rust:
-	$(CARGO) test --release
-	$(CARGO) test --release -p colavgym
+	$(CARGO) test --profile fast-test
+	$(CARGO) test --profile fast-test -p colavgym
 
 test-python: install
 	$(PY) -m pytest -W error tests/python -q

@@ -4,16 +4,16 @@ N independent water-jet USVs (Odin/Frigg of the thesis) stepped together, one nu
 array per state variable, ported line by line from the Rust crate colav-env:
 
 - hull: the 3-DOF model (3.8)–(3.9) with the Appendix A coefficients, integrated by the
-  thesis' semi-implicit Euler scheme (3.10) (``env/src/model/vessel.rs``);
+  thesis' semi-implicit Euler scheme (3.10) (``env/src/plant/vessel.rs``);
 - water jets: range limits (3.11), (3.15), rate limits (3.12), (3.16) with erratum E3,
   the thrust model (3.13)–(3.14) with this project's calibration, the generalised force
   (3.17)–(3.18) with the nozzle sign of E4, and the allocation (4.16)–(4.17)
-  (``env/src/model/waterjet.rs``);
+  (``env/src/plant/waterjet.rs``);
 - autopilot: the heading reference model (4.15) with its rate limit, the saturated
   heading controller (4.6)–(4.7) (E15), the surge and yaw-rate reference models
   (4.9)–(4.14) and the feedback-linearising controllers (4.1), (4.4)
   (``env/src/control/*.rs``); the chain of one physics step is ``Usv::step`` of
-  ``env/src/plant.rs``.
+  ``env/src/plant/usv.rs``.
 
 Two uses: ``tests/python/test_numpy_align.py`` checks it against the Rust plant
 (``colavgym._native.plant_rollout``) to 1e-9 relative over 1 000 steps, and

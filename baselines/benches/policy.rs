@@ -5,8 +5,8 @@
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn decision(c: &mut Criterion) {

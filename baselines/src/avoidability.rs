@@ -517,8 +517,8 @@ pub fn check(
 mod tests {
     use super::*;
     use colav_env::episode_rng;
-    use colav_env::model::obstacle::Behaviour;
     use colav_env::scenario::{ObstacleSpec, PathSpec};
+    use colav_env::traffic::obstacle::Behaviour;
 
     /// A straight path north at 5 m/s with one obstacle at `[north, east]`.
     fn scenario(position: [f64; 2], course_deg: f64, speed: f64, radius: f64) -> ScenarioSpec {

@@ -15,10 +15,10 @@
 //! `decision_interval = dt`.
 
 use colav_env::config::{ActionLevel, EnvConfig};
-use colav_env::control::autopilot::{autopilot_step, AutopilotState};
 use colav_env::episode::action::{actuator_action, guidance_action, vessel_action};
 use colav_env::episode::{Episode, MAX_OBSTACLES, MAX_VESSELS};
 use colav_env::geometry::{unit, wrap_angle};
+use colav_env::plant::{autopilot::AutopilotState, usv::autopilot_step};
 
 use crate::colregs::Action;
 use crate::mode::{perceive_with, CaaParams, Mode, ModeState, SeenCones, Transition};

@@ -15,10 +15,11 @@ use colav_env::geometry::{cpa, unit};
 use colav_env::guidance::nsb::formation_error_p;
 use colav_env::scenario::{Scenario, ScenarioSpec};
 
+use crate::caa::Side;
 use crate::colregs::{Action, Rule};
 use crate::mode::{CaaParams, Mode};
 use crate::policy::CaaNsbPolicy;
-use crate::reproduction::{ReproResult, Sample};
+use colav_env::episode::Collision;
 
 /// Columns of a trajectory row before the obstacles: time \[s\]; per vessel its NED
 /// position \[m\], heading \[rad\], surge and sway \[m/s\] and yaw rate \[rad/s\]; the
@@ -290,5 +291,87 @@ impl Recorder {
     /// The highest mode the reference policy reached so far.
     pub fn max_mode(&self) -> Mode {
         self.max_mode
+    }
+}
+
+/// One sample of a run per agent step, at the decision (for figures and tests; the
+/// trajectory file has one row per physics step, [`crate::record::columns`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time \[s\].
+    pub t: f64,
+    /// Barycenter position \[m\].
+    pub barycenter: [f64; 2],
+    /// Barycenter–obstacle centre distance to the nearest obstacle \[m\].
+    pub obstacle_distance: f64,
+    /// Cross-track error \[m\].
+    pub cross_track: f64,
+    /// Mode code of the policy.
+    pub mode: u8,
+}
+
+/// The outcome of one reproduction scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproResult {
+    /// Scenario name.
+    pub name: String,
+    /// Minimum barycenter–obstacle centre distance \[m\].
+    pub min_distance: f64,
+    /// Rule that decided the (first) encounter.
+    pub rule: Rule,
+    /// Action of the first encounter.
+    pub action: Action,
+    /// Highest mode reached.
+    pub max_mode: Mode,
+    /// Minimum turning radius of the barycenter track \[m\].
+    pub min_turn_radius: f64,
+    /// Max |cross-track error| \[m\].
+    pub cross_track_max: f64,
+    /// |Cross-track error| at the end \[m\].
+    pub cross_track_final: f64,
+    /// Max formation error \[m\].
+    pub formation_max: f64,
+    /// Collision, if any.
+    pub collision: Collision,
+    /// Minimum inter-vessel distance \[m\] (∞ for one vessel).
+    pub inter_vessel_min: f64,
+    /// Time with a sweep limit violated \[s\].
+    pub sweep_violation_time: f64,
+    /// Closest barycenter–obstacle centre distance \[m\] of an ideal barycenter that, at the
+    /// policy's first turn decision, takes the avoidance course at once at U_d and holds
+    /// it, against the obstacles being avoided moving at their velocity of that instant
+    /// (the closest-approach distance of (5.30) for that course); `None` without a turn.
+    pub ideal_bound: Option<f64>,
+    /// Most entries into collision avoidance for one obstacle.
+    pub max_entries: u16,
+    /// Episode time \[s\].
+    pub time: f64,
+    /// The run, one sample per agent step.
+    pub samples: Vec<Sample>,
+}
+
+impl ReproResult {
+    /// The COLREGs class / rule that decided, in words.
+    pub fn class(&self) -> &'static str {
+        match self.rule {
+            Rule::NoObstacle => "none",
+            Rule::Critical => "critical",
+            Rule::StarboardObligation => "head-on/give-way",
+            Rule::OvertakingWithStandOn => "overtaking+stand-on",
+            Rule::Overtaking => "overtaking",
+            Rule::StandOn => "stand-on",
+            Rule::BeingOvertaken => "being overtaken",
+            Rule::StaticOnly => "static",
+        }
+    }
+
+    /// The turn of the first encounter, in words.
+    pub fn turn(&self) -> &'static str {
+        match self.action {
+            Action::Turn(Side::Starboard) => "starboard",
+            Action::Turn(Side::Port) => "port",
+            Action::KeepCourse => "keep course",
+            Action::NoAction => "none",
+        }
     }
 }

@@ -5,13 +5,12 @@
 use std::path::PathBuf;
 
 use colav_env::config::EnvConfig;
-use colav_env::episode::Collision;
 use colav_env::scenario::{embedded, ScenarioSpec};
 
-use crate::caa::{Compensation, Side};
-use crate::colregs::{Action, Rule};
-use crate::mode::{CaaParams, Mode};
+use crate::caa::Compensation;
+use crate::mode::CaaParams;
 use crate::record::Recorder;
+pub use crate::record::{ReproResult, Sample};
 use crate::scenario_file::ScenarioFile;
 
 /// The reproduction scenarios, in file-name order: the built-in set `thesis`
@@ -204,88 +203,6 @@ pub fn thesis_rules(chapter: u8, params: CaaParams) -> CaaParams {
             Compensation::Identity
         },
         ..params
-    }
-}
-
-/// One sample of a run per agent step, at the decision (for figures and tests; the
-/// trajectory file has one row per physics step, [`crate::record::columns`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// Time \[s\].
-    pub t: f64,
-    /// Barycenter position \[m\].
-    pub barycenter: [f64; 2],
-    /// Barycenter–obstacle centre distance to the nearest obstacle \[m\].
-    pub obstacle_distance: f64,
-    /// Cross-track error \[m\].
-    pub cross_track: f64,
-    /// Mode code of the policy.
-    pub mode: u8,
-}
-
-/// The outcome of one reproduction scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReproResult {
-    /// Scenario name.
-    pub name: String,
-    /// Minimum barycenter–obstacle centre distance \[m\].
-    pub min_distance: f64,
-    /// Rule that decided the (first) encounter.
-    pub rule: Rule,
-    /// Action of the first encounter.
-    pub action: Action,
-    /// Highest mode reached.
-    pub max_mode: Mode,
-    /// Minimum turning radius of the barycenter track \[m\].
-    pub min_turn_radius: f64,
-    /// Max |cross-track error| \[m\].
-    pub cross_track_max: f64,
-    /// |Cross-track error| at the end \[m\].
-    pub cross_track_final: f64,
-    /// Max formation error \[m\].
-    pub formation_max: f64,
-    /// Collision, if any.
-    pub collision: Collision,
-    /// Minimum inter-vessel distance \[m\] (∞ for one vessel).
-    pub inter_vessel_min: f64,
-    /// Time with a sweep limit violated \[s\].
-    pub sweep_violation_time: f64,
-    /// Closest barycenter–obstacle centre distance \[m\] of an ideal barycenter that, at the
-    /// policy's first turn decision, takes the avoidance course at once at U_d and holds
-    /// it, against the obstacles being avoided moving at their velocity of that instant
-    /// (the closest-approach distance of (5.30) for that course); `None` without a turn.
-    pub ideal_bound: Option<f64>,
-    /// Most entries into collision avoidance for one obstacle.
-    pub max_entries: u16,
-    /// Episode time \[s\].
-    pub time: f64,
-    /// The run, one sample per agent step.
-    pub samples: Vec<Sample>,
-}
-
-impl ReproResult {
-    /// The COLREGs class / rule that decided, in words.
-    pub fn class(&self) -> &'static str {
-        match self.rule {
-            Rule::NoObstacle => "none",
-            Rule::Critical => "critical",
-            Rule::StarboardObligation => "head-on/give-way",
-            Rule::OvertakingWithStandOn => "overtaking+stand-on",
-            Rule::Overtaking => "overtaking",
-            Rule::StandOn => "stand-on",
-            Rule::BeingOvertaken => "being overtaken",
-            Rule::StaticOnly => "static",
-        }
-    }
-
-    /// The turn of the first encounter, in words.
-    pub fn turn(&self) -> &'static str {
-        match self.action {
-            Action::Turn(Side::Starboard) => "starboard",
-            Action::Turn(Side::Port) => "port",
-            Action::KeepCourse => "keep course",
-            Action::NoAction => "none",
-        }
     }
 }
 

@@ -89,7 +89,7 @@ fn the_avoidance_line_is_never_left_inside_the_cone_it_avoids() {
     let mut replans = 0;
     for seed in 0..150 {
         let mut previous_line: Option<f64> = None;
-        let mut memory = [None; colav_env::episode::MAX_OBSTACLES];
+        let mut memory = [None; colav_env::limits::MAX_OBSTACLES];
         run(&traffic(), seed, |cfg, ep, policy| {
             let st = policy.mode_state();
             let avoiding =

@@ -4,7 +4,7 @@
 //! agent step among 4 reactive target ships against the same 4 at constant velocity
 //! (issue 14 target: at most 25 % slower). Run with `cargo bench -p colav-env --bench plant`.
 
-use colav_env::model::vessel::VesselState;
+use colav_env::plant::vessel::VesselState;
 use colav_env::plant::{Usv, UsvCommand, UsvParams};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
@@ -67,7 +67,7 @@ fn agent_step(c: &mut Criterion) {
 /// but inside a reactive target's safety range, so the watch officers look, classify and
 /// plan (give way, stand on) rather than only scan an empty sea.
 fn four_encounters(
-    behaviour: colav_env::model::obstacle::Behaviour,
+    behaviour: colav_env::traffic::obstacle::Behaviour,
 ) -> colav_env::scenario::ScenarioSpec {
     use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
     let mut spec = ScenarioSpec {
@@ -101,8 +101,8 @@ fn four_encounters(
 fn reactive_traffic(c: &mut Criterion) {
     use colav_env::config::EnvConfig;
     use colav_env::episode::{observation_dim, Episode};
-    use colav_env::model::obstacle::Behaviour;
     use colav_env::scenario::Scenario;
+    use colav_env::traffic::obstacle::Behaviour;
     let cfg = EnvConfig::default();
     let mut group = c.benchmark_group("agent_step_formation_4_targets");
     for (name, behaviour) in [

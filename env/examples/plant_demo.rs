@@ -3,8 +3,8 @@
 //! Run with `cargo run --release -p colav-env --example plant_demo`.
 
 use colav_env::geometry::wrap_angle;
-use colav_env::model::vessel::VesselState;
-use colav_env::model::waterjet::{JetDemand, KNOT};
+use colav_env::plant::vessel::VesselState;
+use colav_env::plant::waterjet::{JetDemand, KNOT};
 use colav_env::plant::{Usv, UsvCommand, UsvParams};
 
 const DT: f64 = 0.1;

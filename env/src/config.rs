@@ -5,10 +5,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
+use crate::evaluation::ColregsEvalParams;
 use crate::guidance::nsb::NsbParams;
 use crate::guidance::path::PathParams;
-use crate::model::obstacle::ObstacleParams;
+use crate::limits::check_num_vessels;
 use crate::plant::UsvParams;
+use crate::traffic::obstacle::ObstacleParams;
 
 /// Smallest physics step `dt` \[s\] [`EnvConfig::validate`] accepts: below it a decision
 /// takes unreasonably many physics steps.
@@ -136,56 +138,6 @@ impl Default for SweepLimits {
     }
 }
 
-/// The independent COLREGs classifier of the metrics (E16), not the policy's: the
-/// classification geometry, which [`EvaluatorParams::scaled`](crate::evaluation::EvaluatorParams::scaled)
-/// leaves alone. Angles in radians (defaults quoted in degrees).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ColregsEvalParams {
-    /// Range at which an encounter's situation is frozen and its evaluation starts \[m\],
-    /// counted like every evaluator range from own system circle (barycenter distance
-    /// minus R_sys) to the obstacle centre; default 475 (500 m from the barycenter of the
-    /// 40 m formation, R_sys = 25 m).
-    pub range: f64,
-    /// Head-on: reciprocal courses within this angle \[rad\] (6°).
-    pub head_on_angle: f64,
-    /// Overtaking sector: more than this abaft the beam \[rad\] (22.5°).
-    pub abaft_beam: f64,
-    /// Obstacles slower than this are static [m/s].
-    pub static_speed: f64,
-    /// Course change to port of the path course that counts as a port turn in the reward
-    /// \[rad\] (5°).
-    pub port_turn_tolerance: f64,
-}
-
-impl Default for ColregsEvalParams {
-    fn default() -> Self {
-        Self {
-            range: 475.0,
-            head_on_angle: 6f64.to_radians(),
-            abaft_beam: 22.5f64.to_radians(),
-            static_speed: 0.2,
-            port_turn_tolerance: 5f64.to_radians(),
-        }
-    }
-}
-
-impl ColregsEvalParams {
-    /// Validates every field; errors name `colregs.<field>`.
-    pub fn validate(&self) -> Result<()> {
-        check_positive("colregs.range", self.range, 1e5)?;
-        check_positive("colregs.head_on_angle", self.head_on_angle, 1.0)?;
-        check_positive("colregs.abaft_beam", self.abaft_beam, 1.5)?;
-        check_range("colregs.static_speed", self.static_speed, 0.0, 10.0)?;
-        check_range(
-            "colregs.port_turn_tolerance",
-            self.port_turn_tolerance,
-            0.0,
-            1.5,
-        )
-    }
-}
-
 /// Every parameter of an episode. Defaults are the thesis values (SPEC 8) where the thesis
 /// gives one, and documented project choices elsewhere.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -310,11 +262,11 @@ impl EnvConfig {
             "action.speed_max",
             a.speed_max,
         )?;
-        if self.observed_obstacles > crate::episode::MAX_OBSTACLES {
+        if self.observed_obstacles > crate::limits::MAX_OBSTACLES {
             return Err(ConfigError::OutOfRange {
                 field: "observed_obstacles".into(),
                 value: self.observed_obstacles as f64,
-                expected: format!("0..={}", crate::episode::MAX_OBSTACLES),
+                expected: format!("0..={}", crate::limits::MAX_OBSTACLES),
             });
         }
         let r = &self.reward;
@@ -426,20 +378,6 @@ fn merge(base: &mut toml::Table, over: &toml::Table, prefix: &str) {
             }
         }
     }
-}
-
-/// The one check of a vessel count (config, scenario, sampler, binding): the formation
-/// is one vessel or two (the NSB of chapter 6 is written for a pair), so `num_vessels`
-/// must be 1 or 2.
-pub fn check_num_vessels(num_vessels: usize) -> Result<()> {
-    if !(1..=2).contains(&num_vessels) {
-        return Err(ConfigError::OutOfRange {
-            field: "num_vessels".into(),
-            value: num_vessels as f64,
-            expected: "1 or 2".into(),
-        });
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -99,6 +99,19 @@ pub fn system_radius(p1: &Vec2, p2: &Vec2, vessel_radius: f64) -> f64 {
     0.5 * (p1 - p2).norm() + vessel_radius
 }
 
+/// Distance \[m\] from `p` to the segment `a`–`b` (a sweep segment).
+#[inline]
+pub fn segment_distance(p: &Vec2, a: &Vec2, b: &Vec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let s = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * s)).norm()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

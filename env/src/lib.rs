@@ -23,14 +23,13 @@
 //!   `E3` etc. name the project's corrections of it, each explained where it is applied.
 
 pub mod config;
-pub mod control;
 pub mod episode;
 pub mod error;
 pub mod evaluation;
 pub mod geometry;
 pub mod guidance;
+pub mod limits;
 pub mod math;
-pub mod model;
 pub mod plant;
 pub mod scenario;
 pub mod traffic;

@@ -143,7 +143,7 @@ macro_rules! named_enum {
 #[cfg(test)]
 mod tests {
     use crate::config::ActionLevel;
-    use crate::model::obstacle::Behaviour;
+    use crate::traffic::obstacle::Behaviour;
 
     /// serde's name of `v` (a unit variant serialises as a string).
     fn serde_name<T: serde::Serialize>(v: T) -> String {

@@ -10,10 +10,10 @@ use colav_env::episode::agents::{
 use colav_env::episode::{observation_dim, Collision, Episode};
 use colav_env::episode_rng;
 use colav_env::guidance::nsb::formation_error_p;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::SamplerParams;
 use colav_env::scenario::Scenario;
 use colav_env::scenario::{ObstacleSpec, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 use rand::{Rng, SeedableRng};
 
 fn cfg(level: ActionLevel) -> EnvConfig {

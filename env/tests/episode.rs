@@ -4,8 +4,8 @@
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{observation_dim, observation_layout, Collision, Episode};
 use colav_env::episode_rng;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 use rand::{Rng, SeedableRng};
 
 fn straight(num_vessels: usize, duration: f64) -> ScenarioSpec {

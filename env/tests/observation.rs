@@ -2,7 +2,8 @@
 //! entries `observe` writes, and `docs/observation.md` all agree with it.
 
 use colav_env::config::{ActionLevel, EnvConfig};
-use colav_env::episode::observation::{observation_markdown, Header, Obstacle, Vessel};
+use colav_env::episode::observation::{Header, Obstacle, Vessel};
+use colav_env::episode::observation_markdown;
 use colav_env::episode::{observation_dim, observation_layout, Episode, ObsGroup, MAX_OBSTACLES};
 use colav_env::episode_rng;
 use colav_env::geometry::rotate_into;

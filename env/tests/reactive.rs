@@ -4,9 +4,9 @@
 use colav_env::config::EnvConfig;
 use colav_env::episode::{Collision, Episode};
 use colav_env::episode_rng;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::SamplerParams;
 use colav_env::scenario::{Scenario, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 use colav_env::traffic::{ComplianceKind, Mode};
 
 /// A formation going north at 5 m/s on a straight path, and one obstacle coming from the

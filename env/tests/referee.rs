@@ -3,7 +3,8 @@
 //! (`colav_env::evaluation`). Every trajectory is straight lines and constant-rate arcs
 //! constructed here; no number comes from a policy run.
 
-use colav_env::config::{ColregsEvalParams, EnvConfig};
+use colav_env::config::EnvConfig;
+use colav_env::evaluation::ColregsEvalParams;
 use colav_env::evaluation::{EncounterEvaluator, EvaluatorParams, Situation, Verdict};
 use colav_env::geometry::{unit, wrap_angle, Vec2};
 use colav_env::math;

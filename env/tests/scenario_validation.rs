@@ -4,8 +4,8 @@
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 
 #[path = "common/example.rs"]
 mod example;

@@ -10,7 +10,7 @@ use colav_env::episode::action::{
 };
 use colav_env::episode::reward::{RewardWhen, REWARD_PARAMS};
 use colav_env::guidance::nsb::SurgeHeading;
-use colav_env::model::waterjet::JetDemand;
+use colav_env::plant::waterjet::JetDemand;
 
 const U_D: f64 = 5.0;
 

@@ -7,11 +7,11 @@
 //! the course after the CPA — and the referee's own reading of the situation and of the
 //! target's conduct (`colav_env::evaluation`, read-only), never numbers from a run.
 
-use colav_env::config::ColregsEvalParams;
+use colav_env::evaluation::ColregsEvalParams;
 use colav_env::evaluation::{classify, EncounterEvaluator, EvaluatorParams, Situation};
 use colav_env::geometry::{cross, unit, wrap_angle, Vec2};
 use colav_env::math; // for common/ship.rs
-use colav_env::model::target_ship::{TargetShipParams, TargetShipState};
+use colav_env::traffic::target_ship::{TargetShipParams, TargetShipState};
 use colav_env::traffic::{Compliance, Mode, ReactiveTarget, TrafficParams, VesselView};
 
 #[path = "common/ship.rs"]

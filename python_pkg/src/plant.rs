@@ -12,10 +12,10 @@
 //! `int_u, int_r` (integrators). Eight-column input rows leave the autopilot settled on
 //! the vessel state ([`AutopilotState::settled`]).
 
-use colav_env::control::autopilot::AutopilotState;
-use colav_env::control::refmodel::RefState;
-use colav_env::model::vessel::VesselState;
-use colav_env::model::waterjet::{JetDemand, WaterjetState};
+use colav_env::plant::autopilot::AutopilotState;
+use colav_env::plant::refmodel::RefState;
+use colav_env::plant::vessel::VesselState;
+use colav_env::plant::waterjet::{JetDemand, WaterjetState};
 use colav_env::plant::{Usv, UsvCommand, UsvParams};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;

@@ -174,7 +174,7 @@ impl Setup {
         let num_threads = count("num_threads", num_threads, MAX_NUM_THREADS)?;
         // A negative count is refused like 0.
         let num_vessels = usize::try_from(num_vessels).unwrap_or(0);
-        colav_env::config::check_num_vessels(num_vessels).map_err(Error::from)?;
+        colav_env::limits::check_num_vessels(num_vessels).map_err(Error::from)?;
         let mode = autoreset(autoreset_mode)?;
         let overrides = match config {
             Some(c) if !c.is_none() => table(c, "config")?,

@@ -15,9 +15,9 @@ use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode::{Collision, Episode};
 use colav_env::evaluation::Situation;
 use colav_env::geometry::{angle_between, wrap_angle};
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
 use colav_env::scenario::{Scenario, ScenarioSpec};
+use colav_env::traffic::obstacle::Behaviour;
 use colav_env::traffic::{ComplianceKind, Mode};
 use colav_env::EpisodeRng;
 

@@ -2,8 +2,8 @@
 //! on one thread and on two.
 
 use colav_env::config::EnvConfig;
-use colav_env::model::obstacle::Behaviour;
 use colav_env::scenario::sampler::SamplerParams;
+use colav_env::traffic::obstacle::Behaviour;
 use colav_vec_env::{stats, AutoresetMode, ScenarioSource, VecEnv};
 
 /// Traffic encounters (2–4 obstacles), every moving obstacle reactive, some late or rogue.

@@ -31,7 +31,7 @@ pub mod perception;
 pub use params::CaaParams;
 pub use perception::{perceive, perceive_with, Perception, SeenCone, SeenCones};
 
-use colav_env::episode::MAX_OBSTACLES;
+use colav_env::limits::MAX_OBSTACLES;
 use serde::{Deserialize, Serialize};
 
 use crate::caa::{MergedCone, Side};

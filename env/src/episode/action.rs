@@ -26,7 +26,7 @@ use crate::config::{ActionLevel, EnvConfig};
 use crate::geometry::{unit, wrap_angle};
 use crate::guidance::nsb::SurgeHeading;
 use crate::guidance::path::PathPoint;
-use crate::model::waterjet::JetDemand;
+use crate::plant::waterjet::JetDemand;
 use crate::plant::UsvCommand;
 
 /// Maps a ∈ [−1, 1] to [lo, hi] with 0 ↦ mid, linearly on each side.

@@ -32,17 +32,16 @@ pub mod action;
 pub mod agents;
 pub mod monitor;
 pub mod observation;
-pub mod obstacle_set;
 pub mod reward;
 mod soundness;
 mod targets;
 
+pub use crate::traffic::ObstacleSet;
 pub use action::{action_dim, scale_centered, unscale_centered};
-pub use monitor::{segment_distance, Collision, CollisionKind, EpisodeMetrics};
+pub use monitor::{Collision, CollisionKind, EpisodeMetrics};
 pub use observation::{
     observation_dim, observation_layout, ObsEntry, ObsField, ObsGroup, OBS_HEADER, OBS_PER_OBSTACLE,
 };
-pub use obstacle_set::ObstacleSet;
 pub use soundness::{NumericalLimits, NUMERICAL_LIMITS};
 
 use rand::Rng;
@@ -54,22 +53,21 @@ use crate::guidance::nsb::{formation_commands, SurgeHeading, VesselMotion};
 use crate::guidance::path::{
     along_speed, los_course, path_errors, theta_dot, PathPoint, ReferencePath, WaypointRoute,
 };
-use crate::model::obstacle::ObstacleState;
-use crate::model::vessel::VesselState;
+use crate::plant::vessel::VesselState;
 use crate::plant::Usv;
 use crate::scenario::Scenario;
+use crate::traffic::obstacle::ObstacleState;
 use crate::traffic::TargetHelm;
 use crate::EpisodeRng;
 use action::Decoded;
 
-/// Most vessels in an episode (the formation).
-pub const MAX_VESSELS: usize = 2;
-/// Most obstacles in an episode; fixed so the episode state has a fixed size.
-pub const MAX_OBSTACLES: usize = 8;
-/// Encounters scored by the COLREGs evaluator per episode: the first this many obstacles
-/// to come within the evaluation range (the evaluator is 344 B; all eight would break the
-/// 4 KiB state budget per episode).
-pub const MAX_EVALUATED: usize = 4;
+pub use crate::limits::{MAX_EVALUATED, MAX_OBSTACLES, MAX_VESSELS};
+
+/// The observation document (`docs/observation.md`): the single-agent field tables, then
+/// the per-vessel tables of the multi-agent env.
+pub fn observation_markdown() -> String {
+    observation::single_agent_markdown() + &agents::agent_observation_markdown()
+}
 
 /// What one agent step returned.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -10,7 +10,7 @@
 use super::{Episode, MAX_EVALUATED, MAX_OBSTACLES, MAX_VESSELS};
 use crate::config::EnvConfig;
 use crate::evaluation::{classify, EncounterEvaluator, Situation, Verdict};
-use crate::geometry::{angle_of, cpa, unit, wrap_angle, Vec2};
+use crate::geometry::{angle_of, cpa, segment_distance, unit, wrap_angle, Vec2};
 use crate::guidance::nsb::formation_error_p;
 
 /// What hit what. Its kind without the indices is [`CollisionKind`], whose code and name
@@ -397,17 +397,4 @@ impl Episode {
     pub fn situations(&self) -> &[Situation] {
         &self.situations[..self.obstacles.len()]
     }
-}
-
-/// Distance \[m\] from `p` to the segment `a`–`b` (the sweep span).
-#[inline]
-pub fn segment_distance(p: &Vec2, a: &Vec2, b: &Vec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let s = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * s)).norm()
 }

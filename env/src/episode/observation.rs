@@ -328,9 +328,9 @@ pub fn observation_layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
     ObsGroup::layout(cfg)
 }
 
-/// The field tables as a markdown document (`docs/observation.md`), the per-vessel
-/// tables of the multi-agent env ([`super::agents`]) in its last section.
-pub fn observation_markdown() -> String {
+/// The single-agent field tables as markdown: the head of `docs/observation.md`
+/// ([`super::observation_markdown`] appends the per-vessel tables).
+pub fn single_agent_markdown() -> String {
     let mut s = format!(
         "# Observation\n\n\
          Generated from the field tables of `env/src/episode/observation.rs` (a test \
@@ -346,7 +346,6 @@ pub fn observation_markdown() -> String {
     );
     ObsGroup::markdown_rows(&mut s);
     s.push('\n');
-    s.push_str(&super::agents::agent_observation_markdown());
     s
 }
 

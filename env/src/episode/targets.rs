@@ -4,7 +4,7 @@
 use super::{Episode, MAX_OBSTACLES};
 use crate::config::EnvConfig;
 use crate::geometry::Vec2;
-use crate::model::obstacle::{Behaviour, ObstacleState};
+use crate::traffic::obstacle::{Behaviour, ObstacleState};
 use crate::traffic::VesselView;
 
 impl Episode {

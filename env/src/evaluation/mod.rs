@@ -183,7 +183,7 @@
 //! r_nm, r_safe, the action, critical, window, crossing-ahead and clearance ranges, the
 //! window time, the apparent, detectable and tolerated course and speed changes — by one
 //! factor, and leaves the physical collision range r_col, the weights and the
-//! classification geometry ([`ColregsEvalParams`](crate::config::ColregsEvalParams): head-on ±6°, 22.5° abaft the beam, the
+//! classification geometry ([`ColregsEvalParams`](crate::evaluation::ColregsEvalParams): head-on ±6°, 22.5° abaft the beam, the
 //! evaluation range) alone.
 
 pub mod params;
@@ -192,7 +192,7 @@ pub mod tracker;
 pub mod verdict;
 
 pub use params::EvaluatorParams;
-pub use situation::{classify, Situation};
+pub use situation::{classify, ColregsEvalParams, Situation};
 pub use tracker::EncounterEvaluator;
 pub use verdict::{safety_score, Verdict};
 

@@ -7,8 +7,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::Situation;
-use crate::config::ColregsEvalParams;
+use super::situation::{ColregsEvalParams, Situation};
 use crate::error::{check_ordered, check_positive, check_range, ConfigError, Result};
 
 /// Parameters of the per-encounter verdict ([`EncounterEvaluator`](super::EncounterEvaluator)), scaled to 5 m/s

@@ -18,7 +18,9 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use crate::config::ColregsEvalParams;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_positive, check_range, Result};
 use crate::geometry::{angle_of, wrap_angle, Vec2};
 
 crate::named_enum! {
@@ -109,6 +111,56 @@ pub fn classify(
         Situation::CrossingGiveWay
     } else {
         Situation::CrossingStandOn
+    }
+}
+
+/// The independent COLREGs classifier of the metrics (E16), not the policy's: the
+/// classification geometry, which [`EvaluatorParams::scaled`](crate::evaluation::EvaluatorParams::scaled)
+/// leaves alone. Angles in radians (defaults quoted in degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ColregsEvalParams {
+    /// Range at which an encounter's situation is frozen and its evaluation starts \[m\],
+    /// counted like every evaluator range from own system circle (barycenter distance
+    /// minus R_sys) to the obstacle centre; default 475 (500 m from the barycenter of the
+    /// 40 m formation, R_sys = 25 m).
+    pub range: f64,
+    /// Head-on: reciprocal courses within this angle \[rad\] (6°).
+    pub head_on_angle: f64,
+    /// Overtaking sector: more than this abaft the beam \[rad\] (22.5°).
+    pub abaft_beam: f64,
+    /// Obstacles slower than this are static [m/s].
+    pub static_speed: f64,
+    /// Course change to port of the path course that counts as a port turn in the reward
+    /// \[rad\] (5°).
+    pub port_turn_tolerance: f64,
+}
+
+impl Default for ColregsEvalParams {
+    fn default() -> Self {
+        Self {
+            range: 475.0,
+            head_on_angle: 6f64.to_radians(),
+            abaft_beam: 22.5f64.to_radians(),
+            static_speed: 0.2,
+            port_turn_tolerance: 5f64.to_radians(),
+        }
+    }
+}
+
+impl ColregsEvalParams {
+    /// Validates every field; errors name `colregs.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("colregs.range", self.range, 1e5)?;
+        check_positive("colregs.head_on_angle", self.head_on_angle, 1.0)?;
+        check_positive("colregs.abaft_beam", self.abaft_beam, 1.5)?;
+        check_range("colregs.static_speed", self.static_speed, 0.0, 10.0)?;
+        check_range(
+            "colregs.port_turn_tolerance",
+            self.port_turn_tolerance,
+            0.0,
+            1.5,
+        )
     }
 }
 

@@ -7,7 +7,7 @@
 mod test_ship;
 
 use super::*;
-use crate::config::ColregsEvalParams;
+use crate::evaluation::ColregsEvalParams;
 use crate::geometry::{unit, wrap_angle, Vec2};
 use crate::math;
 use test_ship::*;

@@ -5,7 +5,7 @@
 //! module turns what it kept into scores and flags.
 
 use super::{classify, EvaluatorParams, Situation};
-use crate::config::ColregsEvalParams;
+use crate::evaluation::ColregsEvalParams;
 use crate::geometry::{angle_between, cpa, cross, Cpa, Vec2};
 use crate::math;
 
@@ -139,7 +139,7 @@ impl Geometry {
 /// an episode keeps one per obstacle slot. [`Default`] is idle (never started).
 ///
 /// ```
-/// use colav_env::config::ColregsEvalParams;
+/// use colav_env::evaluation::ColregsEvalParams;
 /// use colav_env::evaluation::{EncounterEvaluator, EvaluatorParams, Situation};
 /// use colav_env::geometry::Vec2;
 /// let (params, colregs) = (EvaluatorParams::default(), ColregsEvalParams::default());

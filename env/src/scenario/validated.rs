@@ -19,11 +19,13 @@ use std::sync::Arc;
 
 use super::spec::{ObstacleSpec, ScenarioSpec, StartSpec};
 use crate::config::EnvConfig;
-use crate::episode::{segment_distance, ObstacleSet, MAX_VESSELS};
 use crate::error::{ConfigError, Result};
+use crate::geometry::segment_distance;
 use crate::geometry::{angle_of, rotate, wrap_angle, Vec2};
 use crate::guidance::path::Waypoints;
-use crate::model::obstacle::ObstacleState;
+use crate::limits::MAX_VESSELS;
+use crate::traffic::obstacle::ObstacleState;
+use crate::traffic::ObstacleSet;
 
 /// What the sampler draws for [`Scenario::assign_sampled`].
 #[derive(Debug, Clone, Copy)]

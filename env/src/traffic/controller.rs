@@ -6,7 +6,7 @@ use super::classify::{either_side, keeps_clear};
 use super::{classify, Compliance, TrafficParams, VesselView};
 use crate::evaluation::Situation;
 use crate::geometry::{cpa, cross, unit, wrap_angle, Vec2};
-use crate::model::target_ship::{TargetCommand, TargetShipParams, TargetShipState};
+use crate::traffic::target_ship::{TargetCommand, TargetShipParams, TargetShipState};
 
 /// Number of alterations tried, evenly from `alteration` to `max_alteration` (both
 /// included), before a speed reduction is added.

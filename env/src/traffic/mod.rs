@@ -1,7 +1,7 @@
 //! Reactive traffic: target ships that keep (or break) the COLREGs by their own logic.
 //!
 //! A reactive target is a [`TargetShipState`] (Nomoto heading dynamics, speed response,
-//! heading autopilot: [`crate::model::target_ship`]) steered by a [`ColregsController`]:
+//! heading autopilot: [`crate::traffic::target_ship`]) steered by a [`ColregsController`]:
 //! a small rule-based watch officer that looks at every other vessel as a circle
 //! ([`VesselView`]: position, velocity, radius — the own-ship formation is one such
 //! vessel of its system-circle size, every other target another), decides which rule
@@ -77,16 +77,20 @@
 
 pub mod classify;
 pub mod controller;
+pub mod obstacle;
+pub mod obstacle_set;
+pub mod target_ship;
 
 pub use classify::classify;
 pub use controller::{ColregsController, Mode};
+pub use obstacle_set::ObstacleSet;
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
 use crate::geometry::Vec2;
-use crate::model::target_ship::{ShipKind, TargetShipParams, TargetShipState};
+use crate::traffic::target_ship::{ShipKind, TargetShipParams, TargetShipState};
 
 /// Another vessel as a reactive target sees it: a circle with a velocity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -456,8 +460,8 @@ impl ReactiveTarget {
 }
 
 /// The part of a reactive obstacle the episode keeps beside its
-/// [`ObstacleState`](crate::model::obstacle::ObstacleState) (which holds the ship's
-/// motion: [`ObstacleState::ship`](crate::model::obstacle::ObstacleState::ship)): its
+/// [`ObstacleState`](crate::traffic::obstacle::ObstacleState) (which holds the ship's
+/// motion: [`ObstacleState::ship`](crate::traffic::obstacle::ObstacleState::ship)): its
 /// ship's handling and its watch officer. `Copy`, fixed size.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetHelm {

@@ -97,9 +97,9 @@ pub mod placement;
 pub use kind::EncounterKind;
 pub use params::SamplerParams;
 
-/// Most obstacles a sampled scenario can have [–]: [`crate::episode::MAX_OBSTACLES`]
+/// Most obstacles a sampled scenario can have [–]: [`crate::limits::MAX_OBSTACLES`]
 /// (8), which a scenario may not exceed.
-pub const MAX_SAMPLED_OBSTACLES: usize = crate::episode::MAX_OBSTACLES;
+pub const MAX_SAMPLED_OBSTACLES: usize = crate::limits::MAX_OBSTACLES;
 
 /// Clearance the formation needs around the barycenter \[m\]: half the formation width
 /// (20 m, vessels at ±20 m) plus a hull radius (5 m). `min_start_distance` must exceed

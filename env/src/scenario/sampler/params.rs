@@ -7,10 +7,17 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::placement::closing_fraction;
 use super::{EncounterKind, DURATION_FACTOR, FORMATION_CLEARANCE, MAX_SAMPLED_OBSTACLES};
 use crate::error::{check_positive, check_range, ConfigError, Result};
 use crate::evaluation::Situation;
+use crate::math;
+
+/// `‖f·e(δ) − e(0)‖`: the relative speed over U_d of an obstacle at speed fraction `f`
+/// and relative course `δ` [rad].
+#[inline]
+pub(super) fn closing_fraction(delta: f64, f: f64) -> f64 {
+    (1.0 + f * f - 2.0 * f * math::cos(delta)).max(0.0).sqrt()
+}
 
 /// How [`SamplerParams::describe`] shows a value.
 trait Cell {
@@ -377,7 +384,7 @@ impl SamplerParams {
         check_positive("late_range", self.late_range, 1e5)?;
         check_positive("path_length", self.path_length, 1e6)?;
         check_range("path_angle_deg", self.path_angle_deg, -360.0, 360.0)?;
-        crate::config::check_num_vessels(self.num_vessels)?;
+        crate::limits::check_num_vessels(self.num_vessels)?;
         check_range("speed", self.speed, 0.1, 20.0)?;
         if let Some(d) = self.duration {
             check_positive("duration", d, 1e7)?;

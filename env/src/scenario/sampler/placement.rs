@@ -7,25 +7,18 @@ use std::f64::consts::PI;
 
 use rand::Rng;
 
+use super::params::closing_fraction;
 use super::{SamplerParams, MAX_TRIES, MIN_OBSTACLE_GAP};
 use crate::evaluation::Situation;
 use crate::geometry::{unit, wrap_angle, Vec2};
-use crate::math;
-use crate::model::obstacle::Behaviour;
 use crate::scenario::spec::ObstacleSpec;
+use crate::traffic::obstacle::Behaviour;
 use crate::traffic::{Compliance, ComplianceMix};
 
 /// A uniform draw in `[r[0], r[1]]` (a point interval gives its point).
 #[inline]
 pub(super) fn uniform(rng: &mut impl Rng, r: [f64; 2]) -> f64 {
     r[0] + (r[1] - r[0]) * rng.random::<f64>()
-}
-
-/// `‖f·e(δ) − e(0)‖`: the relative speed over U_d of an obstacle at speed fraction `f`
-/// and relative course `δ` [rad].
-#[inline]
-pub(super) fn closing_fraction(delta: f64, f: f64) -> f64 {
-    (1.0 + f * f - 2.0 * f * math::cos(delta)).max(0.0).sqrt()
 }
 
 /// The draws of one obstacle. Situations are the one-obstacle kinds

@@ -7,8 +7,8 @@ use crate::episode_rng;
 use crate::evaluation::Situation;
 use crate::geometry::{angle_of, cpa, Vec2};
 use crate::math;
-use crate::model::obstacle::Behaviour;
 use crate::scenario::spec::ObstacleSpec;
+use crate::traffic::obstacle::Behaviour;
 
 const TOL: f64 = 1e-6;
 

@@ -44,7 +44,7 @@ use crate::config::EnvConfig;
 use crate::error::{check_range, check_range_with, ConfigError, Result};
 use crate::geometry::Vec2;
 use crate::guidance::path::WaypointRoute;
-use crate::model::obstacle::Behaviour;
+use crate::traffic::obstacle::Behaviour;
 
 use obstacle::obstacles;
 
@@ -124,7 +124,7 @@ pub struct ScenarioSpec {
     pub num_vessels: usize,
     /// The barycenter path.
     pub path: PathSpec,
-    /// Obstacles, at most [`crate::episode::MAX_OBSTACLES`].
+    /// Obstacles, at most [`crate::limits::MAX_OBSTACLES`].
     #[serde(default, deserialize_with = "obstacles")]
     pub obstacles: Vec<ObstacleSpec>,
     /// Initial-state perturbation.
@@ -240,16 +240,16 @@ impl ScenarioSpec {
     /// (`obstacles[1].speed`, `path.waypoints[2].north`).
     pub fn validate(&self) -> Result<()> {
         check_range("duration", self.duration, 1e-3, 1e7)?;
-        crate::config::check_num_vessels(self.num_vessels)?;
+        crate::limits::check_num_vessels(self.num_vessels)?;
         let w = &self.path.waypoints;
         WaypointRoute::validate_waypoints_with(w.len(), |i| Vec2::new(w[i][0], w[i][1]))
             .map_err(|e| prefix("path", ".", e))?;
         check_range("path.speed", self.path.speed, 0.1, 20.0)?;
-        if self.obstacles.len() > crate::episode::MAX_OBSTACLES {
+        if self.obstacles.len() > crate::limits::MAX_OBSTACLES {
             return Err(ConfigError::OutOfRange {
                 field: "obstacles".into(),
                 value: self.obstacles.len() as f64,
-                expected: format!("at most {} obstacles", crate::episode::MAX_OBSTACLES),
+                expected: format!("at most {} obstacles", crate::limits::MAX_OBSTACLES),
             });
         }
         for (i, o) in self.obstacles.iter().enumerate() {

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::EnvConfig;
 use crate::error::{check_positive, ConfigError, Result};
-use crate::model::obstacle::Behaviour;
-use crate::model::target_ship::ShipKind;
+use crate::traffic::obstacle::Behaviour;
+use crate::traffic::target_ship::ShipKind;
 use crate::traffic::{ComplianceKind, TargetHelm};
 
 use super::{point, prefix};

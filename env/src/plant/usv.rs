@@ -2,10 +2,10 @@
 //! autopilot (4.1)–(4.17) → jets (3.11)–(3.18) → dynamics (3.10). This is the unit the
 //! `plant` benchmark times ("one vessel-step").
 
-use crate::control::autopilot::{autopilot_step, AutopilotParams, AutopilotState};
+use super::autopilot::{velocity_control, AutopilotParams, AutopilotState};
+use super::vessel::{VesselParams, VesselState};
+use super::waterjet::{JetDemand, WaterjetParams, WaterjetState};
 use crate::error::Result;
-use crate::model::vessel::{VesselParams, VesselState};
-use crate::model::waterjet::{JetDemand, WaterjetParams, WaterjetState};
 
 /// Everything that defines how one USV responds: hull, jets, autopilot tuning.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -86,14 +86,58 @@ impl Usv {
     }
 }
 
+/// One physics step of the whole autopilot for the command (surge `u_ref` [m/s], heading
+/// `psi_ref` \[rad\]) at step `dt` \[s\]: returns the jet demand for this step and advances the
+/// reference models and integrators. Integrators freeze while the allocation saturates
+/// (conditional integration, so they do not wind up).
+#[inline]
+pub fn autopilot_step(
+    p: &UsvParams,
+    st: &mut AutopilotState,
+    s: &VesselState,
+    u_ref: f64,
+    psi_ref: f64,
+    dt: f64,
+) -> JetDemand {
+    let ap = &p.autopilot;
+    let force = velocity_control(ap, st, &p.vessel, s);
+    let alloc = p.waterjet.allocate(force.tau_u, force.tau_r, s.u);
+    if !alloc.saturated {
+        st.int_u += dt * (s.u - st.surge.x);
+        st.int_r += dt * (s.r - st.yaw_rate.x);
+    }
+    // Advance the references: heading (4.15) → heading controller (4.6) → velocity
+    // references (4.14). Non-finite commands hold the previous reference.
+    let u_ref = if u_ref.is_finite() {
+        u_ref.clamp(ap.u_min, ap.u_max)
+    } else {
+        st.surge.x
+    };
+    let psi_ref = if psi_ref.is_finite() {
+        psi_ref
+    } else {
+        st.heading.x
+    };
+    ap.heading_ref.step_heading(&mut st.heading, psi_ref, dt);
+    // Saturating reference model (Fossen 2011, 12.1.2): the towed sweep bounds the turn rate.
+    st.heading.x_dot = st
+        .heading
+        .x_dot
+        .clamp(-ap.heading_rate_max, ap.heading_rate_max);
+    let r_ref = ap.heading_to_yaw_rate(s.psi, st.heading.x, st.heading.x_dot);
+    ap.surge_ref.step(&mut st.surge, u_ref, dt);
+    ap.yaw_rate_ref.step(&mut st.yaw_rate, r_ref, dt);
+    alloc.demand
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::autopilot::velocity_control;
-    use crate::control::refmodel::RefState;
     use crate::geometry::wrap_angle;
     use crate::math;
-    use crate::model::waterjet::KNOT;
+    use crate::plant::autopilot::velocity_control;
+    use crate::plant::refmodel::RefState;
+    use crate::plant::waterjet::KNOT;
     use rand::{Rng, SeedableRng};
 
     const DT: f64 = 0.1;

@@ -288,7 +288,7 @@ impl TargetShipState {
 
     /// A ship from its parts: `position` \[m\], heading `psi` \[rad\] with its unit vector
     /// `heading_unit` (the caller keeps the two consistent, as
-    /// [`ObstacleState`](crate::model::obstacle::ObstacleState) does), turn rate `r`
+    /// [`ObstacleState`](crate::traffic::obstacle::ObstacleState) does), turn rate `r`
     /// [rad/s], speed `u` [m/s], radius `radius` \[m\]. No trigonometry.
     #[inline]
     pub fn from_parts(

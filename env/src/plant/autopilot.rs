@@ -21,11 +21,9 @@
 //! atan(0.3/1.5) ≈ 11°), which is why the 90° step test sees little overshoot.
 
 use super::refmodel::{RefState, SecondOrder};
+use super::vessel::{VesselParams, VesselState};
 use crate::error::{check_ordered, check_positive, check_range, Result};
 use crate::geometry::wrap_angle;
-use crate::model::vessel::{VesselParams, VesselState};
-use crate::model::waterjet::JetDemand;
-use crate::plant::UsvParams;
 
 /// Tuning of the autopilot. Gains in 1/s, rates in rad/s, speeds in m/s.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -175,48 +173,4 @@ pub fn velocity_control(
         tau_r: vp.iz
             * (st.yaw_rate.x_dot - vp.f_r(s.v, s.r) - ap.k_pr * r_err - ap.k_ir * st.int_r),
     }
-}
-
-/// One physics step of the whole autopilot for the command (surge `u_ref` [m/s], heading
-/// `psi_ref` \[rad\]) at step `dt` \[s\]: returns the jet demand for this step and advances the
-/// reference models and integrators. Integrators freeze while the allocation saturates
-/// (conditional integration, so they do not wind up).
-#[inline]
-pub fn autopilot_step(
-    p: &UsvParams,
-    st: &mut AutopilotState,
-    s: &VesselState,
-    u_ref: f64,
-    psi_ref: f64,
-    dt: f64,
-) -> JetDemand {
-    let ap = &p.autopilot;
-    let force = velocity_control(ap, st, &p.vessel, s);
-    let alloc = p.waterjet.allocate(force.tau_u, force.tau_r, s.u);
-    if !alloc.saturated {
-        st.int_u += dt * (s.u - st.surge.x);
-        st.int_r += dt * (s.r - st.yaw_rate.x);
-    }
-    // Advance the references: heading (4.15) → heading controller (4.6) → velocity
-    // references (4.14). Non-finite commands hold the previous reference.
-    let u_ref = if u_ref.is_finite() {
-        u_ref.clamp(ap.u_min, ap.u_max)
-    } else {
-        st.surge.x
-    };
-    let psi_ref = if psi_ref.is_finite() {
-        psi_ref
-    } else {
-        st.heading.x
-    };
-    ap.heading_ref.step_heading(&mut st.heading, psi_ref, dt);
-    // Saturating reference model (Fossen 2011, 12.1.2): the towed sweep bounds the turn rate.
-    st.heading.x_dot = st
-        .heading
-        .x_dot
-        .clamp(-ap.heading_rate_max, ap.heading_rate_max);
-    let r_ref = ap.heading_to_yaw_rate(s.psi, st.heading.x, st.heading.x_dot);
-    ap.surge_ref.step(&mut st.surge, u_ref, dt);
-    ap.yaw_rate_ref.step(&mut st.yaw_rate, r_ref, dt);
-    alloc.demand
 }

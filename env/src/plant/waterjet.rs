@@ -273,7 +273,7 @@ impl WaterjetParams {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::vessel::{VesselParams, VesselState};
+    use crate::plant::vessel::{VesselParams, VesselState};
 
     #[test]
     fn thrust_and_its_inverse_round_trip_over_the_whole_range() {

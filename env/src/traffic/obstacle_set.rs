@@ -2,11 +2,11 @@
 //! [`MAX_OBSTACLES`], each with the helm of a reactive target — as one fixed-capacity
 //! value, instead of parallel arrays and counts kept in step by hand.
 
-use super::MAX_OBSTACLES;
+use super::obstacle::{Behaviour, ObstacleState};
+use super::TargetHelm;
 use crate::error::{ConfigError, Result};
 use crate::geometry::Vec2;
-use crate::model::obstacle::{Behaviour, ObstacleState};
-use crate::traffic::TargetHelm;
+use crate::limits::MAX_OBSTACLES;
 
 // Obstacle indices are stored as `u8`: in `Collision` and in the evaluator slot table of
 // the episode, where `u8::MAX` marks "not evaluated". Every index must fit below it.

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_range, Result};
 use crate::geometry::{unit, wrap_angle, Vec2};
-use crate::model::target_ship::TargetShipState;
+use crate::traffic::target_ship::TargetShipState;
 
 crate::named_enum! {
     ("behaviour", "obstacle behaviour", serde);
