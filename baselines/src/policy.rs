@@ -244,7 +244,13 @@ impl CaaNsbPolicy {
                         let mut demand = None;
                         for _ in 0..cfg.substeps() {
                             demand = Some(autopilot_step(
-                                &cfg.usv, st, &usv.state, sh.surge, sh.heading, cfg.dt,
+                                &cfg.usv,
+                                st,
+                                &usv.state,
+                                sh.surge,
+                                sh.heading,
+                                ep.tow_load(i),
+                                cfg.dt,
                             ));
                         }
                         match demand {

@@ -9,6 +9,7 @@ use crate::evaluation::ColregsEvalParams;
 use crate::guidance::nsb::NsbParams;
 use crate::guidance::path::PathParams;
 use crate::limits::check_num_vessels;
+use crate::plant::cable::CableParams;
 use crate::plant::UsvParams;
 use crate::traffic::obstacle::ObstacleParams;
 
@@ -34,6 +35,23 @@ crate::named_enum! {
         Vessel,
         /// Per vessel `[throttle, nozzle]` ∈ [−1, 1]² → water jets; autopilot bypassed.
         Actuator,
+    }
+}
+
+crate::named_enum! {
+    ("sweep", "sweep model", serde);
+    /// How the mine sweep between the two vessels is modelled (one vessel has none).
+    #[derive(Default)]
+    pub enum SweepModel {
+        /// The towed cable ([`crate::plant::cable`]): a lumped-mass line between the tow
+        /// points whose tension acts on both hulls; collisions with its polyline.
+        #[default]
+        Cable,
+        /// The thesis' setting: a straight span between the hulls with no dynamics;
+        /// collisions with that segment.
+        Segment,
+        /// No sweep: only hull and inter-vessel collisions.
+        None,
     }
 }
 
@@ -171,8 +189,12 @@ pub struct EnvConfig {
     pub observed_obstacles: usize,
     /// Reward weights.
     pub reward: RewardWeights,
-    /// Mine-sweep limits.
-    pub sweep: SweepLimits,
+    /// The sweep model: `cable` (default), `segment` (the thesis') or `none`.
+    pub sweep: SweepModel,
+    /// The towed cable's properties (used with `sweep = "cable"` and two vessels).
+    pub cable: CableParams,
+    /// Mine-sweep limits on the formation's geometry (turn radius, distance band).
+    pub sweep_limits: SweepLimits,
     /// Independent COLREGs classifier.
     pub colregs: ColregsEvalParams,
     /// Independent COLREGs evaluator (per-encounter verdicts and scores).
@@ -199,7 +221,9 @@ impl Default for EnvConfig {
             action: ActionParams::default(),
             observed_obstacles: 4,
             reward: RewardWeights::default(),
-            sweep: SweepLimits::default(),
+            sweep: SweepModel::Cable,
+            cable: CableParams::default(),
+            sweep_limits: SweepLimits::default(),
             colregs: ColregsEvalParams::default(),
             evaluator: Default::default(),
             traffic: Default::default(),
@@ -285,16 +309,19 @@ impl EnvConfig {
         check_positive("reward.cross_track_scale", r.cross_track_scale, 1e6)?;
         check_positive("reward.formation_scale", r.formation_scale, 1e6)?;
         check_positive("reward.proximity_range", r.proximity_range, 1e6)?;
-        let s = &self.sweep;
-        check_range("sweep.min_turn_radius", s.min_turn_radius, 0.0, 1e5)?;
-        check_range("sweep.min_distance", s.min_distance, 0.0, 1e5)?;
-        check_positive("sweep.max_distance", s.max_distance, 1e5)?;
+        let s = &self.sweep_limits;
+        check_range("sweep_limits.min_turn_radius", s.min_turn_radius, 0.0, 1e5)?;
+        check_range("sweep_limits.min_distance", s.min_distance, 0.0, 1e5)?;
+        check_positive("sweep_limits.max_distance", s.max_distance, 1e5)?;
         crate::error::check_ordered(
-            "sweep.min_distance",
+            "sweep_limits.min_distance",
             s.min_distance,
-            "sweep.max_distance",
+            "sweep_limits.max_distance",
             s.max_distance,
         )?;
+        if self.sweep == SweepModel::Cable {
+            self.cable.validate()?;
+        }
         self.colregs.validate()?;
         self.evaluator.validate_within(&self.colregs)
     }

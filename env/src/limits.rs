@@ -27,3 +27,7 @@ pub fn check_num_vessels(num_vessels: usize) -> Result<()> {
     }
     Ok(())
 }
+
+/// Most nodes of the towed sweep cable (both tow points included); the cable's state is
+/// a fixed array of this many nodes, of which the config's `cable.nodes` are in use.
+pub const MAX_CABLE_NODES: usize = 64;

@@ -2,7 +2,8 @@
 //! sampler drew: `cargo run --release -p colav-baselines --bin encounters -- [EPISODES]
 //! [SEED] [THREADS] [--list]`. Encounter j has env seed SEED + j, as in `colavgym bench`
 //! and `colavgym demo`; `--list` prints every collided encounter; `key=value` arguments
-//! are TOML overrides of the reference policy's `[policy]` table (e.g. `ca_time=0`).
+//! are TOML overrides of the reference policy's `[policy]` table (e.g. `ca_time=0`);
+//! `--sweep=MODEL` sets the env's sweep model (`cable`, the default, `segment`, `none`).
 
 use colav_baselines::mode::CaaParams;
 use colav_baselines::rollout::{par_map, run_episode, sample_encounter, Reference, RunSummary};
@@ -16,7 +17,7 @@ fn main() {
     let nums: Vec<u64> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let overrides = args
         .iter()
-        .filter(|a| a.contains('='))
+        .filter(|a| a.contains('=') && !a.starts_with("--"))
         .cloned()
         .collect::<Vec<_>>()
         .join("\n");
@@ -34,7 +35,16 @@ fn main() {
     let n = nums.first().copied().unwrap_or(2000) as usize;
     let seed = nums.get(1).copied().unwrap_or(1000);
     let threads = nums.get(2).copied().unwrap_or(2) as usize;
-    let cfg = EnvConfig::default();
+    let mut cfg = EnvConfig::default();
+    if let Some(m) = args.iter().find_map(|a| a.strip_prefix("--sweep=")) {
+        cfg.sweep = match m.parse() {
+            Ok(m) => m,
+            Err(_) => {
+                eprintln!("error: --sweep={m}: expected cable, segment or none");
+                std::process::exit(2);
+            }
+        };
+    }
     let sampler = SamplerParams::default();
     let seeds: Vec<u64> = (0..n as u64).map(|j| seed + j).collect();
     let t0 = std::time::Instant::now();
@@ -77,8 +87,8 @@ fn main() {
         row(kind.name(), &mine);
     }
     row("all", &rows.iter().collect::<Vec<_>>());
-    // Which sweep limit (cfg.sweep) the episodes violated, over all kinds.
-    let lim = &cfg.sweep;
+    // Which sweep limit (cfg.sweep_limits) the episodes violated, over all kinds.
+    let lim = &cfg.sweep_limits;
     let count = |f: &dyn Fn(&colav_env::episode::EpisodeMetrics) -> bool| {
         rows.iter().filter(|r| f(&r.2.metrics)).count()
     };

@@ -34,6 +34,7 @@ pub mod monitor;
 pub mod observation;
 pub mod reward;
 mod soundness;
+mod sweep;
 mod targets;
 
 pub use crate::traffic::ObstacleSet;
@@ -53,6 +54,7 @@ use crate::guidance::nsb::{formation_commands, SurgeHeading, VesselMotion};
 use crate::guidance::path::{
     along_speed, los_course, path_errors, theta_dot, PathPoint, ReferencePath, WaypointRoute,
 };
+use crate::plant::cable::CableState;
 use crate::plant::vessel::VesselState;
 use crate::plant::Usv;
 use crate::scenario::Scenario;
@@ -125,6 +127,13 @@ pub struct Episode {
     velocities: [Vec2; MAX_VESSELS],
     prev_course: f64,
     formation_gamma: f64,
+    /// The towed cable (in use with `sweep = "cable"` and two vessels).
+    cable: CableState,
+    /// The cable's generalised force on each hull [surge N, sway N, yaw N·m] of the last
+    /// cable step: what the next hull step feels and its autopilot feeds forward.
+    loads: [[f64; 3]; MAX_VESSELS],
+    /// Whether this episode tows the cable.
+    towing: bool,
 }
 
 impl Episode {
@@ -162,6 +171,9 @@ impl Episode {
             velocities: [Vec2::zeros(); MAX_VESSELS],
             prev_course: 0.0,
             formation_gamma: 0.0,
+            cable: CableState::default(),
+            loads: [[0.0; 3]; MAX_VESSELS],
+            towing: false,
         };
         let rng = ep.rng.clone();
         ep.reset(cfg, scenario, rng);
@@ -200,6 +212,7 @@ impl Episode {
             };
             *usv = Usv::trimmed(&cfg.usv, state);
         }
+        self.lay_cable(cfg);
         self.obstacles = *scenario.obstacles();
         for o in self.obstacles.states_mut() {
             // Desynchronise the manoeuvre clocks of random obstacles, reproducibly.
@@ -305,8 +318,15 @@ impl Episode {
         if self.obstacles.num_reactive() > 0 {
             self.step_targets(cfg, &p_b, dt);
         }
-        for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
-            usv.step(&cfg.usv, cmd, dt);
+        if self.towing {
+            for ((usv, cmd), load) in self.usvs.iter_mut().zip(&cmds).zip(&self.loads) {
+                usv.step_loaded(&cfg.usv, cmd, Some(load), dt);
+            }
+            self.step_cable(cfg, dt);
+        } else {
+            for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
+                usv.step(&cfg.usv, cmd, dt);
+            }
         }
         for o in self.obstacles.states_mut() {
             o.step(&cfg.obstacle, &mut self.rng, dt);
@@ -316,7 +336,7 @@ impl Episode {
         // Elapsed time stays the accumulated sum (policies and the thesis reproduction
         // read it); only the truncation counts steps.
         self.t += dt;
-        if !self.state_is_sound() {
+        if !self.state_is_sound() || !self.cable_is_sound(cfg) {
             // A diverging integration: end here, before non-finite numbers reach the
             // view, the metrics and the reward.
             self.metrics.numerical = true;

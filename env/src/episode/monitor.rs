@@ -246,7 +246,8 @@ impl Episode {
             let d12 = (p1 - p2).norm();
             m.inter_vessel_min = m.inter_vessel_min.min(d12);
             m.inter_vessel_max = m.inter_vessel_max.max(d12);
-            sweep_violation |= d12 < cfg.sweep.min_distance || d12 > cfg.sweep.max_distance;
+            sweep_violation |=
+                d12 < cfg.sweep_limits.min_distance || d12 > cfg.sweep_limits.max_distance;
             if d12 < 2.0 * cfg.vessel_radius && m.collision == Collision::None {
                 m.collision = Collision::InterVessel;
             }
@@ -260,7 +261,7 @@ impl Episode {
             if chi_dot.abs() > 1e-9 {
                 let radius = speed / chi_dot.abs();
                 m.min_turn_radius = m.min_turn_radius.min(radius);
-                sweep_violation |= radius < cfg.sweep.min_turn_radius;
+                sweep_violation |= radius < cfg.sweep_limits.min_turn_radius;
             }
         }
         self.prev_course = course;

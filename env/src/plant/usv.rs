@@ -74,14 +74,43 @@ impl Usv {
     /// finite out.
     #[inline]
     pub fn step(&mut self, p: &UsvParams, cmd: &UsvCommand, dt: f64) {
+        self.step_loaded(p, cmd, None, dt);
+    }
+
+    /// [`Usv::step`] with an external generalised force `load` = [surge N, sway N, yaw
+    /// N·m] on the hull (the towed cable's pull at the tow point) added to the jets' τ.
+    /// The autopilot feeds the measured load forward (a load cell at the tow point): it
+    /// asks the jets for the force its model needs minus the load's surge force and yaw
+    /// moment, so the tow does not leave a steady speed or heading error for the
+    /// integrators to remove. The jets cannot cancel the sway force; the heading loop
+    /// takes the resulting drift angle out.
+    #[inline]
+    pub fn step_loaded(
+        &mut self,
+        p: &UsvParams,
+        cmd: &UsvCommand,
+        load: Option<&[f64; 3]>,
+        dt: f64,
+    ) {
         let demand = match *cmd {
-            UsvCommand::Autopilot { surge, heading } => {
-                autopilot_step(p, &mut self.autopilot, &self.state, surge, heading, dt)
-            }
+            UsvCommand::Autopilot { surge, heading } => autopilot_step(
+                p,
+                &mut self.autopilot,
+                &self.state,
+                surge,
+                heading,
+                load,
+                dt,
+            ),
             UsvCommand::Jets(d) => d,
         };
         p.waterjet.actuate(&mut self.jets, &demand, dt);
-        let tau = p.waterjet.force(&self.jets, self.state.u);
+        let mut tau = p.waterjet.force(&self.jets, self.state.u);
+        if let Some(f) = load {
+            tau.u += f[0];
+            tau.v += f[1];
+            tau.r += f[2];
+        }
         p.vessel.step(&mut self.state, &tau, dt);
     }
 }
@@ -89,7 +118,9 @@ impl Usv {
 /// One physics step of the whole autopilot for the command (surge `u_ref` [m/s], heading
 /// `psi_ref` \[rad\]) at step `dt` \[s\]: returns the jet demand for this step and advances the
 /// reference models and integrators. Integrators freeze while the allocation saturates
-/// (conditional integration, so they do not wind up).
+/// (conditional integration, so they do not wind up). A measured external `load` (surge
+/// N, sway N, yaw N·m) is fed forward: its surge force and yaw moment are taken off the
+/// demanded τ_u, τ_r of (4.1).
 #[inline]
 pub fn autopilot_step(
     p: &UsvParams,
@@ -97,11 +128,16 @@ pub fn autopilot_step(
     s: &VesselState,
     u_ref: f64,
     psi_ref: f64,
+    load: Option<&[f64; 3]>,
     dt: f64,
 ) -> JetDemand {
     let ap = &p.autopilot;
     let force = velocity_control(ap, st, &p.vessel, s);
-    let alloc = p.waterjet.allocate(force.tau_u, force.tau_r, s.u);
+    let (tau_u, tau_r) = match load {
+        Some(f) => (force.tau_u - f[0], force.tau_r - f[2]),
+        None => (force.tau_u, force.tau_r),
+    };
+    let alloc = p.waterjet.allocate(tau_u, tau_r, s.u);
     if !alloc.saturated {
         st.int_u += dt * (s.u - st.surge.x);
         st.int_r += dt * (s.r - st.yaw_rate.x);

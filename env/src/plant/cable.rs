@@ -1,0 +1,890 @@
+//! The towed sweep cable between Odin's and Frigg's tow points: a lumped-mass line in the
+//! horizontal plane, and the tow force it puts back into each hull.
+//!
+//! The thesis gives no sweep model (it bounds the turn rate "in order for the sweeps not
+//! to be damaged"); this one is colavgym's own, in the formulation of MoorDyn (Hall &
+//! Goupee 2015), restricted to the horizontal plane because the sweep is held near the
+//! surface by floats, so weight and buoyancy cancel:
+//!
+//! - N nodes, node 0 at Odin's tow point and node N−1 at Frigg's; N−1 segments of
+//!   unstretched length l = L/(N−1).
+//! - Segment tension T = EA·ε + c·ε̇ while taut (ε = ‖r_{i+1} − r_i‖/l − 1 > 0), zero when
+//!   slack (a rope takes no compression); c = ζ·l·√(EA·μ) [N·s] from the damping ratio ζ
+//!   (MoorDyn's convention for a negative `BA`).
+//! - Node mass μ·l (half at the ends) plus the lumped sweep body at the middle node, and
+//!   added mass ρ·A·l·(C_an·nnᵀ + C_at·ttᵀ) about the node's tangent t.
+//! - Morison drag from the node's velocity through still water, split on the tangent:
+//!   f = −½ρ·d·l·(C_dn·|v_n|·v_n + π·C_dt·|v_t|·v_t), and −½ρ·C_dA·|v|·v on the body.
+//!
+//! **Scheme.** The axial wave speed √(EA/μ) is about a kilometre a second, so an explicit
+//! integrator needs steps of milliseconds; the env steps at 0.1 s. The interior nodes are
+//! advanced by *linearly implicit (backward) Euler* (Baraff & Witkin 1998): the segment
+//! forces, internal damping and drag are linearised about the current state and
+//! `(M − h·∂F/∂v − h²·∂F/∂x)·Δv = h·(F + h·∂F/∂x·v)` is solved exactly. The matrix is
+//! block-tridiagonal (2×2 blocks, one per node) and symmetric positive definite (mass,
+//! plus the positive semi-definite stiffness, damping and drag Jacobians), so a block
+//! Thomas sweep solves it in O(N) without pivoting, allocation-free. Backward Euler is
+//! unconditionally stable for the linearised chain and dissipative at high frequency (it
+//! damps the axial "ringing" no sensor would resolve at 10 Hz); it leaves equilibria —
+//! the steady tow, the steady turn — where the force balance puts them, which is what the
+//! MoorDyn cross-check compares. The end nodes are kinematic: they are the tow points
+//! after the hulls' step.
+//!
+//! **Coupling.** The hulls step first with the tow force of the previous step (the
+//! tension a load cell at the tow point would read), then the cable steps with its ends
+//! at the new tow points. The tow force on each hull is the end segment's tension plus
+//! the end half-segment's drag.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_positive, check_range, ConfigError, Result};
+use crate::geometry::{cross, rotate, Vec2};
+use crate::limits::MAX_CABLE_NODES;
+
+/// Density of sea water ρ [kg/m³].
+pub const WATER_DENSITY: f64 = 1025.0;
+
+/// A 2×2 matrix (the block of one node in the cable's system).
+type Mat2 = nalgebra::Matrix2<f64>;
+
+/// The cable's physical properties and limits. Defaults are colavgym's stated
+/// assumptions for a synthetic sweep line (not thesis values; `docs/design/cable.md`
+/// explains each).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CableParams {
+    /// Unstretched length L [m]; default 60 (the hulls are 40 m apart in formation).
+    pub length: f64,
+    /// Number of nodes N, 3..=64 (both tow points included); default 9 (odd, so the
+    /// sweep body sits at the middle).
+    pub nodes: usize,
+    /// Hydrodynamic diameter d [m] (line and floats); default 0.012.
+    pub diameter: f64,
+    /// Mass per unit length μ [kg/m] in air, floats included; default 0.5.
+    pub mass_per_length: f64,
+    /// Axial stiffness EA [N]; default 1.0e6 (a 12 mm synthetic rope).
+    pub ea: f64,
+    /// Internal damping ratio ζ of a segment's axial mode [-]; default 0.8.
+    pub damping_ratio: f64,
+    /// Normal drag coefficient C_dn [-]; default 1.2 (a cylinder in cross-flow).
+    pub cdn: f64,
+    /// Tangential drag coefficient C_dt [-] (on the surface π·d·l); default 0.008.
+    pub cdt: f64,
+    /// Normal added-mass coefficient C_an [-]; default 1.0.
+    pub can: f64,
+    /// Tangential added-mass coefficient C_at [-]; default 0.0.
+    pub cat: f64,
+    /// Mass of the lumped sweep body at the middle node [kg]; default 100 (0: none).
+    pub body_mass: f64,
+    /// Drag area C_d·A of the sweep body [m²]; default 0.05 (0: none).
+    pub body_drag_area: f64,
+    /// Tow point on each hull's centre line, x in the body frame [m] (negative: astern of
+    /// the CG); default −4.0 (Odin's transom, behind the jets' −3.82 m).
+    pub tow_point: f64,
+    /// Working load limit [N]: tension above it counts as over the limit; default 10 000.
+    pub working_load: f64,
+    /// Tension below which an end counts as slack [N]; default 50.
+    pub slack_tension: f64,
+}
+
+impl Default for CableParams {
+    fn default() -> Self {
+        Self {
+            length: 60.0,
+            nodes: 9,
+            diameter: 0.012,
+            mass_per_length: 0.5,
+            ea: 1.0e6,
+            damping_ratio: 0.8,
+            cdn: 1.2,
+            cdt: 0.008,
+            can: 1.0,
+            cat: 0.0,
+            body_mass: 100.0,
+            body_drag_area: 0.05,
+            tow_point: -4.0,
+            working_load: 10_000.0,
+            slack_tension: 50.0,
+        }
+    }
+}
+
+/// A tension [N] past which the line would have parted many times over: the step is
+/// numerically unsound (the episode ends through the `numerical` outcome).
+pub const SOUND_TENSION: f64 = 1.0e7;
+/// A node speed [m/s] no towed line reaches: past it the step is unsound.
+pub const SOUND_NODE_SPEED: f64 = 100.0;
+
+impl CableParams {
+    /// Checks every field: positive length, EA, diameter and mass; 3..=64 nodes;
+    /// non-negative, finite coefficients.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("cable.length", self.length, 10_000.0)?;
+        if !(3..=MAX_CABLE_NODES).contains(&self.nodes) {
+            return Err(ConfigError::OutOfRange {
+                field: "cable.nodes".into(),
+                value: self.nodes as f64,
+                expected: format!("3..={MAX_CABLE_NODES}"),
+            });
+        }
+        check_positive("cable.diameter", self.diameter, 2.0)?;
+        check_positive("cable.mass_per_length", self.mass_per_length, 1_000.0)?;
+        check_positive("cable.ea", self.ea, 1.0e11)?;
+        check_range("cable.damping_ratio", self.damping_ratio, 0.0, 10.0)?;
+        check_range("cable.cdn", self.cdn, 0.0, 10.0)?;
+        check_range("cable.cdt", self.cdt, 0.0, 10.0)?;
+        check_range("cable.can", self.can, 0.0, 10.0)?;
+        check_range("cable.cat", self.cat, 0.0, 10.0)?;
+        check_range("cable.body_mass", self.body_mass, 0.0, 1.0e5)?;
+        check_range("cable.body_drag_area", self.body_drag_area, 0.0, 100.0)?;
+        check_range("cable.tow_point", self.tow_point, -50.0, 50.0)?;
+        check_positive("cable.working_load", self.working_load, 1.0e7)?;
+        check_range("cable.slack_tension", self.slack_tension, 0.0, 1.0e6)?;
+        Ok(())
+    }
+
+    /// Unstretched segment length l = L/(N−1) [m].
+    #[inline]
+    pub fn segment_length(&self) -> f64 {
+        self.length / (self.nodes - 1) as f64
+    }
+
+    /// Internal damping c = ζ·l·√(EA·μ) [N·s] of a segment (tension c·ε̇).
+    #[inline]
+    pub fn segment_damping(&self) -> f64 {
+        self.damping_ratio * self.segment_length() * (self.ea * self.mass_per_length).sqrt()
+    }
+
+    /// Index of the node that carries the sweep body (the middle one; the one before the
+    /// middle for an even count).
+    #[inline]
+    pub fn body_node(&self) -> usize {
+        (self.nodes - 1) / 2
+    }
+
+    /// The tow point of a hull at `position` [m] with heading `psi` \[rad\], and its
+    /// velocity over ground for the hull's NED velocity `velocity` [m/s] and yaw rate `r`
+    /// [rad/s] (rigid-body kinematics, (3.2)).
+    #[inline]
+    pub fn tow_point_motion(
+        &self,
+        position: &Vec2,
+        psi: f64,
+        velocity: &Vec2,
+        r: f64,
+    ) -> (Vec2, Vec2) {
+        let arm = rotate(psi, &Vec2::new(self.tow_point, 0.0));
+        // ω × arm with ω = r about the downward z axis: (−r·arm_y, r·arm_x) in NED.
+        (position + arm, velocity + Vec2::new(-r * arm.y, r * arm.x))
+    }
+
+    /// The generalised force [surge N, sway N, yaw N·m] on a hull with heading `psi`
+    /// \[rad\] of the NED force `force` [N] at its tow point: the force in the body
+    /// frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the centre
+    /// line).
+    #[inline]
+    pub fn hull_load(&self, psi: f64, force: &Vec2) -> [f64; 3] {
+        let (s, c) = crate::math::sin_cos(psi);
+        let fu = c * force.x + s * force.y;
+        let fv = -s * force.x + c * force.y;
+        [fu, fv, self.tow_point * fv]
+    }
+}
+
+/// Fixed-size arrays of any length through serde (serde derives arrays up to 32 only).
+mod fixed_array {
+    use serde::de::{Deserializer, Error, SeqAccess, Visitor};
+    use serde::ser::{SerializeTuple, Serializer};
+    use serde::{Deserialize, Serialize};
+
+    pub fn serialize<S: Serializer, T: Serialize, const N: usize>(
+        a: &[T; N],
+        s: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        let mut t = s.serialize_tuple(N)?;
+        for x in a {
+            t.serialize_element(x)?;
+        }
+        t.end()
+    }
+
+    pub fn deserialize<'de, D, T, const N: usize>(d: D) -> std::result::Result<[T; N], D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Deserialize<'de> + Copy + Default,
+    {
+        struct V<T, const N: usize>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Visitor<'de> for V<T, N> {
+            type Value = [T; N];
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "an array of {N} elements")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<[T; N], A::Error> {
+                let mut out = [T::default(); N];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| A::Error::invalid_length(i, &self))?;
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_tuple(N, V::<T, N>(std::marker::PhantomData))
+    }
+}
+
+/// One end of the cable as the hull's step left it: the tow point and its velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableEnd {
+    /// Tow point position [m] (NED).
+    pub position: Vec2,
+    /// Tow point velocity over ground [m/s] (NED).
+    pub velocity: Vec2,
+}
+
+/// The state of the cable: node positions and velocities, and what the last step
+/// measured at the ends.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CableState {
+    /// Node positions [m] (NED); the first `nodes` are in use.
+    #[serde(with = "fixed_array")]
+    pub position: [Vec2; MAX_CABLE_NODES],
+    /// Node velocities [m/s] (NED).
+    #[serde(with = "fixed_array")]
+    pub velocity: [Vec2; MAX_CABLE_NODES],
+    /// Force the cable exerts on each hull at its tow point [N] (NED): index 0 on Odin
+    /// (node 0), 1 on Frigg (node N−1).
+    pub end_force: [Vec2; 2],
+    /// Tension of each end segment [N].
+    pub end_tension: [f64; 2],
+    /// Largest segment tension of the last step [N].
+    pub max_tension: f64,
+}
+
+impl Default for CableState {
+    fn default() -> Self {
+        Self {
+            position: [Vec2::zeros(); MAX_CABLE_NODES],
+            velocity: [Vec2::zeros(); MAX_CABLE_NODES],
+            end_force: [Vec2::zeros(); 2],
+            end_tension: [0.0; 2],
+            max_tension: 0.0,
+        }
+    }
+}
+
+/// One segment's tension, its unit vector and its Jacobians, from the state.
+#[derive(Clone, Copy)]
+struct Segment {
+    /// Unit vector from the segment's first node to its second.
+    u: Vec2,
+    /// Tension [N] (≥ 0).
+    tension: f64,
+    /// ∂(force on the first node)/∂(second node's position) [N/m].
+    k: Mat2,
+    /// ∂(force on the first node)/∂(second node's velocity) [N·s/m].
+    c: Mat2,
+}
+
+impl Segment {
+    #[inline]
+    fn of(p: &CableParams, l: f64, c_int: f64, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
+        let d = rb - ra;
+        let len = d.norm();
+        let zero = Mat2::zeros();
+        if len.is_nan() || len <= 1e-9 {
+            return Self {
+                u: Vec2::zeros(),
+                tension: 0.0,
+                k: zero,
+                c: zero,
+            };
+        }
+        let u = d / len;
+        let strain = len / l - 1.0;
+        if strain <= 0.0 {
+            return Self {
+                u,
+                tension: 0.0,
+                k: zero,
+                c: zero,
+            };
+        }
+        let strain_rate = u.dot(&(vb - va)) / l;
+        let elastic = p.ea * strain;
+        // A rope cannot push, even while it contracts faster than its damping allows.
+        let tension = (elastic + c_int * strain_rate).max(0.0);
+        let uu = u * u.transpose();
+        // Axial stiffness EA/l along u, geometric stiffness T/len across it.
+        let k = uu * (p.ea / l) + (Mat2::identity() - uu) * (elastic / len);
+        let c = uu * (c_int / l);
+        Self { u, tension, k, c }
+    }
+}
+
+/// Drag on a node of length `lambda` [m] moving at `v` [m/s] through still water with
+/// tangent `t`, and its Jacobian ∂f/∂v (exact for a fixed tangent).
+#[inline]
+fn line_drag(p: &CableParams, lambda: f64, t: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+    let half = 0.5 * WATER_DENSITY * p.diameter * lambda;
+    let vt_s = v.dot(t);
+    let n = Vec2::new(-t.y, t.x);
+    let vn_s = v.dot(&n);
+    let an = half * p.cdn;
+    let at = half * std::f64::consts::PI * p.cdt;
+    let f = -(n * (an * vn_s.abs() * vn_s) + t * (at * vt_s.abs() * vt_s));
+    let jac = -((n * n.transpose()) * (2.0 * an * vn_s.abs())
+        + (t * t.transpose()) * (2.0 * at * vt_s.abs()));
+    (f, jac)
+}
+
+/// Quadratic drag −½ρ·C_dA·|v|·v on the sweep body and its Jacobian.
+#[inline]
+fn body_drag(p: &CableParams, v: &Vec2) -> (Vec2, Mat2) {
+    let k = 0.5 * WATER_DENSITY * p.body_drag_area;
+    let s = v.norm();
+    if s == 0.0 || k == 0.0 {
+        return (Vec2::zeros(), Mat2::zeros());
+    }
+    (
+        -v * (k * s),
+        -(Mat2::identity() * s + v * v.transpose() / s) * k,
+    )
+}
+
+/// Unit tangent at node `i` (along r_{i+1} − r_{i−1}; the end segment at the ends).
+#[inline]
+fn tangent(x: &[Vec2], i: usize) -> Vec2 {
+    let n = x.len();
+    let d = if i == 0 {
+        x[1] - x[0]
+    } else if i == n - 1 {
+        x[n - 1] - x[n - 2]
+    } else {
+        x[i + 1] - x[i - 1]
+    };
+    let len = d.norm();
+    if len > 1e-12 {
+        d / len
+    } else {
+        Vec2::new(1.0, 0.0)
+    }
+}
+
+/// Inverse of a 2×2 matrix (the blocks here are positive definite).
+#[inline]
+fn inv2(m: &Mat2) -> Mat2 {
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    Mat2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det
+}
+
+impl CableState {
+    /// The cable laid between `a` and `b` [m] on a circular arc of its unstretched length
+    /// bulging towards `astern` (a unit vector), every node moving at `velocity` [m/s];
+    /// straight if the ends are at least L apart.
+    pub fn laid(p: &CableParams, a: &Vec2, b: &Vec2, astern: &Vec2, velocity: &Vec2) -> Self {
+        let mut st = Self::default();
+        let n = p.nodes;
+        let chord = b - a;
+        let c = chord.norm();
+        let along = if c > 1e-9 {
+            chord / c
+        } else {
+            Vec2::new(0.0, 1.0)
+        };
+        // The side of the chord the arc bulges to.
+        let mut side = Vec2::new(-along.y, along.x);
+        if side.dot(astern) < 0.0 {
+            side = -side;
+        }
+        // Half-angle φ of the arc: sin φ / φ = c / L (Newton from a cubic estimate).
+        let ratio = (c / p.length).min(1.0);
+        let mut phi = (6.0 * (1.0 - ratio))
+            .sqrt()
+            .min(std::f64::consts::PI - 1e-6);
+        for _ in 0..40 {
+            if phi < 1e-6 {
+                break;
+            }
+            let f = crate::math::sin(phi) / phi - ratio;
+            let df = (phi * crate::math::cos(phi) - crate::math::sin(phi)) / (phi * phi);
+            if df == 0.0 {
+                break;
+            }
+            phi = (phi - f / df).clamp(1e-7, std::f64::consts::PI - 1e-6);
+        }
+        let mid = a + chord * 0.5;
+        for i in 0..n {
+            let s = i as f64 / (n - 1) as f64;
+            st.position[i] = if ratio >= 1.0 - 1e-12 || phi < 1e-6 {
+                a + chord * s
+            } else {
+                let r = p.length / (2.0 * phi);
+                // Centre on the far side of the chord from the bulge.
+                let centre = mid - side * (r * crate::math::cos(phi));
+                let ang = -phi + 2.0 * phi * s;
+                centre + along * (r * crate::math::sin(ang)) + side * (r * crate::math::cos(ang))
+            };
+            st.velocity[i] = *velocity;
+        }
+        st.measure_ends(p);
+        st
+    }
+
+    /// The node positions in use.
+    #[inline]
+    pub fn nodes<'a>(&'a self, p: &CableParams) -> &'a [Vec2] {
+        &self.position[..p.nodes]
+    }
+
+    /// One step of `h` [s] with the ends moved to `a` (Odin's tow point) and `b`
+    /// (Frigg's): linearly implicit Euler on the interior nodes (module doc), then the
+    /// end forces and tensions of the new state. Allocation-free; finite in, finite out
+    /// unless the tensions leave the sound range ([`CableState::is_sound`]).
+    pub fn step(&mut self, p: &CableParams, a: &CableEnd, b: &CableEnd, h: f64) {
+        let n = p.nodes;
+        let l = p.segment_length();
+        let c_int = p.segment_damping();
+        let h2 = h * h;
+        // Ends: prescribed; their change of velocity enters the interior rows.
+        let dv_a = a.velocity - self.velocity[0];
+        let dv_b = b.velocity - self.velocity[n - 1];
+        let x = &self.position[..n];
+        let v = &self.velocity[..n];
+        let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
+        let m_line = p.mass_per_length * l;
+        let m_added_n = p.can * rho_a * l;
+        let m_added_t = p.cat * rho_a * l;
+        // Rows of the block-tridiagonal system over the interior nodes 1..n−1, built and
+        // eliminated in one forward pass (block Thomas): row i couples node i to i+1
+        // through −(h·C + h²·K) of segment i; only the eliminated `cp`, `dp` are kept.
+        let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
+        let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
+        let mut left = Segment::of(p, l, c_int, &x[0], &x[1], &v[0], &v[1]);
+        let mut prev_off = Mat2::zeros();
+        for i in 1..n - 1 {
+            let right = Segment::of(p, l, c_int, &x[i], &x[i + 1], &v[i], &v[i + 1]);
+            let t = tangent(x, i);
+            let tt = t * t.transpose();
+            let mut m = Mat2::identity() * (m_line + m_added_n) + tt * (m_added_t - m_added_n);
+            let (mut f, mut jd) = line_drag(p, l, &t, &v[i]);
+            if i == p.body_node() {
+                m += Mat2::identity() * p.body_mass;
+                let (fb, jb) = body_drag(p, &v[i]);
+                f += fb;
+                jd += jb;
+            }
+            f += right.u * right.tension - left.u * left.tension;
+            let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
+            let mut r = f * h + kv * h2;
+            let ah_left = left.c * h + left.k * h2;
+            let ah_right = right.c * h + right.k * h2;
+            if i == 1 {
+                r += ah_left * dv_a;
+            }
+            if i == n - 2 {
+                r += ah_right * dv_b;
+            }
+            let mut diag = m - jd * h + ah_left + ah_right;
+            if i > 1 {
+                diag -= prev_off * cp[i - 1];
+                r -= prev_off * dp[i - 1];
+            }
+            let off = -ah_right;
+            let inv = inv2(&diag);
+            cp[i] = inv * off;
+            dp[i] = inv * r;
+            prev_off = off;
+            left = right;
+        }
+        let mut dv_next = Vec2::zeros();
+        for i in (1..n - 1).rev() {
+            let dv = if i == n - 2 {
+                dp[i]
+            } else {
+                dp[i] - cp[i] * dv_next
+            };
+            dv_next = dv;
+            self.velocity[i] += dv;
+            self.position[i] += self.velocity[i] * h;
+        }
+        self.position[0] = a.position;
+        self.velocity[0] = a.velocity;
+        self.position[n - 1] = b.position;
+        self.velocity[n - 1] = b.velocity;
+        self.measure_ends(p);
+    }
+
+    /// Segment tensions, end forces and the largest tension of the current state.
+    fn measure_ends(&mut self, p: &CableParams) {
+        let n = p.nodes;
+        let l = p.segment_length();
+        let c_int = p.segment_damping();
+        let (x, v) = (&self.position[..n], &self.velocity[..n]);
+        let tension = |s: usize| -> (Vec2, f64) {
+            let d = x[s + 1] - x[s];
+            let len = d.norm();
+            if len.is_nan() || len <= l {
+                return (Vec2::zeros(), 0.0);
+            }
+            let u = d / len;
+            let rate = u.dot(&(v[s + 1] - v[s])) / l;
+            (u, (p.ea * (len / l - 1.0) + c_int * rate).max(0.0))
+        };
+        let (u0, t0) = tension(0);
+        let (u1, t1) = tension(n - 2);
+        let mut max = t0.max(t1);
+        for s in 1..n - 2 {
+            max = max.max(tension(s).1);
+        }
+        let (fa, _) = line_drag(p, 0.5 * l, &tangent(x, 0), &v[0]);
+        let (fb, _) = line_drag(p, 0.5 * l, &tangent(x, n - 1), &v[n - 1]);
+        // Node 0 is pulled towards node 1; node N−1 towards node N−2.
+        self.end_force = [u0 * t0 + fa, -u1 * t1 + fb];
+        self.end_tension = [t0, t1];
+        self.max_tension = max;
+    }
+
+    /// Whether every node and tension is finite and inside the sound range
+    /// ([`SOUND_TENSION`], [`SOUND_NODE_SPEED`]).
+    pub fn is_sound(&self, p: &CableParams) -> bool {
+        let n = p.nodes;
+        self.max_tension.is_finite()
+            && self.max_tension < SOUND_TENSION
+            && self.position[..n]
+                .iter()
+                .all(|x| x.x.is_finite() && x.y.is_finite())
+            && self.velocity[..n].iter().all(|v| {
+                v.x.is_finite()
+                    && v.y.is_finite()
+                    && v.norm_squared() < SOUND_NODE_SPEED * SOUND_NODE_SPEED
+            })
+    }
+
+    /// Total length of the polyline [m].
+    pub fn stretched_length(&self, p: &CableParams) -> f64 {
+        self.nodes(p).windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+    }
+
+    /// Elastic energy ½·(EA/l)·Σ(max(len − l, 0))² [J] stored in the segments.
+    pub fn elastic_energy(&self, p: &CableParams) -> f64 {
+        let l = p.segment_length();
+        self.nodes(p)
+            .windows(2)
+            .map(|w| {
+                let e = ((w[1] - w[0]).norm() - l).max(0.0);
+                0.5 * p.ea / l * e * e
+            })
+            .sum()
+    }
+
+    /// Kinetic energy of the interior nodes [J], added mass included.
+    pub fn kinetic_energy(&self, p: &CableParams) -> f64 {
+        let n = p.nodes;
+        let l = p.segment_length();
+        let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
+        let x = &self.position[..n];
+        (1..n - 1)
+            .map(|i| {
+                let t = tangent(x, i);
+                let tt = t * t.transpose();
+                let mut m = Mat2::identity() * (p.mass_per_length * l)
+                    + ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * l);
+                if i == p.body_node() {
+                    m += Mat2::identity() * p.body_mass;
+                }
+                0.5 * self.velocity[i].dot(&(m * self.velocity[i]))
+            })
+            .sum()
+    }
+
+    /// The cable's span across `direction` (a unit vector: the barycenter's course) [m]:
+    /// the width it sweeps.
+    pub fn swept_width(&self, p: &CableParams, direction: &Vec2) -> f64 {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for x in self.nodes(p) {
+            let c = cross(direction, x);
+            lo = lo.min(c);
+            hi = hi.max(c);
+        }
+        hi - lo
+    }
+
+    /// Distance [m] from `q` to the nearest cable segment (the polyline).
+    pub fn distance_to(&self, p: &CableParams, q: &Vec2) -> f64 {
+        self.nodes(p)
+            .windows(2)
+            .map(|w| crate::geometry::segment_distance(q, &w[0], &w[1]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn still(p: &Vec2) -> CableEnd {
+        CableEnd {
+            position: *p,
+            velocity: Vec2::zeros(),
+        }
+    }
+
+    fn moving(p: &Vec2, v: &Vec2) -> CableEnd {
+        CableEnd {
+            position: *p,
+            velocity: *v,
+        }
+    }
+
+    /// A cable laid straight at exactly its length, at rest, stays: no tension, no motion.
+    #[test]
+    fn a_straight_cable_at_its_rest_length_stays_at_rest() {
+        let p = CableParams::default();
+        let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(0.0, p.length));
+        let mut st = CableState::laid(&p, &a, &b, &Vec2::new(-1.0, 0.0), &Vec2::zeros());
+        let start = st;
+        for _ in 0..200 {
+            st.step(&p, &still(&a), &still(&b), 0.1);
+        }
+        assert!(st.max_tension < 1e-6, "{}", st.max_tension);
+        for (x, x0) in st.nodes(&p).iter().zip(start.nodes(&p)) {
+            assert!((x - x0).norm() < 1e-12, "{x} vs {x0}");
+        }
+        assert!((st.stretched_length(&p) - p.length).abs() < 1e-9);
+    }
+
+    /// The arc the cable is laid on has the cable's unstretched length.
+    #[test]
+    fn the_laid_arc_has_the_unstretched_length() {
+        let p = CableParams {
+            nodes: 64,
+            ..CableParams::default()
+        };
+        let st = CableState::laid(
+            &p,
+            &Vec2::new(0.0, -20.0),
+            &Vec2::new(0.0, 20.0),
+            &Vec2::new(-1.0, 0.0),
+            &Vec2::zeros(),
+        );
+        // A chord polyline of a 60 m arc is a little shorter than the arc.
+        let len = st.stretched_length(&p);
+        assert!(len < p.length && len > 0.99 * p.length, "{len}");
+        // It bulges astern (negative x).
+        assert!(st.nodes(&p)[32].x < -10.0);
+    }
+
+    /// The step commutes with a rigid motion: rotating and translating the start state and
+    /// the ends' tracks rotates and translates the result (the internal forces and the
+    /// drag depend only on relative geometry and velocities through still water).
+    #[test]
+    fn a_step_is_invariant_under_rotation_and_translation() {
+        let p = CableParams::default();
+        let v = Vec2::new(5.0, 0.3);
+        let (a, b) = (Vec2::new(0.0, -21.0), Vec2::new(1.0, 19.0));
+        let mut s1 = CableState::laid(&p, &a, &b, &Vec2::new(-1.0, 0.0), &v);
+        let rot = 1.1;
+        let shift = Vec2::new(-300.0, 1234.0);
+        let map = |x: &Vec2| rotate(rot, x) + shift;
+        let mut s2 = s1;
+        for i in 0..p.nodes {
+            s2.position[i] = map(&s1.position[i]);
+            s2.velocity[i] = rotate(rot, &s1.velocity[i]);
+        }
+        for k in 0..50 {
+            let t = k as f64 * 0.1;
+            let wob = Vec2::new(0.0, crate::math::sin(0.3 * t));
+            let (ea, eb) = (a + v * t, b + v * t + wob);
+            s1.step(&p, &moving(&ea, &v), &moving(&eb, &(v + wob)), 0.1);
+            s2.step(
+                &p,
+                &moving(&map(&ea), &rotate(rot, &v)),
+                &moving(&map(&eb), &rotate(rot, &(v + wob))),
+                0.1,
+            );
+        }
+        for i in 0..p.nodes {
+            assert!(
+                (map(&s1.position[i]) - s2.position[i]).norm() < 1e-7,
+                "node {i}"
+            );
+            assert!(
+                (rotate(rot, &s1.velocity[i]) - s2.velocity[i]).norm() < 1e-8,
+                "node {i}"
+            );
+        }
+        assert!((s1.end_tension[0] - s2.end_tension[0]).abs() < 1e-5 * (1.0 + s1.end_tension[0]));
+    }
+
+    /// Without drag and with the ends held, the internal forces (elasticity, internal
+    /// damping) never create energy: kinetic + elastic energy does not grow, step by step,
+    /// from a stretched, moving start.
+    #[test]
+    fn internal_forces_never_create_energy() {
+        let p = CableParams {
+            cdn: 0.0,
+            cdt: 0.0,
+            body_drag_area: 0.0,
+            damping_ratio: 0.0,
+            ..CableParams::default()
+        };
+        let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(0.0, 1.03 * p.length));
+        let mut st = CableState::laid(&p, &a, &b, &Vec2::new(-1.0, 0.0), &Vec2::zeros());
+        // A transverse kick on the interior nodes.
+        for i in 1..p.nodes - 1 {
+            st.velocity[i] = Vec2::new(
+                3.0 * crate::math::sin(PI * i as f64 / (p.nodes - 1) as f64),
+                0.0,
+            );
+        }
+        let energy = |s: &CableState| s.kinetic_energy(&p) + s.elastic_energy(&p);
+        let mut e = energy(&st);
+        let e0 = e;
+        for _ in 0..500 {
+            st.step(&p, &still(&a), &still(&b), 0.1);
+            let e1 = energy(&st);
+            assert!(e1 <= e * (1.0 + 1e-12) + 1e-9, "{e1} > {e}");
+            e = e1;
+        }
+        assert!(e < e0);
+    }
+
+    /// In-line tow (the cable along its own track): at steady state the hulls carry the
+    /// whole drag, which is tangential only: ½ρ·π·d·C_dt·V²·L on the line (every node's
+    /// share of length adds up to L) plus ½ρ·C_dA·V² on the body, exactly.
+    #[test]
+    fn the_in_line_tow_carries_the_integrated_tangential_drag() {
+        let p = CableParams::default();
+        let v = Vec2::new(5.0, 0.0);
+        let (a0, b0) = (Vec2::new(0.0, 0.0), Vec2::new(-p.length * 1.001, 0.0));
+        let mut st = CableState::laid(&p, &a0, &b0, &Vec2::new(0.0, 1.0), &v);
+        for k in 1..=3000 {
+            let t = k as f64 * 0.1;
+            st.step(
+                &p,
+                &moving(&(a0 + v * t), &v),
+                &moving(&(b0 + v * t), &v),
+                0.1,
+            );
+        }
+        let total = st.end_force[0] + st.end_force[1];
+        let line = 0.5 * WATER_DENSITY * PI * p.diameter * p.cdt * 25.0 * p.length;
+        let body = 0.5 * WATER_DENSITY * p.body_drag_area * 25.0;
+        assert!(
+            (total.x + line + body).abs() < 1e-6 * (line + body),
+            "{} vs {}",
+            total.x,
+            -(line + body)
+        );
+        assert!(total.y.abs() < 1e-9);
+        // The front end carries the drag of everything behind it.
+        assert!(st.end_tension[0] > st.end_tension[1]);
+    }
+
+    /// Broadside tow at the thesis' 5 m/s with the formation's 40 m: steady, the force the
+    /// cable puts on the two hulls is the drag of its nodes (momentum balance), and it
+    /// is stable at the env's 0.1 s step.
+    #[test]
+    fn the_broadside_tow_settles_and_balances_its_drag() {
+        let p = CableParams::default();
+        let v = Vec2::new(5.0, 0.0);
+        let (a0, b0) = (Vec2::new(0.0, -20.0), Vec2::new(0.0, 20.0));
+        let mut st = CableState::laid(&p, &a0, &b0, &Vec2::new(-1.0, 0.0), &v);
+        for k in 1..=3000 {
+            let t = k as f64 * 0.1;
+            st.step(
+                &p,
+                &moving(&(a0 + v * t), &v),
+                &moving(&(b0 + v * t), &v),
+                0.1,
+            );
+            assert!(st.is_sound(&p));
+        }
+        let x = st.nodes(&p);
+        let l = p.segment_length();
+        let mut drag = Vec2::zeros();
+        for i in 0..p.nodes {
+            let lambda = if i == 0 || i == p.nodes - 1 {
+                0.5 * l
+            } else {
+                l
+            };
+            drag += line_drag(&p, lambda, &tangent(x, i), &st.velocity[i]).0;
+            if i == p.body_node() {
+                drag += body_drag(&p, &st.velocity[i]).0;
+            }
+        }
+        let total = st.end_force[0] + st.end_force[1];
+        assert!(
+            (total - drag).norm() < 1e-3 * drag.norm(),
+            "{total} vs {drag}"
+        );
+        // Symmetric about the centre line, pulling aft and inwards.
+        assert!((st.end_force[0].x - st.end_force[1].x).abs() < 1e-6 * drag.norm());
+        assert!(st.end_force[0].y > 0.0 && st.end_force[1].y < 0.0);
+        // Every node moves with the hulls.
+        assert!(st.velocity[..p.nodes].iter().all(|u| (u - v).norm() < 1e-6));
+    }
+
+    /// Node counts outside 3..=64, non-positive length, EA, diameter and mass, and
+    /// negative or non-finite coefficients are refused, naming the field.
+    #[test]
+    fn bad_cable_parameters_name_the_field() {
+        let d = CableParams::default();
+        let cases: [(CableParams, &str); 9] = [
+            (CableParams { nodes: 2, ..d }, "cable.nodes"),
+            (CableParams { nodes: 65, ..d }, "cable.nodes"),
+            (CableParams { length: 0.0, ..d }, "cable.length"),
+            (CableParams { ea: -1.0, ..d }, "cable.ea"),
+            (CableParams { diameter: 0.0, ..d }, "cable.diameter"),
+            (
+                CableParams {
+                    mass_per_length: f64::NAN,
+                    ..d
+                },
+                "cable.mass_per_length",
+            ),
+            (CableParams { cdn: -0.1, ..d }, "cable.cdn"),
+            (
+                CableParams {
+                    cdt: f64::INFINITY,
+                    ..d
+                },
+                "cable.cdt",
+            ),
+            (
+                CableParams {
+                    damping_ratio: -1.0,
+                    ..d
+                },
+                "cable.damping_ratio",
+            ),
+        ];
+        for (p, field) in cases {
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{e} should name {field}");
+        }
+        assert!(d.validate().is_ok());
+    }
+
+    /// The hull load of a tow-point force: body-frame components and the lever arm's yaw
+    /// moment, checked on a closed-form case.
+    #[test]
+    fn the_tow_force_enters_the_hull_at_its_lever_arm() {
+        let p = CableParams::default();
+        // Heading east (π/2), force pulling north: in the body frame that is to port
+        // (negative sway); the tow point is astern, so the moment is x_t·F_v > 0.
+        let [fu, fv, n] = p.hull_load(PI / 2.0, &Vec2::new(100.0, 0.0));
+        assert!(fu.abs() < 1e-12 && (fv + 100.0).abs() < 1e-12);
+        assert!((n - p.tow_point * fv).abs() < 1e-12 && n > 0.0);
+        // The tow point of a hull turning at r moves at r × arm on top of the hull.
+        let (pos, vel) = p.tow_point_motion(&Vec2::zeros(), 0.0, &Vec2::new(5.0, 0.0), 0.1);
+        assert!((pos - Vec2::new(p.tow_point, 0.0)).norm() < 1e-12);
+        assert!((vel - Vec2::new(5.0, 0.1 * p.tow_point)).norm() < 1e-12);
+    }
+}
