@@ -10,10 +10,12 @@ FUZZ_CASES ?= 2000
 .PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce docs clean wheel test-wheel
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
+# moordyn (MoorDyn-C) is a test dependency: tests/python/test_cable_moordyn.py checks the
+# towed cable against it.
 $(VENV)/.installed: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib "pettingzoo>=1.24"
+	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib "pettingzoo>=1.24" "moordyn>=2.7,<2.8"
 	touch $@
 
 # Builds the colavgym package (Rust extension in release mode) into .venv.

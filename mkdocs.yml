@@ -58,6 +58,7 @@ nav:
   - Command line: cli.md
   - Design:
       - The plant: design/plant.md
+      - The towed cable: design/cable.md
       - Guidance (NSB): design/guidance.md
       - The CAA policy: design/caa.md
       - The COLREGs referee: design/referee.md

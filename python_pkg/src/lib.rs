@@ -14,6 +14,7 @@
 //! - `runner::NativeRun` runs one scenario file step by step and records every physics
 //!   step (the CLI's `run` and `reproduce`); `runner::reproduction` runs the thesis set.
 //! - `avoid`, `plant`, `state`: avoidability, the plant rollout, an episode's state dict.
+//! - `cable`: the towed cable along given end tracks (the MoorDyn cross-check).
 //! - `convert`: numpy and dict conversion; `errors`: one Python error hierarchy; panics
 //!   become `ColavError`.
 
@@ -27,6 +28,7 @@ use pyo3::prelude::*;
 
 mod avoid;
 mod batch;
+mod cable;
 mod convert;
 mod errors;
 mod multi;
@@ -77,6 +79,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(setup::scaled_evaluator_config, m)?)?;
     m.add_function(wrap_pyfunction!(setup::_sample_kind, m)?)?;
     m.add_function(wrap_pyfunction!(plant::plant_rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(cable::cable_rollout, m)?)?;
     m.add("STAT_NAMES", pyo3::types::PyTuple::new(py, STAT_NAMES)?)?;
     m.add(
         "ACTION_LEVELS",

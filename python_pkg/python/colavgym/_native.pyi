@@ -299,6 +299,20 @@ def plant_rollout(
     record: bool = True,
     config: str | dict[str, Any] | None = None,
 ) -> npt.NDArray[np.float64]: ...
+
+# Steps the towed cable with its ends on the tracks `ends_a` (node 0) and `ends_b` (node
+# N-1), (T, 4) float64 rows x, y, vx, vy at times k*dt; laid at row 0 on an arc bulging
+# towards `astern` (default: against the ends' mean initial velocity). `params`:
+# CableParams fields over the defaults. Returns positions, velocities (T, N, 2), tensions
+# (T, 2), end_forces (T, 2, 2), max_tension (T,), sound (T,) (the MoorDyn cross-check).
+def cable_rollout(
+    ends_a: npt.NDArray[np.float64],
+    ends_b: npt.NDArray[np.float64],
+    dt: float = 0.1,
+    params: str | dict[str, Any] | None = None,
+    *,
+    astern: Sequence[float] | None = None,
+) -> dict[str, npt.NDArray[Any]]: ...
 def _panic(message: str) -> None: ...
 
 # The observation's field table, one dict per field: group ("header", "vessel",
