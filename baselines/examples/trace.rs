@@ -56,6 +56,20 @@ fn main() {
                 }
             }
             let p = ep.barycenter();
+            if let Some(c) = ep.cable() {
+                let u = ep.usvs();
+                println!(
+                    "    d12={:.1} T=[{:.0},{:.0}] u=[{:.2},{:.2}] psi=[{:.0},{:.0}] U_b={:.2}",
+                    (u[0].state.position() - u[1].state.position()).norm(),
+                    c.end_tension[0],
+                    c.end_tension[1],
+                    u[0].state.u,
+                    u[1].state.u,
+                    u[0].state.psi.to_degrees(),
+                    u[1].state.psi.to_degrees(),
+                    ep.barycenter_velocity().norm()
+                );
+            }
             let ms = policy.mode_state();
             let mut obs = String::new();
             for o in ep.obstacles() {

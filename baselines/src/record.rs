@@ -244,6 +244,8 @@ impl Recorder {
             collision: m.collision,
             inter_vessel_min: m.inter_vessel_min,
             sweep_violation_time: m.sweep_violation_time,
+            tension_max: m.tension_max,
+            tension_over_limit_time: m.tension_over_limit_time,
             ideal_bound: self.ideal_bound,
             max_entries: self
                 .policy
@@ -337,6 +339,10 @@ pub struct ReproResult {
     pub inter_vessel_min: f64,
     /// Time with a sweep limit violated \[s\].
     pub sweep_violation_time: f64,
+    /// Largest towed-cable tension \[N\] (0 without a cable).
+    pub tension_max: f64,
+    /// Time with the cable's tension above its working load \[s\].
+    pub tension_over_limit_time: f64,
     /// Closest barycenter–obstacle centre distance \[m\] of an ideal barycenter that, at the
     /// policy's first turn decision, takes the avoidance course at once at U_d and holds
     /// it, against the obstacles being avoided moving at their velocity of that instant

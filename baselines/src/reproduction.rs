@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use colav_env::config::EnvConfig;
+use colav_env::config::{EnvConfig, SweepModel};
 use colav_env::scenario::{embedded, ScenarioSpec};
 
 use crate::caa::Compensation;
@@ -219,7 +219,24 @@ pub fn run_with(
     spec: &ScenarioSpec,
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
-    Ok(run_recorded(base, spec, params, false)?.result())
+    Ok(run_recorded(&thesis_setting(base), spec, params, false)?.result())
+}
+
+/// `base` in the thesis' own sweep setting: the straight span between the hulls, no
+/// towed cable (so the table compares with the thesis' figures).
+pub fn thesis_setting(base: &EnvConfig) -> EnvConfig {
+    EnvConfig {
+        sweep: SweepModel::Segment,
+        ..base.clone()
+    }
+}
+
+/// `base` with the towed cable (the "with the cable" columns of the table).
+pub fn cable_setting(base: &EnvConfig) -> EnvConfig {
+    EnvConfig {
+        sweep: SweepModel::Cable,
+        ..base.clone()
+    }
 }
 
 /// The run of [`run_with`] as its [`Recorder`], keeping the trajectory rows if `keep_rows`.
@@ -234,15 +251,18 @@ fn run_recorded(
     Ok(rec)
 }
 
-/// One row of the reproduction table: the scenario run with the default reference policy
-/// (its `[policy]` table over our defaults) and with the thesis' own rules
-/// ([`thesis_rules`]).
+/// One row of the reproduction table: the scenario run in the thesis' setting (no cable,
+/// [`thesis_setting`]) with the default reference policy (its `[policy]` table over our
+/// defaults) and with the thesis' own rules ([`thesis_rules`]), and with our policy
+/// towing the cable ([`cable_setting`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReproRow {
     /// With our reference policy.
     pub ours: ReproResult,
     /// With the thesis' rules.
     pub thesis: ReproResult,
+    /// With our reference policy and the towed cable.
+    pub cable: ReproResult,
 }
 
 /// Runs `file` both ways (see [`ReproRow`]); a scenario outside the set counts as
@@ -261,10 +281,11 @@ pub fn record_row(
 ) -> colav_env::Result<(ReproRow, Recorder)> {
     let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
-    let ours = run_recorded(base, spec, params, keep_rows)?;
+    let ours = run_recorded(&thesis_setting(base), spec, params, keep_rows)?;
     let row = ReproRow {
         ours: ours.result(),
         thesis: run_with(base, spec, thesis_rules(chapter, params))?,
+        cable: run_recorded(&cable_setting(base), spec, params, false)?.result(),
     };
     Ok((row, ours))
 }
@@ -285,7 +306,9 @@ pub fn document(rows: &[ReproRow]) -> String {
          distance of an ideal barycenter that takes the avoidance course at once at the first turn \
          decision of the thesis-rules run and holds it (obstacles at their velocity of that instant): \
          what no rate-limited turn can beat with those parameters. *meets* compares with the thesis' \
-         figure (a lower bound, or within 5 m of a measured value).\n\n",
+         figure (a lower bound, or within 5 m of a measured value). These runs use the thesis' own \
+         sweep setting (a straight span between the hulls, no dynamics); the last four columns run our \
+         reference policy again towing the cable (its tension acting on both hulls).\n\n",
     );
     s.push_str(&markdown(rows));
     s.push_str("\n## Notes\n\n");
@@ -310,14 +333,14 @@ fn yes_no(m: Option<bool>) -> &'static str {
 /// The Markdown table of `docs/reproduction.md` for `rows`.
 pub fn markdown(rows: &[ReproRow]) -> String {
     let mut s = String::new();
-    s.push_str("| scenario | ch. | thesis min. distance | thesis' rules [m] | meets | ideal bound [m] | ours [m] | meets | COLREGs class chosen | turn | max mode | min turn radius [m] | max cross-track [m] | final cross-track [m] | max formation error [m] | min inter-vessel [m] | sweep limit violated [s] | collision |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| scenario | ch. | thesis min. distance | thesis' rules [m] | meets | ideal bound [m] | ours [m] | meets | COLREGs class chosen | turn | max mode | min turn radius [m] | max cross-track [m] | final cross-track [m] | max formation error [m] | min inter-vessel [m] | sweep limit violated [s] | collision | with the cable: ours [m] | max tension [kN] | over the working load [s] | collision |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for row in rows {
         let r = &row.ours;
         let thesis = thesis_row(&r.name);
         let reported = thesis.map_or(Reported::NoFigure, |t| t.reported);
         s.push_str(&format!(
-            "| {} | {} | {} | {:.1} | {} | {} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} | {:.1} | {} |\n",
+            "| {} | {} | {} | {:.1} | {} | {} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {:.2} | {:.1} | {} |\n",
             r.name,
             thesis.map_or(8, |t| t.chapter),
             reported.text(),
@@ -338,6 +361,10 @@ pub fn markdown(rows: &[ReproRow]) -> String {
             r.inter_vessel_min,
             r.sweep_violation_time,
             r.collision.name(),
+            row.cable.min_distance,
+            row.cable.tension_max / 1000.0,
+            row.cable.tension_over_limit_time,
+            row.cable.collision.name(),
         ));
     }
     s

@@ -106,8 +106,11 @@ pub struct RewardWeights {
     /// − w once, on the step a collision ends the episode.
     pub collision: f64,
     /// − w while a sweep limit is violated (barycenter turning radius below
-    /// `sweep.min_turn_radius`, or inter-vessel distance outside its band).
+    /// `sweep_limits.min_turn_radius`, or inter-vessel distance outside its band).
     pub sweep_limit: f64,
+    /// − w·min(max(0, T_max/cable.working_load − 1), 1): the towed cable's largest tension
+    /// over its working load limit (saturating at twice the limit).
+    pub tension: f64,
     /// − w while the independent COLREGs classifier sees a give-way or head-on situation
     /// and the barycenter course turns to port of the nominal path course by more than
     /// `colregs.port_turn_tolerance`.
@@ -128,6 +131,7 @@ impl Default for RewardWeights {
             proximity_range: 100.0,
             collision: 100.0,
             sweep_limit: 0.5,
+            tension: 1.0,
             colregs: 0.5,
             goal: 10.0,
         }
@@ -301,6 +305,7 @@ impl EnvConfig {
             ("reward.proximity", r.proximity),
             ("reward.collision", r.collision),
             ("reward.sweep_limit", r.sweep_limit),
+            ("reward.tension", r.tension),
             ("reward.colregs", r.colregs),
             ("reward.goal", r.goal),
         ] {

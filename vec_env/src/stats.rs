@@ -161,6 +161,51 @@ pub const COLUMNS: &[Column] = &[
         value: |s| s.metrics.min_sweep_obstacle,
     },
     Column {
+        name: "min_cable_obstacle",
+        unit: "m",
+        meaning: "Minimum towed-cable (its polyline) to obstacle-surface distance; +inf \
+                  without obstacles or without a cable (`sweep` other than `cable`).",
+        value: |s| s.metrics.min_cable_obstacle,
+    },
+    Column {
+        name: "tension_max",
+        unit: "N",
+        meaning: "Largest segment tension of the towed cable; 0 without a cable.",
+        value: |s| s.metrics.tension_max,
+    },
+    Column {
+        name: "tension_mean",
+        unit: "N",
+        meaning: "Time mean of the cable's largest segment tension; 0 without a cable.",
+        value: |s| s.metrics.tension_mean(),
+    },
+    Column {
+        name: "tension_over_limit_time",
+        unit: "s",
+        meaning: "Time with the cable's largest tension above `cable.working_load`.",
+        value: |s| s.metrics.tension_over_limit_time,
+    },
+    Column {
+        name: "cable_slack_time",
+        unit: "s",
+        meaning: "Time with both cable end tensions below `cable.slack_tension`.",
+        value: |s| s.metrics.cable_slack_time,
+    },
+    Column {
+        name: "swept_width_min",
+        unit: "m",
+        meaning: "Smallest span of the cable across the barycenter's course; +inf \
+                  without a cable.",
+        value: |s| s.metrics.swept_width_min,
+    },
+    Column {
+        name: "swept_width_mean",
+        unit: "m",
+        meaning: "Time mean of the cable's span across the barycenter's course; 0 \
+                  without a cable.",
+        value: |s| s.metrics.swept_width_mean(),
+    },
+    Column {
         name: "situation",
         unit: "code",
         meaning: "COLREGs situation of the first encounter by the independent evaluator \

@@ -3,7 +3,8 @@
 //! [SEED] [THREADS] [--list]`. Encounter j has env seed SEED + j, as in `colavgym bench`
 //! and `colavgym demo`; `--list` prints every collided encounter; `key=value` arguments
 //! are TOML overrides of the reference policy's `[policy]` table (e.g. `ca_time=0`);
-//! `--sweep=MODEL` sets the env's sweep model (`cable`, the default, `segment`, `none`).
+//! `--sweep=MODEL` sets the env's sweep model (`cable`, the default, `segment`, `none`),
+//! `--config=KEY=VALUE` any other env config field (TOML, e.g. `--config=cable.length=80.0`).
 
 use colav_baselines::mode::CaaParams;
 use colav_baselines::rollout::{par_map, run_episode, sample_encounter, Reference, RunSummary};
@@ -36,6 +37,22 @@ fn main() {
     let seed = nums.get(1).copied().unwrap_or(1000);
     let threads = nums.get(2).copied().unwrap_or(2) as usize;
     let mut cfg = EnvConfig::default();
+    let config_overrides = args
+        .iter()
+        .filter_map(|a| a.strip_prefix("--config="))
+        .collect::<Vec<_>>()
+        .join("\n");
+    cfg = match config_overrides
+        .parse::<toml::Table>()
+        .map_err(|e| e.to_string())
+        .and_then(|t| cfg.with_overrides(&t).map_err(|e| e.to_string()))
+    {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: --config: {e}");
+            std::process::exit(2);
+        }
+    };
     if let Some(m) = args.iter().find_map(|a| a.strip_prefix("--sweep=")) {
         cfg.sweep = match m.parse() {
             Ok(m) => m,
@@ -56,9 +73,9 @@ fn main() {
     });
     let wall = t0.elapsed().as_secs_f64();
     println!(
-        "| sampled kind | episodes | collisions | rate | inter-vessel contacts | sweep limit violated (episodes) | sweep limit violated, mean [s] | beyond CAA | COLREGs: episodes with a violation |"
+        "| sampled kind | episodes | collisions | rate | inter-vessel contacts | sweep limit violated (episodes) | sweep limit violated, mean [s] | beyond CAA | COLREGs: episodes with a violation | cable: over the working load or slack > 10 s | cable: max tension, median / max [kN] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let row = |name: &str, mine: &[&(u64, EncounterKind, RunSummary)]| {
         let n = mine.len().max(1) as f64;
         let c = mine.iter().filter(|r| r.2.obstacle_collision()).count();
@@ -74,12 +91,25 @@ fn main() {
         let bc = mine.iter().filter(|r| r.2.beyond_caa).count();
         let scored = mine.iter().filter(|r| r.2.colregs.0 > 0).count();
         let bad = mine.iter().filter(|r| r.2.colregs.1 > 0).count();
+        let broken = mine
+            .iter()
+            .filter(|r| {
+                r.2.metrics.tension_over_limit_time > 0.0 || r.2.metrics.cable_slack_time > 10.0
+            })
+            .count();
+        let mut tmax: Vec<f64> = mine.iter().map(|r| r.2.metrics.tension_max).collect();
+        tmax.sort_by(f64::total_cmp);
+        let median = tmax.get(tmax.len() / 2).copied().unwrap_or(0.0);
+        let top = tmax.last().copied().unwrap_or(0.0);
         println!(
-            "| {name} | {} | {c} | {:.2} % | {iv} | {sw} | {:.1} | {bc} | {bad}/{scored} ({:.1} %) |",
+            "| {name} | {} | {c} | {:.2} % | {iv} | {sw} | {:.1} | {bc} | {bad}/{scored} ({:.1} %) | {broken} ({:.2} %) | {:.1} / {:.1} |",
             mine.len(),
             100.0 * c as f64 / n,
             sw_t / n,
-            100.0 * bad as f64 / scored.max(1) as f64
+            100.0 * bad as f64 / scored.max(1) as f64,
+            100.0 * broken as f64 / n,
+            median / 1000.0,
+            top / 1000.0
         );
     };
     for kind in EncounterKind::ALL {

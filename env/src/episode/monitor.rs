@@ -8,7 +8,7 @@
 //! touching; the first one detected is kept.
 
 use super::{Episode, MAX_EVALUATED, MAX_OBSTACLES, MAX_VESSELS};
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, SweepModel};
 use crate::evaluation::{classify, EncounterEvaluator, Situation, Verdict};
 use crate::geometry::{angle_of, cpa, segment_distance, unit, wrap_angle, Vec2};
 use crate::guidance::nsb::formation_error_p;
@@ -82,8 +82,21 @@ pub struct EpisodeMetrics {
     pub min_barycenter_obstacle: f64,
     /// Minimum hull-surface to obstacle-surface distance over vessels and obstacles \[m\].
     pub min_vessel_obstacle: f64,
-    /// Minimum sweep-span to obstacle-surface distance \[m\] (two vessels).
+    /// Minimum sweep-span to obstacle-surface distance \[m\] (two vessels): the straight
+    /// segment between the hulls, whatever the sweep model.
     pub min_sweep_obstacle: f64,
+    /// Minimum towed-cable to obstacle-surface distance \[m\]: the cable's polyline
+    /// (`sweep = "cable"`); ∞ without a cable.
+    pub min_cable_obstacle: f64,
+    /// Largest segment tension of the towed cable \[N\] (0 without a cable).
+    pub tension_max: f64,
+    /// Time with the cable's largest tension above `cable.working_load` \[s\].
+    pub tension_over_limit_time: f64,
+    /// Time with the cable slack: both end tensions below `cable.slack_tension` \[s\].
+    pub cable_slack_time: f64,
+    /// Smallest swept width of the cable, its span across the barycenter's course \[m\]
+    /// (∞ without a cable).
+    pub swept_width_min: f64,
     /// Maximum |cross-track error| \[m\].
     pub cross_track_max: f64,
     /// Maximum formation error ‖σ̃_f^p‖ \[m\].
@@ -119,6 +132,8 @@ pub struct EpisodeMetrics {
     pub numerical: bool,
     sum_cross2: f64,
     sum_form2: f64,
+    pub(super) sum_tension: f64,
+    pub(super) sum_width: f64,
     sum_speed: f64,
     sum_speed2: f64,
     samples: u64,
@@ -131,6 +146,11 @@ impl Default for EpisodeMetrics {
             min_barycenter_obstacle: f64::INFINITY,
             min_vessel_obstacle: f64::INFINITY,
             min_sweep_obstacle: f64::INFINITY,
+            min_cable_obstacle: f64::INFINITY,
+            tension_max: 0.0,
+            tension_over_limit_time: 0.0,
+            cable_slack_time: 0.0,
+            swept_width_min: f64::INFINITY,
             cross_track_max: 0.0,
             formation_max: 0.0,
             inter_vessel_min: f64::INFINITY,
@@ -148,6 +168,8 @@ impl Default for EpisodeMetrics {
             numerical: false,
             sum_cross2: 0.0,
             sum_form2: 0.0,
+            sum_tension: 0.0,
+            sum_width: 0.0,
             sum_speed: 0.0,
             sum_speed2: 0.0,
             samples: 0,
@@ -163,6 +185,22 @@ impl EpisodeMetrics {
     /// RMS formation error \[m\].
     pub fn formation_rms(&self) -> f64 {
         rms(self.sum_form2, self.samples)
+    }
+    /// Mean over the episode of the cable's largest tension \[N\] (0 without a cable).
+    pub fn tension_mean(&self) -> f64 {
+        if self.samples == 0 {
+            0.0
+        } else {
+            self.sum_tension / self.samples as f64
+        }
+    }
+    /// Mean swept width of the cable \[m\] (0 without a cable).
+    pub fn swept_width_mean(&self) -> f64 {
+        if self.samples == 0 {
+            0.0
+        } else {
+            self.sum_width / self.samples as f64
+        }
     }
     /// Mean barycenter speed [m/s].
     pub fn speed_mean(&self) -> f64 {
@@ -213,10 +251,13 @@ pub(super) struct Measured {
     /// Vessels in `surface`.
     pub num_vessels: usize,
     /// A sweep limit is violated (inter-vessel distance out of its band, or the
-    /// barycenter turning tighter than `sweep.min_turn_radius`).
+    /// barycenter turning tighter than `sweep_limits.min_turn_radius`).
     pub sweep_violation: bool,
     /// The barycenter turns to port in a give-way or head-on situation.
     pub port_turn: bool,
+    /// How far the cable's largest tension is above its working load, T/WLL − 1 (0 at or
+    /// below it, and without a cable).
+    pub tension_excess: f64,
     /// The barycenter is abreast of the last waypoint.
     pub finished: bool,
 }
@@ -233,6 +274,8 @@ impl Episode {
         let finished = self.route.finished();
         // Own system circle: the evaluator's ranges (and `colregs.range`) count from it.
         let r_sys = self.system_radius(cfg);
+        let tension_excess = self.monitor_cable(cfg, dt, &v_b);
+        let cable_box = self.cable_box(cfg);
         let m = &mut self.metrics;
         let along_velocity = v_b.dot(&unit(gamma));
         let cross = self.view.errors.y;
@@ -286,8 +329,20 @@ impl Episode {
             if self.num_vessels == 2 {
                 let d = segment_distance(&p_o, &p1, &p2) - o.radius;
                 m.min_sweep_obstacle = m.min_sweep_obstacle.min(d);
-                if d < 0.0 && m.collision == Collision::None {
+                if cfg.sweep == SweepModel::Segment && d < 0.0 && m.collision == Collision::None {
                     m.collision = Collision::Sweep { obstacle: j as u8 };
+                }
+                if self.towing {
+                    // Only an obstacle nearer the cable's box than the closest approach so
+                    // far can lower it (or touch the cable).
+                    let cutoff = m.min_cable_obstacle.max(0.0) + o.radius;
+                    if cable_box.distance(&p_o) < cutoff {
+                        let d = self.cable.distance_to(&cfg.cable, &p_o) - o.radius;
+                        m.min_cable_obstacle = m.min_cable_obstacle.min(d);
+                        if d < 0.0 && m.collision == Collision::None {
+                            m.collision = Collision::Sweep { obstacle: j as u8 };
+                        }
+                    }
                 }
             }
             let v_o = o.velocity();
@@ -351,6 +406,7 @@ impl Episode {
             num_vessels: self.num_vessels,
             sweep_violation,
             port_turn,
+            tension_excess,
             finished,
         }
     }

@@ -1,6 +1,6 @@
 //! The observation (SPEC 7.2): its field table, declared once here, and [`Episode::observe`].
 //!
-//! The observation is `float32`, `19 + 9K` entries: a header of [`HEADER`] fields, the
+//! The observation is `float32`, `23 + 9K` entries: a header of [`HEADER`] fields, the
 //! [`VESSEL`] fields of each of the [`MAX_VESSELS`] vessels (zero for a missing vessel) and
 //! the [`OBSTACLE`] fields of each of the `K = observed_obstacles` nearest obstacles by
 //! surface distance (zero-padded, with a presence flag). Each raw value is divided by its
@@ -226,7 +226,7 @@ pub(super) use obs_groups;
 obs_group! {
     /// The slots of the observation header.
     enum Header;
-    /// The header fields, entries 0 … 8.
+    /// The header fields, entries 0 … 12.
     table HEADER;
     AlongTrack: "along_track", "m", 500.0, [-1.0, 1.0],
         "along-track error x_pb^p of the barycenter (6.23)";
@@ -246,6 +246,14 @@ obs_group! {
         "formation error σ̃_f^p across the path; 0 for one vessel";
     InterVesselDistance: "inter_vessel_distance", "m", 40.0, [0.0, 5.0],
         "inter-vessel distance ‖p₁ − p₂‖; 0 for one vessel";
+    CableTension0: "cable_tension0", "N", 10_000.0, [0.0, 10.0],
+        "towed-cable tension at Odin's tow point, over 10 kN (the default working load); 0 without a cable";
+    CableTension1: "cable_tension1", "N", 10_000.0, [0.0, 10.0],
+        "towed-cable tension at Frigg's tow point, over 10 kN; 0 without a cable";
+    CableMiddleAlong: "cable_middle_along", "m", 100.0, [-5.0, 5.0],
+        "the cable's middle node − p_b along the path (negative: astern); 0 without a cable";
+    CableMiddleCross: "cable_middle_cross", "m", 100.0, [-5.0, 5.0],
+        "the cable's middle node − p_b across the path; 0 without a cable";
 }
 
 obs_group! {
@@ -307,7 +315,7 @@ pub const OBS_HEADER: usize = ObsGroup::HEADER_LEN;
 /// Observation entries per observed obstacle.
 pub const OBS_PER_OBSTACLE: usize = OBSTACLE.len();
 
-/// Number of observation entries for a config: `19 + 9K`.
+/// Number of observation entries for a config: `23 + 9K`.
 pub fn observation_dim(cfg: &EnvConfig) -> usize {
     ObsGroup::dim(cfg)
 }
@@ -435,6 +443,32 @@ impl Episode {
             ] {
                 w.zero(slot.index(), 1);
             }
+        }
+        match self.cable() {
+            Some(c) => {
+                let mid = rotate_into(gamma, &(c.position[cfg.cable.body_node()] - p_b));
+                w.put(
+                    Header::CableTension0.index(),
+                    Header::CableTension0.field(),
+                    c.end_tension[0],
+                );
+                w.put(
+                    Header::CableTension1.index(),
+                    Header::CableTension1.field(),
+                    c.end_tension[1],
+                );
+                w.put(
+                    Header::CableMiddleAlong.index(),
+                    Header::CableMiddleAlong.field(),
+                    mid.x,
+                );
+                w.put(
+                    Header::CableMiddleCross.index(),
+                    Header::CableMiddleCross.field(),
+                    mid.y,
+                );
+            }
+            None => w.zero(Header::CableTension0.index(), 4),
         }
         let group = ObsGroup::Vessel;
         for i in 0..MAX_VESSELS {

@@ -2,7 +2,8 @@
 //! measured, weighed. Per agent step, the mean over its physics steps of
 //! `+ progress·(v_b·e(γ_p))/U_d − cross_track·min(|y_pb|/cross_track_scale, 1)
 //!  − formation·min(‖σ̃_f‖/formation_scale, 1) − proximity·Σ max(0, 1 − d/proximity_range)²
-//!  − sweep_limit·[sweep limit violated] − colregs·[port turn in a give-way/head-on]`,
+//!  − sweep_limit·[sweep limit violated] − tension·min(max(0, T_max/WLL − 1), 1)
+//!  − colregs·[port turn in a give-way/head-on]`,
 //! plus `− collision` on a collision and `+ goal` on reaching the last waypoint; 0 for the
 //! agent step of a numerical failure. The sum Σ runs over every obstacle and vessel of the
 //! hull-surface to obstacle-surface distance d \[m\].
@@ -29,6 +30,7 @@ pub(super) fn physics_step(w: &RewardWeights, u_d: f64, m: &Measured) -> f64 {
     if m.sweep_violation {
         reward -= w.sweep_limit;
     }
+    reward -= w.tension * m.tension_excess.min(1.0);
     if m.port_turn {
         reward -= w.colregs;
     }
@@ -135,7 +137,9 @@ reward_params! {
     collision: Terminal, -1.0, "1", "[collision]",
         "on the step a collision ends the episode";
     sweep_limit: PhysicsStep, -1.0, "1", "[sweep limit violated]",
-        "barycenter turning radius below sweep.min_turn_radius, or inter-vessel distance outside its band";
+        "barycenter turning radius below sweep_limits.min_turn_radius, or inter-vessel distance outside its band";
+    tension: PhysicsStep, -1.0, "1", "min(max(0, T_max/cable.working_load − 1), 1)",
+        "the towed cable's largest tension over its working load limit, saturating at twice the limit";
     colregs: PhysicsStep, -1.0, "1", "[port turn in a give-way or head-on situation]",
         "the independent COLREGs classifier sees give-way or head-on and the course turns to port of the path course by more than colregs.port_turn_tolerance";
     goal: Terminal, 1.0, "1", "[last waypoint reached]",

@@ -19,8 +19,12 @@ impl Episode {
         }
         let [a, b] = self.tow_ends(cfg);
         let astern = -unit(self.usvs[0].state.psi);
-        self.cable = CableState::laid(&cfg.cable, &a.position, &b.position, &astern, &a.velocity);
+        self.cable = CableState::settled(&cfg.cable, &a, &b, &astern, cfg.dt);
         self.update_loads(cfg);
+        // Trim each hull's jets for its drag plus the tow's surge load.
+        for (usv, load) in self.usvs.iter_mut().zip(&self.loads) {
+            *usv = crate::plant::Usv::trimmed_loaded(&cfg.usv, usv.state, load[0]);
+        }
     }
 
     /// The tow point and its velocity of each vessel in its current state.
@@ -56,6 +60,51 @@ impl Episode {
         !self.towing || self.cable.is_sound(&cfg.cable)
     }
 
+    /// The cable's tension and shape metrics of the current state, accumulated over `dt`
+    /// \[s\] (0 at reset); returns the tension's excess over the working load, T/WLL − 1
+    /// (0 at or below it, and without a cable).
+    pub(super) fn monitor_cable(&mut self, cfg: &EnvConfig, dt: f64, v_b: &Vec2) -> f64 {
+        if !self.towing {
+            return 0.0;
+        }
+        let p = &cfg.cable;
+        let c = &self.cable;
+        let m = &mut self.metrics;
+        m.tension_max = m.tension_max.max(c.max_tension);
+        let speed = v_b.norm();
+        let course = if speed > 1e-9 {
+            v_b / speed
+        } else {
+            unit(self.usvs[0].state.psi)
+        };
+        let width = c.swept_width(p, &course);
+        m.swept_width_min = m.swept_width_min.min(width);
+        if dt > 0.0 {
+            m.sum_tension += c.max_tension;
+            m.sum_width += width;
+            if c.max_tension > p.working_load {
+                m.tension_over_limit_time += dt;
+            }
+            if c.end_tension[0] < p.slack_tension && c.end_tension[1] < p.slack_tension {
+                m.cable_slack_time += dt;
+            }
+        }
+        (c.max_tension / p.working_load - 1.0).max(0.0)
+    }
+
+    /// The axis-aligned box of the cable's nodes (an empty box without a cable).
+    pub(super) fn cable_box(&self, cfg: &EnvConfig) -> NodeBox {
+        let mut b = NodeBox {
+            lo: Vec2::new(f64::INFINITY, f64::INFINITY),
+            hi: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+        };
+        for x in self.cable_nodes(cfg) {
+            b.lo = b.lo.inf(x);
+            b.hi = b.hi.sup(x);
+        }
+        b
+    }
+
     /// The towed cable, if this episode tows one.
     pub fn cable(&self) -> Option<&CableState> {
         self.towing.then_some(&self.cable)
@@ -74,5 +123,25 @@ impl Episode {
         } else {
             &[]
         }
+    }
+}
+
+/// An axis-aligned box around the cable's nodes: a cheap lower bound of the distance from
+/// a point to the cable, so obstacles far from it skip the per-segment distances.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct NodeBox {
+    lo: Vec2,
+    hi: Vec2,
+}
+
+impl NodeBox {
+    /// Distance [m] from `q` to the box (0 inside; ∞ for an empty box).
+    pub(super) fn distance(&self, q: &Vec2) -> f64 {
+        if self.lo.x > self.hi.x {
+            return f64::INFINITY;
+        }
+        let dx = (self.lo.x - q.x).max(q.x - self.hi.x).max(0.0);
+        let dy = (self.lo.y - q.y).max(q.y - self.hi.y).max(0.0);
+        (dx * dx + dy * dy).sqrt()
     }
 }

@@ -79,7 +79,9 @@ pub struct CableParams {
     /// Drag area C_d·A of the sweep body [m²]; default 0.05 (0: none).
     pub body_drag_area: f64,
     /// Tow point on each hull's centre line, x in the body frame [m] (negative: astern of
-    /// the CG); default −4.0 (Odin's transom, behind the jets' −3.82 m).
+    /// the CG); default −1.0: a towing hook just aft of the pivot point, as on tugs. Far
+    /// astern (−4 m, the transom) the lever arm turns the tow's lateral pull into a yaw
+    /// moment the jets' ±27° nozzles cannot hold in a sharp avoidance turn.
     pub tow_point: f64,
     /// Working load limit [N]: tension above it counts as over the limit; default 10 000.
     pub working_load: f64,
@@ -102,7 +104,7 @@ impl Default for CableParams {
             cat: 0.0,
             body_mass: 100.0,
             body_drag_area: 0.05,
-            tow_point: -4.0,
+            tow_point: -1.0,
             working_load: 10_000.0,
             slack_tension: 50.0,
         }
@@ -112,6 +114,9 @@ impl Default for CableParams {
 /// A tension [N] past which the line would have parted many times over: the step is
 /// numerically unsound (the episode ends through the `numerical` outcome).
 pub const SOUND_TENSION: f64 = 1.0e7;
+/// How long [s] [`CableState::settled`] tows the cable before an episode starts: long
+/// enough for the transient of a cable laid still in the water to die out.
+pub const SETTLE_TIME: f64 = 60.0;
 /// A node speed [m/s] no towed line reaches: past it the step is unsound.
 pub const SOUND_NODE_SPEED: f64 = 100.0;
 
@@ -430,6 +435,36 @@ impl CableState {
             };
             st.velocity[i] = *velocity;
         }
+        st.measure_ends(p);
+        st
+    }
+
+    /// The cable in its steady tow behind ends moving at constant velocity: laid as in
+    /// [`CableState::laid`], then stepped (at `h` [s]) for [`SETTLE_TIME`] with both ends
+    /// moving straight on at their velocities, and moved back so that the ends are at `a`
+    /// and `b` again (a uniform translation, under which the cable's forces are
+    /// invariant). The start of a tow, without the transient of a cable laid still in
+    /// the water.
+    pub fn settled(p: &CableParams, a: &CableEnd, b: &CableEnd, astern: &Vec2, h: f64) -> Self {
+        let mut st = Self::laid(p, &a.position, &b.position, astern, &a.velocity);
+        let steps = (SETTLE_TIME / h).ceil() as usize;
+        for k in 1..=steps {
+            let t = k as f64 * h;
+            let at = |e: &CableEnd| CableEnd {
+                position: e.position + e.velocity * t,
+                velocity: e.velocity,
+            };
+            st.step(p, &at(a), &at(b), h);
+        }
+        let t = steps as f64 * h;
+        let (shift_a, shift_b) = (a.velocity * t, b.velocity * t);
+        // The ends moved by their own displacements; interior nodes by their mean.
+        let mean = (shift_a + shift_b) * 0.5;
+        for i in 0..p.nodes {
+            st.position[i] -= mean;
+        }
+        st.position[0] = a.position;
+        st.position[p.nodes - 1] = b.position;
         st.measure_ends(p);
         st
     }

@@ -69,6 +69,20 @@ impl Usv {
         }
     }
 
+    /// [`Usv::trimmed`] with the jets also carrying an external surge load `load_u` \[N\]
+    /// (negative: a tow pulling astern).
+    pub fn trimmed_loaded(p: &UsvParams, state: VesselState, load_u: f64) -> Self {
+        let t = 0.5 * (p.vessel.steady_surge_force(state.u) - load_u).max(0.0);
+        let rpm = p
+            .waterjet
+            .rpm_for_thrust(t, state.u)
+            .clamp(p.waterjet.rpm_min, p.waterjet.rpm_max);
+        Self {
+            jets: WaterjetState { rpm, nozzle: 0.0 },
+            ..Self::trimmed(p, state)
+        }
+    }
+
     /// One physics step of `dt` \[s\]: demand (autopilot or direct) → rate- and range-limited
     /// jets → generalised force → semi-implicit Euler (3.10). Cannot fail; finite in,
     /// finite out.

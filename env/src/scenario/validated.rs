@@ -18,7 +18,7 @@
 use std::sync::Arc;
 
 use super::spec::{ObstacleSpec, ScenarioSpec, StartSpec};
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, SweepModel};
 use crate::error::{ConfigError, Result};
 use crate::geometry::segment_distance;
 use crate::geometry::{angle_of, rotate, wrap_angle, Vec2};
@@ -243,6 +243,22 @@ fn check_clear_start(
     obstacles: &ObstacleSet,
     starts: &[Vec2; MAX_VESSELS],
 ) -> Result<()> {
+    if n == 2 && cfg.sweep == SweepModel::Cable {
+        // The tow points are on the centre lines; at the start both hulls head the same
+        // way, so the tow points are as far apart as the hulls.
+        let d = (starts[0] - starts[1]).norm();
+        if d >= cfg.cable.length {
+            return Err(ConfigError::Inconsistent {
+                fields: "cable.length, start positions".into(),
+                reason: format!(
+                    "the cable ({} m) is shorter than the tow points' distance at t = 0 \
+                     ({d:.1} m); expected cable.length greater than the vessels' start \
+                     distance",
+                    cfg.cable.length
+                ),
+            });
+        }
+    }
     for (j, o) in obstacles.states().iter().enumerate() {
         let p_o = o.position();
         for (i, p) in starts[..n].iter().enumerate() {

@@ -58,8 +58,8 @@ and success rates. A *near miss* is an evaluated encounter whose closest centre 
 fell below the evaluator's ``r_near_miss`` (collisions included: ``near_miss``). *Clearance* is the closest surface-to-surface distance between the system (the
 hulls and, for the formation, the sweep span between them) and any obstacle. *Sweep-limit
 violations*: the fraction of episodes whose barycenter track turned tighter than
-``sweep.min_turn_radius``, and of those whose inter-vessel distance left
-[``sweep.min_distance``, ``sweep.max_distance``]. COLREGs figures come from the
+``sweep_limits.min_turn_radius``, and of those whose inter-vessel distance left
+[``sweep_limits.min_distance``, ``sweep_limits.max_distance``]. COLREGs figures come from the
 independent evaluator (``colav_env::evaluation``): per episode the mean encounter score
 ``colregs_score`` and a violation when ``colregs_violations > 0`` — the *evaluator
 violation rate*, over the scored episodes; the *port-turn violation rate* beside it is

@@ -73,7 +73,7 @@ def _sweep_limits(
     stats: Mapping[str, np.ndarray], config: Mapping[str, Any], num_vessels: int
 ) -> dict[str, Any]:
     """Shares of episodes beyond the sweep's turn radius and distance band."""
-    sweep = config.get("sweep", {})
+    sweep = config.get("sweep_limits", {})
     turn = (
         st.rate(stats["min_turn_radius"] < sweep["min_turn_radius"])
         if "min_turn_radius" in sweep
