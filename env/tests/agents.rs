@@ -204,6 +204,7 @@ fn only(f: impl FnOnce(&mut RewardWeights)) -> RewardWeights {
         proximity: 0.0,
         collision: 0.0,
         sweep_limit: 0.0,
+        tension: 0.0,
         colregs: 0.0,
         goal: 0.0,
         ..RewardWeights::default()
@@ -231,6 +232,7 @@ fn shared_terms_go_to_both_pair_terms_in_halves_own_terms_sum_to_the_team() {
             only(|w| {
                 w.formation = 0.3;
                 w.sweep_limit = 0.5;
+                w.tension = 1.0;
             }),
             seed,
             300,

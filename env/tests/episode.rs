@@ -278,6 +278,13 @@ fn episode_state_fits_the_per_env_budget() {
     // only heap part, the route, is a few waypoints). Issue 14 adds the helm of every
     // possible reactive obstacle (ship handling and COLREGs logic, 152 B each, 1216 B for
     // the eight): the episode may take 4.75 KiB.
+    // Issue 23 adds the towed cable: positions and velocities of up to 64 nodes (2 KiB,
+    // of which the default 9 nodes touch 288 B each step), its end forces and tensions,
+    // and the two hulls' tow loads.
+    let cable = std::mem::size_of::<colav_env::plant::cable::CableState>() + 2 * 3 * 8 + 8;
     let size = std::mem::size_of::<Episode>();
-    assert!(size <= 4864, "Episode is {size} B");
+    assert!(
+        size <= 4864 + cable,
+        "Episode is {size} B (cable {cable} B)"
+    );
 }

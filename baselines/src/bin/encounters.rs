@@ -144,5 +144,18 @@ fn main() {
                 );
             }
         }
+        for (s, k, r) in &rows {
+            let m = &r.metrics;
+            if m.tension_over_limit_time > 0.0 || m.cable_slack_time > 10.0 {
+                println!(
+                    "seed {s} {k} cable: max tension {:.1} kN, {:.1} s over the working load, slack {:.1} s, inter-vessel {:.1}..{:.1} m",
+                    m.tension_max / 1000.0,
+                    m.tension_over_limit_time,
+                    m.cable_slack_time,
+                    m.inter_vessel_min,
+                    m.inter_vessel_max
+                );
+            }
+        }
     }
 }

@@ -26,11 +26,12 @@
 //! Per agent step, agent i gets the mean over its physics steps of
 //! `+ progress·(v_b·e(γ_p))/U_d − cross_track·min(|y_i|/cross_track_scale, 1)
 //!  − ½·formation·min(‖σ̃_f‖/formation_scale, 1) − proximity·Σ_j max(0, 1 − d_ij/proximity_range)²
-//!  − ½·sweep_limit·[sweep limit violated] − colregs·[port turn in a give-way/head-on]`,
+//!  − ½·sweep_limit·[sweep limit violated] − ½·tension·min(max(0, T_max/WLL − 1), 1)
+//!  − colregs·[port turn in a give-way/head-on]`,
 //! with the weights of the single-agent reward ([`crate::config::RewardWeights`]): the
 //! barycenter's progress and its port turns are shared (each agent gets the full term),
-//! the cross-track error y_i is that of the own lane, the pair's formation and sweep terms
-//! are split in halves (their sum over the agents is the single agent's term), and the
+//! the cross-track error y_i is that of the own lane, the pair's formation, sweep and tension
+//! terms are split in halves (their sum over the agents is the single agent's term), and the
 //! proximity sum runs over the own hull's distances d_ij only (its sum over the agents is
 //! the single agent's). On the step that ends the episode: `− collision` for the vessel
 //! whose hull touched an obstacle (both for a sweep or inter-vessel collision), `+ goal`
@@ -442,6 +443,7 @@ impl Episode {
             if m.sweep_violation {
                 x -= 0.5 * w.sweep_limit;
             }
+            x -= 0.5 * w.tension * m.tension_excess.min(1.0);
             if m.port_turn {
                 x -= w.colregs;
             }

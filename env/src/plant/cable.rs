@@ -53,7 +53,8 @@ type Mat2 = nalgebra::Matrix2<f64>;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CableParams {
-    /// Unstretched length L [m]; default 60 (the hulls are 40 m apart in formation).
+    /// Unstretched length L [m]; default 80: twice the formation's 40 m, so the hulls can
+    /// spread to the 50 m edge of the distance band with the cable still well sagged.
     pub length: f64,
     /// Number of nodes N, 3..=64 (both tow points included); default 9 (odd, so the
     /// sweep body sits at the middle).
@@ -92,7 +93,7 @@ pub struct CableParams {
 impl Default for CableParams {
     fn default() -> Self {
         Self {
-            length: 60.0,
+            length: 80.0,
             nodes: 9,
             diameter: 0.012,
             mass_per_length: 0.5,
