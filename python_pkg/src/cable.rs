@@ -66,15 +66,14 @@ fn cable_params(obj: Option<&Bound<'_, PyAny>>) -> Result<CableParams> {
         Some(o) if !o.is_none() => table(o, "params")?,
         _ => toml::Table::new(),
     };
-    let p: CableParams =
-        toml::Value::Table(t)
-            .try_into()
-            .map_err(|e: toml::de::Error| {
-                Error::config(format!(
-                    "params: {} (expected CableParams fields, see colav_env::plant::cable)",
-                    e.message()
-                ))
-            })?;
+    let p: CableParams = toml::Value::Table(t)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            Error::config(format!(
+                "params: {} (expected CableParams fields, see colav_env::plant::cable)",
+                e.message()
+            ))
+        })?;
     p.validate()?;
     Ok(p)
 }
@@ -198,7 +197,10 @@ pub fn cable_rollout<'py>(
         "velocities",
         PyArray1::from_vec(py, velocities).reshape([t, n, 2])?,
     )?;
-    out.set_item("tensions", PyArray1::from_vec(py, tensions).reshape([t, 2])?)?;
+    out.set_item(
+        "tensions",
+        PyArray1::from_vec(py, tensions).reshape([t, 2])?,
+    )?;
     out.set_item(
         "end_forces",
         PyArray1::from_vec(py, forces).reshape([t, 2, 2])?,

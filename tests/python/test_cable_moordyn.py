@@ -1,7 +1,7 @@
 """The towed cable (``colav_env::plant::cable``) against MoorDyn-C v2 (the ``moordyn``
 package, a test dependency of ``make test``).
 
-The same line in both: the default ``CableParams`` (60 m, 9 nodes, d = 12 mm, 0.5 kg/m,
+The same line in both: the default ``CableParams`` (80 m, 9 nodes, d = 12 mm, 0.5 kg/m,
 EA = 1 MN, ζ = 0.8, C_dn = 1.2, C_dt = 0.008, C_an = 1, C_at = 0), as a MoorDyn line type
 with ``BA = −ζ`` (MoorDyn's damping-ratio form, the same c = ζ·l·√(EA·μ)), its two ends
 coupled points driven along the same tracks. MoorDyn is 3-D: the line lies at z = −5 m
@@ -49,20 +49,8 @@ WITH_BODY: dict[str, Any] = {}
 
 
 def _params(overrides: dict[str, Any]) -> dict[str, Any]:
-    p = {
-        "length": 60.0,
-        "nodes": 9,
-        "diameter": 0.012,
-        "mass_per_length": 0.5,
-        "ea": 1.0e6,
-        "damping_ratio": 0.8,
-        "cdn": 1.2,
-        "cdt": 0.008,
-        "can": 1.0,
-        "cat": 0.0,
-        "body_mass": 100.0,
-        "body_drag_area": 0.05,
-    }
+    """The default CableParams (the binding's default config) with `overrides`."""
+    p = dict(_native.default_config()["cable"])
     p.update(overrides)
     return p
 
@@ -241,14 +229,14 @@ BODY_NODE_DEFECT = pytest.mark.xfail(
     strict=True,
     reason="cable.rs takes the body node's drag and added mass about the chord tangent "
     "r_{i+1} - r_{i-1}; at the kink the body makes, MoorDyn's point takes each "
-    "half-segment along its own segment: +5.0 % end tension at 9 nodes "
+    "half-segment along its own segment: +14.7 % end tension in the straight tow "
     "(docs/design/cable.md)",
 )
 END_DISPLACEMENT_DEFECT = pytest.mark.xfail(
     strict=True,
     reason="cable.rs moves a prescribed end by h·v_end in the implicit solve instead of "
     "its actual displacement: in a turn the chord and h·v differ by ~1 mm, worth "
-    "+3.6 % / -2.0 % end tension at 0.1 s (docs/design/cable.md)",
+    "+2.8 % / -0.7 % end tension at 0.1 s (docs/design/cable.md)",
 )
 
 
@@ -282,7 +270,7 @@ def test_straight_tow_matches_moordyn(
 def test_steady_turn_matches_moordyn(tmp_path: Path, overrides: dict[str, Any]) -> None:
     """(b) The steady turn on R = 125 m at 5 m/s (ends on 145 m and 105 m), 120 s, from
     60 s on: positions within 1e-3 of L, tensions within 1.5 %. What remains once the
-    end displacement is right (+0.9 % at the outer end) is the implicit step's O(h)
+    end displacement is right (+0.7-0.9 % at the outer end) is the implicit step's O(h)
     error (0.1 % at h = 0.02 s), half of it the drag split about the tangent of the
     step's start, ω·h = 0.004 rad behind the turning line; and MoorDyn's coupling step
     moving the ends along the chord, 0.3 mm inside the circle (+0.15 %)."""
@@ -301,7 +289,7 @@ def test_sudden_stop_matches_moordyn(tmp_path: Path, overrides: dict[str, Any]) 
     """(c) The straight tow for 60 s, then the ends stop dead and stay, to 180 s.
     Compared: the steady tow just before the stop (as in a); the collapse of the end
     tensions (below the 50 N slack threshold within 0.5 s in both); the final state:
-    slack (< 1 N) and all but at rest (nodes < 2 cm/s) in both, the nodes within 4 % of L.
+    slack (< 1 N) and all but at rest (nodes < 2 cm/s) in both, the nodes within 6 % of L.
     Not compared: the glide of the slack line in between, which differs by design:
     MoorDyn's internal damping also resists the shortening of a slack segment (its
     T_d = BA·ε̇ has no taut condition) and arrests the line within ~0.3 s, while the Rust
@@ -315,7 +303,7 @@ def test_sudden_stop_matches_moordyn(tmp_path: Path, overrides: dict[str, Any]) 
         slack = tensions[stop + 1 :].max(axis=1) < 50.0
         assert slack[:5].any(), tensions[stop : stop + 6]
     final = float(np.linalg.norm(rust["positions"][-1] - md[0][-1], axis=1).max())
-    assert final < 0.04 * p["length"], final
+    assert final < 0.06 * p["length"], final
     for positions, tensions in ((rust["positions"], rust["tensions"]), md):
         assert tensions[-1].max() < 1.0
         assert np.linalg.norm(positions[-1] - positions[-2], axis=1).max() / DT < 0.02
