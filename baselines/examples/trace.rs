@@ -1,5 +1,6 @@
 //! Decision-by-decision trace of the reference policy on one sampled encounter, for
-//! debugging: `cargo run --release -p colav-baselines --example trace -- SEED [EVERY_S]`.
+//! debugging: `cargo run --release -p colav-baselines --example trace -- SEED [EVERY_S]`,
+//! or a thesis scenario by name in place of SEED (run with the towed cable).
 
 use colav_baselines::mode::Mode;
 use colav_baselines::policy::CaaNsbPolicy;
@@ -17,8 +18,21 @@ fn main() {
         .collect();
     let seed = args.first().copied().unwrap_or(0.0) as u64;
     let every = args.get(1).copied().unwrap_or(5.0);
-    let cfg = EnvConfig::default();
-    let enc = sample_encounter(&cfg, &SamplerParams::default(), seed);
+    let mut cfg = EnvConfig::default();
+    let mut enc = sample_encounter(&cfg, &SamplerParams::default(), seed);
+    if let Some(name) = std::env::args()
+        .nth(1)
+        .filter(|a| a.parse::<f64>().is_err())
+    {
+        let file = colav_baselines::reproduction::thesis_scenarios()
+            .expect("the embedded set")
+            .into_iter()
+            .map(|(_, f)| f)
+            .find(|f| f.spec.name == name)
+            .expect("a thesis scenario name");
+        cfg = file.spec.config(&cfg).expect("valid");
+        enc.spec = file.spec;
+    }
     println!("seed {seed}: {} ", enc.kind);
     for o in &enc.spec.obstacles {
         println!("  obstacle {o:?}");

@@ -38,20 +38,41 @@ pub const ERROR_COLUMNS: [&str; 4] = [
     "formation_cross",
 ];
 
-/// Entries of a trajectory row with `m` obstacles: the length of [`columns`]`(m)`.
-pub const fn row_width(m: usize) -> usize {
-    LEADING_COLUMNS.len() + 2 * m + ERROR_COLUMNS.len()
+/// Entries of a trajectory row with `m` obstacles and a towed cable of `k` nodes (0:
+/// none): the length of [`columns`]`(m, k)`.
+pub const fn row_width(m: usize, k: usize) -> usize {
+    LEADING_COLUMNS.len() + 2 * m + ERROR_COLUMNS.len() + cable_width(k)
 }
 
-/// The columns of a trajectory row with `m` obstacles: [`LEADING_COLUMNS`], then
-/// `ox{j}, oy{j}` \[m\] per obstacle (j from 1), then [`ERROR_COLUMNS`].
-pub fn columns(m: usize) -> Vec<String> {
+/// Entries of the cable's part of a row: none without a cable, else the two end
+/// tensions and each node's position.
+const fn cable_width(k: usize) -> usize {
+    if k == 0 {
+        0
+    } else {
+        2 + 2 * k
+    }
+}
+
+/// The columns of a trajectory row with `m` obstacles and a cable of `k` nodes:
+/// [`LEADING_COLUMNS`], then `ox{j}, oy{j}` \[m\] per obstacle (j from 1), then
+/// [`ERROR_COLUMNS`], then with a cable `tension1, tension2` \[N\] (Odin's and Frigg's
+/// end) and `cx{i}, cy{i}` \[m\] per node (i from 1, Odin's tow point first).
+pub fn columns(m: usize, k: usize) -> Vec<String> {
     let mut c: Vec<String> = LEADING_COLUMNS.iter().map(|s| (*s).to_owned()).collect();
     for j in 1..=m {
         c.push(format!("ox{j}"));
         c.push(format!("oy{j}"));
     }
     c.extend(ERROR_COLUMNS.iter().map(|s| (*s).to_owned()));
+    if k > 0 {
+        c.push("tension1".to_owned());
+        c.push("tension2".to_owned());
+        for i in 1..=k {
+            c.push(format!("cx{i}"));
+            c.push(format!("cy{i}"));
+        }
+    }
     c
 }
 
@@ -82,6 +103,12 @@ fn push_row(rows: &mut Vec<f64>, cfg: &EnvConfig, ep: &Episode, mode: Mode) {
         rows.extend_from_slice(&[f.x, f.y]);
     } else {
         rows.extend_from_slice(&[f64::NAN; 2]);
+    }
+    if let Some(c) = ep.cable() {
+        rows.extend_from_slice(&c.end_tension);
+        for x in ep.cable_nodes(cfg) {
+            rows.extend_from_slice(&[x.x, x.y]);
+        }
     }
 }
 
@@ -218,12 +245,17 @@ impl Recorder {
 
     /// Entries of a row of this scenario ([`row_width`]).
     pub fn row_width(&self) -> usize {
-        row_width(self.episode.obstacles().len())
+        row_width(self.episode.obstacles().len(), self.cable_nodes())
+    }
+
+    /// Nodes of the towed cable in the rows (0 without one).
+    fn cable_nodes(&self) -> usize {
+        self.episode.cable_nodes(&self.cfg).len()
     }
 
     /// The columns of a row of this scenario ([`columns`]).
     pub fn columns(&self) -> Vec<String> {
-        columns(self.episode.obstacles().len())
+        columns(self.episode.obstacles().len(), self.cable_nodes())
     }
 
     /// The run's figures so far (final once the episode is done).

@@ -302,7 +302,7 @@ fn the_recorded_run_is_the_table_run_and_its_rows_hold_its_figures() {
         // Keeping the rows changes nothing of the run.
         assert_eq!(row, run_row(&base, &file).unwrap(), "{}", row.ours.name);
         let m = file.spec.obstacles.len();
-        let width = columns(m).len();
+        let width = columns(m, 0).len();
         assert_eq!(rec.row_width(), width);
         assert_eq!(width, LEADING_COLUMNS.len() + 2 * m + 4);
         assert_eq!(rec.rows().len() % width, 0);

@@ -26,6 +26,23 @@ pub fn episode_state<'py>(py: Python<'py>, env: &VecEnv, i: usize) -> PyResult<B
         })
         .collect();
     d.set_item("vessels", array2(py, &vessels, ep.num_vessels(), 6)?)?;
+    // The towed cable: node positions (k, 2), each segment's tension [N] (k − 1), and
+    // the working load; no rows without a cable.
+    let nodes: Vec<f64> = ep
+        .cable_nodes(cfg)
+        .iter()
+        .flat_map(|x| [x.x, x.y])
+        .collect();
+    let k = nodes.len() / 2;
+    let tensions: Vec<f64> = match ep.cable() {
+        Some(c) => (0..k.saturating_sub(1))
+            .map(|s| c.segment_tension(&cfg.cable, s))
+            .collect(),
+        None => Vec::new(),
+    };
+    d.set_item("cable", array2(py, &nodes, k, 2)?)?;
+    d.set_item("cable_tensions", PyArray1::from_slice(py, &tensions))?;
+    d.set_item("cable_working_load", cfg.cable.working_load)?;
     let obstacles: Vec<f64> = ep
         .obstacles()
         .iter()

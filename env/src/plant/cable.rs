@@ -584,6 +584,19 @@ impl CableState {
         self.max_tension = max;
     }
 
+    /// Tension of segment `s` (between nodes s and s + 1) in the current state \[N\].
+    pub fn segment_tension(&self, p: &CableParams, s: usize) -> f64 {
+        let l = p.segment_length();
+        let (x, v) = (&self.position, &self.velocity);
+        let d = x[s + 1] - x[s];
+        let len = d.norm();
+        if len.is_nan() || len <= l {
+            return 0.0;
+        }
+        let rate = (d / len).dot(&(v[s + 1] - v[s])) / l;
+        (p.ea * (len / l - 1.0) + p.segment_damping() * rate).max(0.0)
+    }
+
     /// Whether every node and tension is finite and inside the sound range
     /// ([`SOUND_TENSION`], [`SOUND_NODE_SPEED`]).
     pub fn is_sound(&self, p: &CableParams) -> bool {

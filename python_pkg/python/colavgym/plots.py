@@ -2,7 +2,7 @@
 only when a figure is drawn (``pip install matplotlib``; ``make install`` has it).
 
 - :func:`plot_trajectory`: one run — the tracks of the vessels, the barycenter and the
-  obstacles in the NED plane with time marks (the sweep between the vessels drawn at
+  obstacles in the NED plane with time marks (the towed cable, coloured by tension, or the sweep between the vessels drawn at
   each), the barycenter–obstacle distance, the path errors and the formation error over
   time, with the reference policy's collision-avoidance and critical modes shaded;
 - :func:`plot_encounters`: a batch of sampled encounters — the distribution of the
@@ -34,6 +34,18 @@ OBSTACLE_COLORS = (
     "#17becf",
     "#c49c94",
 )
+
+
+def tension_colour(share: float) -> tuple[float, float, float]:
+    """Colour of a cable at ``share`` of its working load: green, yellow at half, red."""
+    s = min(max(share, 0.0), 1.0)
+    g, y, r = (0.16, 0.78, 0.31), (0.94, 0.82, 0.16), (0.9, 0.16, 0.16)
+    a, b, u = (g, y, 2 * s) if s < 0.5 else (y, r, 2 * s - 1)
+    return (
+        a[0] + (b[0] - a[0]) * u,
+        a[1] + (b[1] - a[1]) * u,
+        a[2] + (b[2] - a[2]) * u,
+    )
 
 
 def obstacle_color(j: int) -> str:
@@ -90,6 +102,11 @@ class Trajectory:
     @property
     def num_obstacles(self) -> int:
         return len(self.obstacle_radii)
+
+    @property
+    def cable_nodes(self) -> int:
+        """Nodes of the towed cable in the rows (``cx1``, ``cy1``, …), 0 without one."""
+        return sum(1 for c in self.columns if c.startswith("cx"))
 
     def obstacle_distance(self, j: int) -> np.ndarray:
         """Barycenter to centre of obstacle ``j`` (from 0) over time [m]."""
@@ -247,9 +264,23 @@ def _draw_tracks(ax: Any, traj: Trajectory, marks: np.ndarray) -> None:
                 label=f"closest approach{f' {j + 1}' if many else ''}: "
                 f"{d[k]:.1f} m at {t[k]:.0f} s",
             )
+    nodes = traj.cable_nodes
     for i in marks:
         c = cmap(t[i] / tmax)
-        if two:
+        if nodes:
+            # The towed cable at the mark, each segment coloured by the larger end
+            # tension's share of 10 kN (the default working load): green to red.
+            share = min(
+                max(traj.col("tension1")[i], traj.col("tension2")[i]) / 1e4, 1.0
+            )
+            ax.plot(
+                [traj.col(f"cy{k}")[i] for k in range(1, nodes + 1)],
+                [traj.col(f"cx{k}")[i] for k in range(1, nodes + 1)],
+                color=tension_colour(share),
+                lw=1.4,
+            )
+            ax.plot(traj.col("y2")[i], traj.col("x2")[i], "o", color=c, ms=3.5)
+        elif two:
             ax.plot(
                 [traj.col("y1")[i], traj.col("y2")[i]],
                 [traj.col("x1")[i], traj.col("x2")[i]],

@@ -6,6 +6,8 @@ the right:
 
 - the waypoint path (grey) with the current path point (yellow) and, while the
   reference policy avoids, its own path point (magenta);
+- the towed cable as a polyline coloured by each segment's tension (green slack, yellow
+  at half the working load, red at or above it);
 - the vessels (white triangles pointing along their heading, hull circle), the sweep
   span between them (yellow) and the barycenter (cyan);
 - the obstacles (red disks of their radius, a faint ring at the radius inflated by the
@@ -280,6 +282,21 @@ def draw_text(img: np.ndarray, text: str, row: int, col: int, scale: int) -> Non
                     img[y0 : min(y0 + scale, h), x0 : min(x0 + scale, w)] = TEXT
 
 
+def tension_colour(share: float) -> np.ndarray:
+    """The colour of a cable segment at ``share`` of the working load: green when slack,
+    through yellow at half the load, to red at and above it."""
+    s = min(max(share, 0.0), 1.0)
+    green = np.array([40, 200, 80], dtype=float)
+    yellow = np.array([240, 210, 40], dtype=float)
+    red = np.array([230, 40, 40], dtype=float)
+    c = (
+        green + (yellow - green) * (2 * s)
+        if s < 0.5
+        else yellow + (red - yellow) * (2 * s - 1)
+    )
+    return c.astype(np.uint8)
+
+
 def render_frame(
     state: Mapping[str, Any],
     width: int = 400,
@@ -333,8 +350,7 @@ def render_frame(
         )
 
     vessels = np.asarray(state["vessels"], dtype=float).reshape(-1, 6)
-    if len(vessels) == 2:
-        cv.line(vessels[0, :2], vessels[1, :2], SWEEP, 2)
+    _sweep(cv, state, vessels)
     hull = float(state["vessel_radius"])
     for v in vessels:
         _vessel(cv, v, hull, px_per_m)
@@ -344,6 +360,19 @@ def render_frame(
     if overlay:
         draw_text(cv.img, overlay_text(state), 5, 5, max(1, min(cv.w, cv.h) // 200))
     return cv.img
+
+
+def _sweep(cv: _Canvas, state: Mapping[str, Any], vessels: np.ndarray) -> None:
+    """The towed cable, each segment coloured by its tension, or the straight span."""
+    cable = np.asarray(state.get("cable", ()), dtype=float).reshape(-1, 2)
+    if len(cable) >= 2:
+        wll = float(state.get("cable_working_load", 1.0))
+        for (a, b), t in zip(
+            itertools.pairwise(cable), state["cable_tensions"], strict=True
+        ):
+            cv.line(a, b, tension_colour(float(t) / wll), 2)
+    elif len(vessels) == 2:
+        cv.line(vessels[0, :2], vessels[1, :2], SWEEP, 2)
 
 
 def _vessel(cv: _Canvas, v: np.ndarray, hull: float, px_per_m: float) -> None:

@@ -64,6 +64,7 @@ def summarize(
     out["time_in_ca_mode"] = st.mean(stats["time_in_ca_mode"])
     out["agent_steps"] = int(np.nansum(stats["length"]))
     out.update(_sweep_limits(stats, config, num_vessels))
+    out.update(_cable(stats, config, num_vessels))
     out["beyond_caa"] = st.rate(stats["beyond_caa"] > 0) if reference_used else None
     out["colregs"] = _colregs(stats, reference_used)
     return out
@@ -86,6 +87,27 @@ def _sweep_limits(
             | (stats["inter_vessel_max"] > sweep["max_distance"])
         )
     return {"turn_radius_violation": turn, "distance_band_violation": band}
+
+
+#: Slack time [s] past which an episode's sweep no longer counts as intact.
+SLACK_LIMIT = 10.0
+
+
+def _cable(
+    stats: Mapping[str, np.ndarray], config: Mapping[str, Any], num_vessels: int
+) -> dict[str, Any]:
+    """The towed cable's figures (``None`` without a cable): *sweep intact*, the share
+    of episodes never over the working load and never slack for more than
+    :data:`SLACK_LIMIT` s, and the percentiles of each episode's largest tension [N]."""
+    if num_vessels != 2 or config.get("sweep", "cable") != "cable":
+        return {"sweep_intact": None, "tension_max": None}
+    intact = (stats["tension_over_limit_time"] <= 0.0) & (
+        stats["cable_slack_time"] <= SLACK_LIMIT
+    )
+    return {
+        "sweep_intact": st.rate(intact),
+        "tension_max": st.percentiles(stats["tension_max"]),
+    }
 
 
 def class_figures(

@@ -79,7 +79,7 @@ def _outcome_rows(summary: Mapping[str, Any]) -> list[Row]:
     """The rows of the whole batch: collisions, clearance, path, sweep, COLREGs."""
     pols = summary["policies"]
     cfg = summary["config"]
-    sweep = cfg.get("sweep", {})
+    sweep = cfg.get("sweep_limits", {})
 
     def row(label: str, cell: Callable[[dict[str, Any]], str]) -> Row:
         return label, [cell(s) for s in pols.values()]
@@ -97,6 +97,18 @@ def _outcome_rows(summary: Mapping[str, Any]) -> list[Row]:
             ),
         ),
         row(f"near-miss rate, r_min < {r_near} m", lambda s: _rate_ci(s["near_miss"])),
+        row(
+            "sweep intact (cable) [95% CI]",
+            lambda s: _rate_ci(s["sweep_intact"]) if s.get("sweep_intact") else "n/a",
+        ),
+        row(
+            "cable: max tension p50 / p95 [kN]",
+            lambda s: (
+                f"{s['tension_max']['p50'] / 1000:.1f} / {s['tension_max']['p95'] / 1000:.1f}"
+                if s.get("tension_max")
+                else "n/a"
+            ),
+        ),
         row(
             "beyond CAA (Assumption 5.1 fails)",
             lambda s: _rate_only(s.get("beyond_caa")),
