@@ -1,6 +1,7 @@
 //! A fixed workload for profilers (perf, callgrind): agent steps of a two-vessel formation
 //! with 4 moving obstacles. `cargo build --profile profiling -p colav-env --example
-//! profile_step` then `perf record -g target/profiling/examples/profile_step`.
+//! profile_step` then `perf record -g target/profiling/examples/profile_step [STEPS]
+//! [cable|segment|none]` (the sweep model; default the config's, the cable).
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::{observation_dim, Episode};
@@ -11,7 +12,10 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(200_000);
-    let cfg = EnvConfig::default();
+    let mut cfg = EnvConfig::default();
+    if let Some(m) = std::env::args().nth(2) {
+        cfg.sweep = m.parse().expect("cable, segment or none");
+    }
     let spec = ScenarioSpec::benchmark_traffic();
     let scenario = Scenario::new(&spec, &cfg).unwrap();
     let mut ep = Episode::new(&cfg, &scenario, colav_env::episode_rng(0, 0, 0));

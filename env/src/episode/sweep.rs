@@ -5,6 +5,7 @@
 use super::Episode;
 use crate::config::{EnvConfig, SweepModel};
 use crate::geometry::{unit, Vec2};
+use crate::math;
 use crate::plant::cable::{CableEnd, CableState};
 
 impl Episode {
@@ -17,23 +18,33 @@ impl Episode {
             self.cable = CableState::default();
             return;
         }
-        let [a, b] = self.tow_ends(cfg);
+        let sc = self.heading_sin_cos();
+        let [a, b] = self.tow_ends(cfg, &sc);
         let astern = -unit(self.usvs[0].state.psi);
         self.cable = CableState::settled(&cfg.cable, &a, &b, &astern, cfg.dt);
-        self.update_loads(cfg);
+        self.update_loads(cfg, &sc);
         // Trim each hull's jets for its drag plus the tow's surge load.
         for (usv, load) in self.usvs.iter_mut().zip(&self.loads) {
             *usv = crate::plant::Usv::trimmed_loaded(&cfg.usv, usv.state, load[0]);
         }
     }
 
+    /// Sine and cosine of each vessel's heading (one evaluation per vessel and step,
+    /// shared by the tow points and the loads).
+    fn heading_sin_cos(&self) -> [(f64, f64); 2] {
+        [
+            math::sin_cos(self.usvs[0].state.psi),
+            math::sin_cos(self.usvs[1].state.psi),
+        ]
+    }
+
     /// The tow point and its velocity of each vessel in its current state.
-    fn tow_ends(&self, cfg: &EnvConfig) -> [CableEnd; 2] {
+    fn tow_ends(&self, cfg: &EnvConfig, sc: &[(f64, f64); 2]) -> [CableEnd; 2] {
         let end = |i: usize| {
             let s = &self.usvs[i].state;
             let (position, velocity) =
                 cfg.cable
-                    .tow_point_motion(&s.position(), s.psi, &s.velocity_ned(), s.r);
+                    .tow_point_motion(&s.position(), sc[i], s.u, s.v, s.r);
             CableEnd { position, velocity }
         };
         [end(0), end(1)]
@@ -42,16 +53,15 @@ impl Episode {
     /// One cable step with its ends at the hulls' new tow points, then the loads for the
     /// next hull step.
     pub(super) fn step_cable(&mut self, cfg: &EnvConfig, dt: f64) {
-        let [a, b] = self.tow_ends(cfg);
+        let sc = self.heading_sin_cos();
+        let [a, b] = self.tow_ends(cfg, &sc);
         self.cable.step(&cfg.cable, &a, &b, dt);
-        self.update_loads(cfg);
+        self.update_loads(cfg, &sc);
     }
 
-    fn update_loads(&mut self, cfg: &EnvConfig) {
+    fn update_loads(&mut self, cfg: &EnvConfig, sc: &[(f64, f64); 2]) {
         for i in 0..2 {
-            self.loads[i] = cfg
-                .cable
-                .hull_load(self.usvs[i].state.psi, &self.cable.end_force[i]);
+            self.loads[i] = cfg.cable.hull_load(sc[i], &self.cable.end_force[i]);
         }
     }
 

@@ -168,29 +168,33 @@ impl CableParams {
         (self.nodes - 1) / 2
     }
 
-    /// The tow point of a hull at `position` [m] with heading `psi` \[rad\], and its
-    /// velocity over ground for the hull's NED velocity `velocity` [m/s] and yaw rate `r`
-    /// [rad/s] (rigid-body kinematics, (3.2)).
+    /// The tow point of a hull at `position` [m] whose heading ψ has sine and cosine
+    /// `sin_cos`, and its velocity over ground for the hull's body velocities `u`, `v`
+    /// [m/s] and yaw rate `r` [rad/s] (rigid-body kinematics, (3.2)): one sin/cos of the
+    /// heading serves the tow point and [`CableParams::hull_load`].
     #[inline]
     pub fn tow_point_motion(
         &self,
         position: &Vec2,
-        psi: f64,
-        velocity: &Vec2,
+        sin_cos: (f64, f64),
+        u: f64,
+        v: f64,
         r: f64,
     ) -> (Vec2, Vec2) {
-        let arm = rotate(psi, &Vec2::new(self.tow_point, 0.0));
+        let (s, c) = sin_cos;
+        let arm = Vec2::new(c * self.tow_point, s * self.tow_point);
+        let velocity = Vec2::new(u * c - v * s, u * s + v * c);
         // ω × arm with ω = r about the downward z axis: (−r·arm_y, r·arm_x) in NED.
         (position + arm, velocity + Vec2::new(-r * arm.y, r * arm.x))
     }
 
-    /// The generalised force [surge N, sway N, yaw N·m] on a hull with heading `psi`
-    /// \[rad\] of the NED force `force` [N] at its tow point: the force in the body
-    /// frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the centre
-    /// line).
+    /// The generalised force [surge N, sway N, yaw N·m] on a hull whose heading has sine
+    /// and cosine `sin_cos` of the NED force `force` [N] at its tow point: the force in
+    /// the body frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the
+    /// centre line).
     #[inline]
-    pub fn hull_load(&self, psi: f64, force: &Vec2) -> [f64; 3] {
-        let (s, c) = crate::math::sin_cos(psi);
+    pub fn hull_load(&self, sin_cos: (f64, f64), force: &Vec2) -> [f64; 3] {
+        let (s, c) = sin_cos;
         let fu = c * force.x + s * force.y;
         let fv = -s * force.x + c * force.y;
         [fu, fv, self.tow_point * fv]
@@ -332,18 +336,28 @@ impl Segment {
 }
 
 /// Drag on a node of length `lambda` [m] moving at `v` [m/s] through still water with
-/// tangent `t`, and its Jacobian ∂f/∂v (exact for a fixed tangent).
+/// its tangent along `d` (any length; the split needs no square root: with t = d/|d| and
+/// n ⊥ t, |v·t|·(v·t)·t = |v·d|·(v·d)·d/|d|³, and so on), and its Jacobian ∂f/∂v (exact
+/// for a fixed tangent).
 #[inline]
-fn line_drag(p: &CableParams, lambda: f64, t: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+fn line_drag(p: &CableParams, lambda: f64, d: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+    let d2 = d.norm_squared();
+    if d2 == 0.0 {
+        return (Vec2::zeros(), Mat2::zeros());
+    }
     let half = 0.5 * WATER_DENSITY * p.diameter * lambda;
-    let vt_s = v.dot(t);
-    let n = Vec2::new(-t.y, t.x);
-    let vn_s = v.dot(&n);
     let an = half * p.cdn;
     let at = half * std::f64::consts::PI * p.cdt;
-    let f = -(n * (an * vn_s.abs() * vn_s) + t * (at * vt_s.abs() * vt_s));
-    let jac = -((n * n.transpose()) * (2.0 * an * vn_s.abs())
-        + (t * t.transpose()) * (2.0 * at * vt_s.abs()));
+    let n = Vec2::new(-d.y, d.x);
+    // Components along the unnormalised axes: v·d = |d|·v_t, v·n = |d|·v_n.
+    let (vd, vn) = (v.dot(d), v.dot(&n));
+    let inv = 1.0 / d2;
+    let inv_len = inv.sqrt();
+    // f = −a_n|v_n|v_n·n̂ − a_t|v_t|v_t·t̂ with v_n = vn/|d|, n̂ = n/|d|.
+    let f = -(n * (an * vn.abs() * vn) + d * (at * vd.abs() * vd)) * (inv * inv_len);
+    let jac = -((n * n.transpose()) * (2.0 * an * vn.abs())
+        + (d * d.transpose()) * (2.0 * at * vd.abs()))
+        * (inv * inv_len);
     (f, jac)
 }
 
@@ -361,22 +375,17 @@ fn body_drag(p: &CableParams, v: &Vec2) -> (Vec2, Mat2) {
     )
 }
 
-/// Unit tangent at node `i` (along r_{i+1} − r_{i−1}; the end segment at the ends).
+/// Tangent direction at node `i`, not normalised: r_{i+1} − r_{i−1} (the end segment at
+/// the ends).
 #[inline]
 fn tangent(x: &[Vec2], i: usize) -> Vec2 {
     let n = x.len();
-    let d = if i == 0 {
+    if i == 0 {
         x[1] - x[0]
     } else if i == n - 1 {
         x[n - 1] - x[n - 2]
     } else {
         x[i + 1] - x[i - 1]
-    };
-    let len = d.norm();
-    if len > 1e-12 {
-        d / len
-    } else {
-        Vec2::new(1.0, 0.0)
     }
 }
 
@@ -500,11 +509,19 @@ impl CableState {
         let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
         let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
         let mut left = Segment::of(p, l, c_int, &x[0], &x[1], &v[0], &v[1]);
+        let mut ah_left = left.c * h + left.k * h2;
+        let mut max_tension = left.tension;
         let mut prev_off = Mat2::zeros();
         for i in 1..n - 1 {
             let right = Segment::of(p, l, c_int, &x[i], &x[i + 1], &v[i], &v[i + 1]);
+            max_tension = max_tension.max(right.tension);
             let t = tangent(x, i);
-            let tt = t * t.transpose();
+            let t2 = t.norm_squared();
+            let tt = if t2 > 0.0 {
+                t * t.transpose() / t2
+            } else {
+                Mat2::zeros()
+            };
             let mut m = Mat2::identity() * (m_line + m_added_n) + tt * (m_added_t - m_added_n);
             let (mut f, mut jd) = line_drag(p, l, &t, &v[i]);
             if i == p.body_node() {
@@ -516,7 +533,6 @@ impl CableState {
             f += right.u * right.tension - left.u * left.tension;
             let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
             let mut r = f * h + kv * h2;
-            let ah_left = left.c * h + left.k * h2;
             let ah_right = right.c * h + right.k * h2;
             if i == 1 {
                 r += ah_left * dv_a;
@@ -535,6 +551,7 @@ impl CableState {
             dp[i] = inv * r;
             prev_off = off;
             left = right;
+            ah_left = ah_right;
         }
         let mut dv_next = Vec2::zeros();
         for i in (1..n - 1).rev() {
@@ -552,36 +569,33 @@ impl CableState {
         self.position[n - 1] = b.position;
         self.velocity[n - 1] = b.velocity;
         self.measure_ends(p);
+        // The interior segments' largest tension is that of the step's start (a step
+        // late, 0.1 s, for the statistics); the end segments' is the new state's.
+        self.max_tension = self.max_tension.max(max_tension);
     }
 
-    /// Segment tensions, end forces and the largest tension of the current state.
+    /// End forces and end tensions of the current state, and the largest tension as the
+    /// larger end tension ([`CableState::step`] adds the interior segments').
     fn measure_ends(&mut self, p: &CableParams) {
         let n = p.nodes;
         let l = p.segment_length();
-        let c_int = p.segment_damping();
         let (x, v) = (&self.position[..n], &self.velocity[..n]);
-        let tension = |s: usize| -> (Vec2, f64) {
-            let d = x[s + 1] - x[s];
+        let (t0, t1) = (self.segment_tension(p, 0), self.segment_tension(p, n - 2));
+        let (d0, d1) = (x[1] - x[0], x[n - 1] - x[n - 2]);
+        let unit = |d: Vec2| {
             let len = d.norm();
-            if len.is_nan() || len <= l {
-                return (Vec2::zeros(), 0.0);
+            if len > 0.0 {
+                d / len
+            } else {
+                Vec2::zeros()
             }
-            let u = d / len;
-            let rate = u.dot(&(v[s + 1] - v[s])) / l;
-            (u, (p.ea * (len / l - 1.0) + c_int * rate).max(0.0))
         };
-        let (u0, t0) = tension(0);
-        let (u1, t1) = tension(n - 2);
-        let mut max = t0.max(t1);
-        for s in 1..n - 2 {
-            max = max.max(tension(s).1);
-        }
-        let (fa, _) = line_drag(p, 0.5 * l, &tangent(x, 0), &v[0]);
-        let (fb, _) = line_drag(p, 0.5 * l, &tangent(x, n - 1), &v[n - 1]);
+        let (fa, _) = line_drag(p, 0.5 * l, &d0, &v[0]);
+        let (fb, _) = line_drag(p, 0.5 * l, &d1, &v[n - 1]);
         // Node 0 is pulled towards node 1; node N−1 towards node N−2.
-        self.end_force = [u0 * t0 + fa, -u1 * t1 + fb];
+        self.end_force = [unit(d0) * t0 + fa, -unit(d1) * t1 + fb];
         self.end_tension = [t0, t1];
-        self.max_tension = max;
+        self.max_tension = t0.max(t1);
     }
 
     /// Tension of segment `s` (between nodes s and s + 1) in the current state \[N\].
@@ -639,7 +653,7 @@ impl CableState {
         (1..n - 1)
             .map(|i| {
                 let t = tangent(x, i);
-                let tt = t * t.transpose();
+                let tt = t * t.transpose() / t.norm_squared();
                 let mut m = Mat2::identity() * (p.mass_per_length * l)
                     + ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * l);
                 if i == p.body_node() {
@@ -928,11 +942,11 @@ mod tests {
         let p = CableParams::default();
         // Heading east (π/2), force pulling north: in the body frame that is to port
         // (negative sway); the tow point is astern, so the moment is x_t·F_v > 0.
-        let [fu, fv, n] = p.hull_load(PI / 2.0, &Vec2::new(100.0, 0.0));
+        let [fu, fv, n] = p.hull_load(crate::math::sin_cos(PI / 2.0), &Vec2::new(100.0, 0.0));
         assert!(fu.abs() < 1e-12 && (fv + 100.0).abs() < 1e-12);
         assert!((n - p.tow_point * fv).abs() < 1e-12 && n > 0.0);
         // The tow point of a hull turning at r moves at r × arm on top of the hull.
-        let (pos, vel) = p.tow_point_motion(&Vec2::zeros(), 0.0, &Vec2::new(5.0, 0.0), 0.1);
+        let (pos, vel) = p.tow_point_motion(&Vec2::zeros(), (0.0, 1.0), 5.0, 0.0, 0.1);
         assert!((pos - Vec2::new(p.tow_point, 0.0)).norm() < 1e-12);
         assert!((vel - Vec2::new(5.0, 0.1 * p.tow_point)).norm() < 1e-12);
     }
