@@ -219,7 +219,8 @@ impl CaaNsbPolicy {
     /// The policy's action for the current state of `ep` at `cfg.action_level`, written
     /// into `out` (length `action_dim`; components in [−1, 1]).
     pub fn act(&mut self, cfg: &EnvConfig, ep: &Episode, out: &mut [f32]) {
-        let cmd = sweep_guard(cfg, ep, self.decide(cfg, ep));
+        let cmd = self.decide(cfg, ep);
+        let cmd = sweep_guard(&self.params, cfg, ep, cmd);
         let view = ep.guidance_view();
         let u_d = ep.desired_speed();
         match cfg.action_level {
@@ -273,31 +274,26 @@ fn write(out: &mut [f32], i: usize, v: f64) {
     }
 }
 
-/// Course lead [rad] the reference policy allows over the barycenter's course while
-/// towing the cable: the formation frame turns with the commanded course, so a larger lead
-/// swings the formation's slots round faster than the hulls can follow with the tow.
-pub const TOW_COURSE_LEAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
-/// Share of the cable's working load above which the reference policy slows down.
-pub const TOW_SLOW_TENSION: f64 = 0.6;
-/// Speed factor the reference policy takes over U_d while the tension is above
-/// [`TOW_SLOW_TENSION`] of the working load (the drag falls with the square of speed).
-pub const TOW_SLOW_FACTOR: f64 = 0.8;
-
 /// The reference policy's respect for the towed sweep: while a cable is towed, the
-/// commanded course leads the barycenter's course by at most [`TOW_COURSE_LEAD`] (the turn
+/// commanded course leads the barycenter's course by at most `tow_course_lead` (the turn
 /// still goes at the hulls' full heading rate, but the formation frame turns with the
-/// formation instead of ahead of it), and above [`TOW_SLOW_TENSION`] of the working load
-/// the speed drops to [`TOW_SLOW_FACTOR`]·U_d. Without a cable the command is unchanged
-/// (the thesis' setting).
-fn sweep_guard(cfg: &EnvConfig, ep: &Episode, cmd: GuidanceCommand) -> GuidanceCommand {
+/// formation instead of ahead of it), and above `tow_slow_tension` of the working load
+/// the speed drops to `tow_slow_factor`·U_d ([`CaaParams`]). Without a cable the command
+/// is unchanged (the thesis' setting).
+fn sweep_guard(
+    p: &CaaParams,
+    cfg: &EnvConfig,
+    ep: &Episode,
+    cmd: GuidanceCommand,
+) -> GuidanceCommand {
     let Some(cable) = ep.cable() else {
         return cmd;
     };
     let chi = ep.barycenter_course();
-    let lead = wrap_angle(cmd.course - chi).clamp(-TOW_COURSE_LEAD, TOW_COURSE_LEAD);
+    let lead = wrap_angle(cmd.course - chi).clamp(-p.tow_course_lead, p.tow_course_lead);
     let tension = cable.end_tension[0].max(cable.end_tension[1]);
-    let speed = if tension > TOW_SLOW_TENSION * cfg.cable.working_load {
-        cmd.speed.min(TOW_SLOW_FACTOR * ep.desired_speed())
+    let speed = if tension > p.tow_slow_tension * cfg.cable.working_load {
+        cmd.speed.min(p.tow_slow_factor * ep.desired_speed())
     } else {
         cmd.speed
     };

@@ -219,42 +219,33 @@ pub fn run_with(
     spec: &ScenarioSpec,
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
-    Ok(run_recorded(&thesis_setting(base), spec, params, false)?.result())
-}
-
-/// `base` in the thesis' own sweep setting: the straight span between the hulls, no
-/// towed cable (so the table compares with the thesis' figures).
-pub fn thesis_setting(base: &EnvConfig) -> EnvConfig {
-    EnvConfig {
-        sweep: SweepModel::Segment,
-        ..base.clone()
-    }
-}
-
-/// `base` with the towed cable (the "with the cable" columns of the table).
-pub fn cable_setting(base: &EnvConfig) -> EnvConfig {
-    EnvConfig {
-        sweep: SweepModel::Cable,
-        ..base.clone()
-    }
+    Ok(run_recorded(base, spec, params, false, None)?.result())
 }
 
 /// The run of [`run_with`] as its [`Recorder`], keeping the trajectory rows if `keep_rows`.
+/// With `sweep`, the sweep model replaces the scenario's own (the thesis files set the
+/// thesis' `segment`; the table's cable columns run them with `cable`).
 fn run_recorded(
     base: &EnvConfig,
     spec: &ScenarioSpec,
     params: CaaParams,
     keep_rows: bool,
+    sweep: Option<SweepModel>,
 ) -> colav_env::Result<Recorder> {
-    let mut rec = Recorder::new(spec.config(base)?, spec, params, 0)?.keep_rows(keep_rows);
+    let mut cfg = spec.config(base)?;
+    if let Some(m) = sweep {
+        cfg.sweep = m;
+        cfg.validate()?;
+    }
+    let mut rec = Recorder::new(cfg, spec, params, 0)?.keep_rows(keep_rows);
     rec.run_reference();
     Ok(rec)
 }
 
-/// One row of the reproduction table: the scenario run in the thesis' setting (no cable,
-/// [`thesis_setting`]) with the default reference policy (its `[policy]` table over our
-/// defaults) and with the thesis' own rules ([`thesis_rules`]), and with our policy
-/// towing the cable ([`cable_setting`]).
+/// One row of the reproduction table: the scenario run as its file says (the thesis'
+/// setting: the straight sweep span, no cable) with the default reference policy (its
+/// `[policy]` table over our defaults) and with the thesis' own rules
+/// ([`thesis_rules`]), and with our policy towing the cable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReproRow {
     /// With our reference policy.
@@ -281,11 +272,11 @@ pub fn record_row(
 ) -> colav_env::Result<(ReproRow, Recorder)> {
     let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
-    let ours = run_recorded(&thesis_setting(base), spec, params, keep_rows)?;
+    let ours = run_recorded(base, spec, params, keep_rows, None)?;
     let row = ReproRow {
         ours: ours.result(),
         thesis: run_with(base, spec, thesis_rules(chapter, params))?,
-        cable: run_recorded(&cable_setting(base), spec, params, false)?.result(),
+        cable: run_recorded(base, spec, params, false, Some(SweepModel::Cable))?.result(),
     };
     Ok((row, ours))
 }

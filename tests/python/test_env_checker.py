@@ -48,10 +48,10 @@ def test_spaces(env_id: str, action_level: str, dims: tuple[int, int]) -> None:
     a = dims[0] if env_id.endswith("Formation-v0") else dims[1]
     assert vec.single_action_space == gym.spaces.Box(-1, 1, (a,), np.float32)
     assert vec.action_space.shape == (3, a)
-    assert vec.single_observation_space.shape == (19 + 9 * 2,)
+    assert vec.single_observation_space.shape == (23 + 9 * 2,)
     assert vec.single_observation_space.dtype == np.float32
-    assert vec.observation_space.shape == (3, 19 + 9 * 2)
-    assert len(vec.unwrapped.observation_names) == 19 + 9 * 2
+    assert vec.observation_space.shape == (3, 23 + 9 * 2)
+    assert len(vec.unwrapped.observation_names) == 23 + 9 * 2
     obs, info = vec.reset(seed=0)
     assert obs in vec.observation_space and info == {}
 

@@ -6,7 +6,7 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from colavgym.render import MODE_COLOURS, OBSTACLE, SWEEP
+from colavgym.render import MODE_COLOURS, OBSTACLE, tension_colour
 from conftest import THESIS_DIR
 
 
@@ -34,10 +34,12 @@ def test_vector_env_render() -> None:
 
 
 def test_frame_shows_sweep_obstacle_cone_and_mode() -> None:
+    # The thesis' file sets its straight sweep span; here the env tows the cable.
     env = gym.make(
         "colavgym/Formation-v0",
         scenario=THESIS_DIR / "03_give_way.toml",
         render_mode="rgb_array",
+        sweep="cable",
     )
     env.reset(seed=0)
     state = env.unwrapped.episode_state()
@@ -47,7 +49,10 @@ def test_frame_shows_sweep_obstacle_cone_and_mode() -> None:
     assert state["mode"] == 1 and state["vision_cones"][0, 4] == 1.0
     frame = env.render()
     colours = {tuple(c) for c in frame.reshape(-1, 3)}
-    assert SWEEP in colours and OBSTACLE in colours
+    # The towed cable, each segment in the colour of its tension's share of the load.
+    wll = state["cable_working_load"]
+    cable = {tuple(tension_colour(t / wll)) for t in state["cable_tensions"]}
+    assert len(state["cable"]) == 9 and cable & colours and OBSTACLE in colours
     assert tuple(frame[0, 0]) == MODE_COLOURS[1]
     assert len(colours) > 8
 

@@ -81,7 +81,7 @@ def test_vecenv_protocol_without_sb3() -> None:
     venv = make(3)
     assert venv.num_envs == 3
     assert venv.observation_space.shape == (
-        colavgym.default_config(2)["observed_obstacles"] * 9 + 19,
+        colavgym.default_config(2)["observed_obstacles"] * 9 + 23,
     )
     assert venv.get_attr("action_level") == ["guidance"] * 3
     assert venv.get_attr("num_envs", indices=[0, 2]) == [3, 3]

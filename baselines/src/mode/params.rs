@@ -74,6 +74,16 @@ pub struct CaaParams {
     pub min_gap: Option<f64>,
     /// COLREGs rules.
     pub colregs: ColregsParams,
+    /// While towing the cable: the most course lead \[rad\] the commanded course may
+    /// have over the barycenter's course (the formation frame turns with the command, so
+    /// a larger lead swings the slots round faster than the hulls can follow with the
+    /// tow); default 20° (π: no limit). No effect without a cable.
+    pub tow_course_lead: f64,
+    /// While towing: the share of the cable's working load above which the policy slows
+    /// to `tow_slow_factor`·U_d; default 0.6 (above 1e3: never). No effect without a cable.
+    pub tow_slow_tension: f64,
+    /// Speed factor over U_d above `tow_slow_tension`; default 0.8.
+    pub tow_slow_factor: f64,
 }
 
 impl Default for CaaParams {
@@ -96,6 +106,9 @@ impl Default for CaaParams {
             circles: true,
             min_gap: None,
             colregs: ColregsParams::default(),
+            tow_course_lead: 20f64.to_radians(),
+            tow_slow_tension: 0.6,
+            tow_slow_factor: 0.8,
         }
     }
 }
@@ -133,6 +146,14 @@ impl CaaParams {
         if let Some(g) = self.min_gap {
             check_range("policy.min_gap", g, 0.0, 1e5)?;
         }
+        check_range(
+            "policy.tow_course_lead",
+            self.tow_course_lead,
+            0.0,
+            std::f64::consts::PI,
+        )?;
+        check_range("policy.tow_slow_tension", self.tow_slow_tension, 0.0, 1e6)?;
+        check_range("policy.tow_slow_factor", self.tow_slow_factor, 0.1, 1.0)?;
         self.colregs.validate()
     }
 

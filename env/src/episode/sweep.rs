@@ -60,8 +60,8 @@ impl Episode {
     }
 
     fn update_loads(&mut self, cfg: &EnvConfig, sc: &[(f64, f64); 2]) {
-        for i in 0..2 {
-            self.loads[i] = cfg.cable.hull_load(sc[i], &self.cable.end_force[i]);
+        for ((load, sc), force) in self.loads.iter_mut().zip(sc).zip(&self.cable.end_force) {
+            *load = cfg.cable.hull_load(*sc, force);
         }
     }
 

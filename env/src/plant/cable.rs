@@ -38,7 +38,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
-use crate::geometry::{cross, rotate, Vec2};
+use crate::geometry::{cross, Vec2};
 use crate::limits::MAX_CABLE_NODES;
 
 /// Density of sea water ρ [kg/m³].
@@ -688,6 +688,7 @@ impl CableState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::rotate;
     use std::f64::consts::PI;
 
     fn still(p: &Vec2) -> CableEnd {

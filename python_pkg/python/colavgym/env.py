@@ -135,7 +135,10 @@ FormationEnv.__doc__ = _docs.env_doc(
     Description
         Odin and Frigg, two 3-DOF water-jet USVs (the FFI boats of the thesis), keep a
         formation 40 m apart across the path while their barycenter follows a waypoint
-        path; the sweep span between them must stay clear of every obstacle. The NSB
+        path, towing an 80 m sweep cable between their tow points: a lumped-mass line
+        whose tension acts on both hulls, which must stay clear of every obstacle and
+        within its working load (``sweep="segment"`` gives the thesis' straight span
+        without dynamics, ``sweep="none"`` no sweep). The NSB
         (null-space-based) guidance combines inter-vessel collision avoidance, formation
         keeping and barycenter path following; the agent acts on the barycenter velocity
         reference (default), on the vessels' autopilots or on the water jets. Obstacles
