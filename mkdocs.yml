@@ -57,13 +57,16 @@ nav:
   - Recipes: recipes.md
   - Command line: cli.md
   - Design:
+      - Design specification: design/spec.md
+      - Errata of the thesis: design/errata.md
+      - Architecture: design/architecture.md
       - The plant: design/plant.md
       - Guidance (NSB): design/guidance.md
       - The CAA policy: design/caa.md
       - The COLREGs referee: design/referee.md
-      - Reactive traffic: traffic.md
-      - "Chapter 7: the safety bound": chapter7.md
-      - Decisions and measurements: decisions.md
+      - Reactive traffic: design/traffic.md
+      - "Chapter 7: the safety bound": design/chapter7.md
+      - Decisions and measurements: design/decisions.md
   - Thesis reproduction: reproduction.md
   - Python API:
       - colavgym: api/index.md

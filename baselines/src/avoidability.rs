@@ -69,7 +69,7 @@
 //! cut short (obstacles may manoeuvre at random after their CPA). A check therefore costs
 //! up to a few hundred episodes of stepping, fewer when d_ca is entered at t = 0 and the
 //! d_ca-entry half is skipped; it is meant for the few collided encounters of a bench, not
-//! for every encounter. The measured cost is in `docs/decisions.md`.
+//! for every encounter. The measured cost is in `docs/design/decisions.md`.
 //!
 //! # API
 //! - Rust: [`check`]`(cfg, spec, rng, params, grid) -> Result<`[`Avoidability`]`>`;

@@ -20,7 +20,7 @@
 //!   conservative, and the thesis never checked its own tuning against it (see the tests).
 //!
 //! [`Premises::check`] tells which premises of Lemmas 7.1–7.4 and Theorem 1 a tuning of
-//! the baseline ([`Tuning`]) meets, from these functions; `docs/chapter7.md` lists them
+//! the baseline ([`Tuning`]) meets, from these functions; `docs/design/chapter7.md` lists them
 //! for the thesis tuning and the tuning of `tests/chapter7.rs`. The one premise no number
 //! here checks is that the vessel steers the course χ_dca (the baseline follows a path).
 //!

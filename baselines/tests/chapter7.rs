@@ -1,6 +1,6 @@
 //! The chapter-7 guarantee (Theorem 1, (7.43): d_ob ≥ d_safe (7.14)) for one USV on a
 //! straight LOS path and one obstacle, tested where its premises hold, and the premises
-//! that other tunings violate. See `docs/chapter7.md`; the table there is printed by
+//! that other tunings violate. See `docs/design/chapter7.md`; the table there is printed by
 //! `cargo test --release -p colav-baselines --test chapter7 -- --ignored --nocapture`.
 //!
 //! d_ob is measured as in Lemma 7.1, from the *inflated* obstacle circle: ‖p_o − p_b‖ −
@@ -22,7 +22,7 @@
 //! circle) with LOS, whose course differs from the line's by up to 45° (Δ = √(μ + e²))
 //! when the line starts far from the vessel. Before commit 55d2cfd a re-entry while
 //! rejoining anchored the line on the nominal path ~1 km away, and the LOS steered the
-//! vessel towards the obstacle: that is why 60° once measured 13 m (docs/chapter7.md).
+//! vessel towards the obstacle: that is why 60° once measured 13 m (docs/design/chapter7.md).
 
 use colav_baselines::bounds::{BoundInputs, Premises, Tuning};
 use colav_baselines::mode::{CaaParams, Mode};
@@ -337,7 +337,7 @@ fn thesis_and_sixty_degree_tunings_violate_named_premises() {
     assert!(!Premises::check(&lemma.inputs, &clamped).alpha0_admissible);
 }
 
-/// Prints the table of docs/chapter7.md (measurement, not a check).
+/// Prints the table of docs/design/chapter7.md (measurement, not a check).
 #[test]
 #[ignore]
 fn chapter7_table() {

@@ -8,7 +8,7 @@
 //!   every thread count.
 //! - Speed: they inline into the step loop and skip glibc's rounding-mode save/restore,
 //!   and trigonometry is a large share of an agent step; the measurement behind this
-//!   choice is in `docs/decisions.md`.
+//!   choice is in `docs/design/decisions.md`.
 //!
 //! Accuracy: musl's functions are within 1 ulp (the comparison over 10⁶ angles in the tests
 //! of this module finds at most 2 ulp of π against glibc for `atan2`, 1 ulp for `sin_cos`).

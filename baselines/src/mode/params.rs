@@ -28,7 +28,7 @@ pub struct CaaParams {
     /// rate (2.2°/s) d_critical = 150 m is too late at high closing speeds (at 8 m/s it
     /// leaves 19 s, in which the formation turns about 40°). COLREGs Rule 17(a)(ii) allows
     /// the stand-on vessel to act once the give-way vessel is seen not to. Default 45 s;
-    /// the collision rates that chose it are in `docs/decisions.md` ("Time-based stand-on
+    /// the collision rates that chose it are in `docs/design/decisions.md` ("Time-based stand-on
     /// escalation").
     pub stand_on_critical_time: f64,
     /// Desired minimum distance δ \[m\] from the obstacle boundary: when set, α₀ comes from
