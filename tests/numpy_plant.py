@@ -7,10 +7,10 @@ array per state variable, ported line by line from the Rust crate colav-env:
   thesis' semi-implicit Euler scheme (3.10) (``env/src/plant/vessel.rs``);
 - water jets: range limits (3.11), (3.15), rate limits (3.12), (3.16) with erratum E3,
   the thrust model (3.13)–(3.14) with this project's calibration, the generalised force
-  (3.17)–(3.18) with the nozzle sign of E4, and the allocation (4.16)–(4.17)
+  (3.17)–(3.18) with the nozzle sign of erratum E4, and the allocation (4.16)–(4.17)
   (``env/src/plant/waterjet.rs``);
 - autopilot: the heading reference model (4.15) with its rate limit, the saturated
-  heading controller (4.6)–(4.7) (E15), the surge and yaw-rate reference models
+  heading controller (4.6)–(4.7) (erratum E15), the surge and yaw-rate reference models
   (4.9)–(4.14) and the feedback-linearising controllers (4.1), (4.4)
   (``env/src/control/*.rs``); the chain of one physics step is ``Usv::step`` of
   ``env/src/plant/usv.rs``.
@@ -196,7 +196,7 @@ def allocate(
     p: UsvParams, tau_u: np.ndarray, tau_r: np.ndarray, u: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Jet demand ``(rpm, nozzle, saturated)`` for surge force τ_u [N] and yaw moment
-    τ_r [N m], (4.16) with the sign of E4 and least-squares thrust at the nozzle limit."""
+    τ_r [N m], (4.16) with the sign of erratum E4 and least-squares thrust at the nozzle limit."""
     tau_v = tau_r / p.l_x
     raw = np.arctan2(np.abs(tau_v), tau_u)
     saturated = raw > p.nozzle_max
@@ -295,13 +295,13 @@ class NumpyPlant:
         heading = np.asarray(heading, dtype=np.float64)
         u_ref = np.where(np.isfinite(surge), np.clip(surge, p.u_min, p.u_max), s[10])
         psi_ref = np.where(np.isfinite(heading), heading, s[8])
-        # (4.15): heading reference, wrapped error (E7), then its rate limit.
+        # (4.15): heading reference, wrapped error (erratum E7), then its rate limit.
         psi_d, psi_d_dot = ref_step(
             p.heading_omega, p.heading_zeta, s[8], s[9], wrap_angle(psi_ref - s[8]), dt
         )
         s[8] = wrap_angle(psi_d)
         s[9] = np.clip(psi_d_dot, -p.heading_rate_max, p.heading_rate_max)
-        # (4.6)–(4.7) with the sign of E15.
+        # (4.6)–(4.7) with the sign of erratum E15.
         r_ref = s[9] - np.clip(p.k_f * wrap_angle(psi - s[8]), -p.r_fp, p.r_fp)
         s[10], s[11] = ref_step(
             p.surge_omega, p.surge_zeta, s[10], s[11], u_ref - s[10], dt
@@ -315,7 +315,7 @@ class NumpyPlant:
         self, rpm_d: np.ndarray, nozzle_d: np.ndarray, dt: float
     ) -> None:
         p, s = self.p, self.state
-        # (3.11)–(3.12), (3.15)–(3.16), E3: range, then ±rate·dt towards the demand; a
+        # (3.11)–(3.12), (3.15)–(3.16), erratum E3: range, then ±rate·dt towards the demand; a
         # non-finite demand holds the actuator.
         rpm_d = np.clip(rpm_d, p.rpm_min, p.rpm_max)
         noz_d = np.clip(nozzle_d, -p.nozzle_max, p.nozzle_max)

@@ -3,11 +3,11 @@
 //!
 //! The classifier uses the course difference Δχ = wrap(χ_b − χ_o) only (5.17), not the
 //! relative bearing. That is how the thesis published it, and it is kept so the baseline
-//! reproduces the thesis (E16). The evaluation has its own classifier by bearing and aspect;
+//! reproduces the thesis (erratum E16). The evaluation has its own classifier by bearing and aspect;
 //! both speak one vocabulary, [`Situation`] (of `colav_env::evaluation`, re-exported here),
 //! of which this classifier gives every variant but [`Situation::None`].
 //! χ_b and χ_o are the courses (velocity directions, (5.18)) of the barycenter and
-//! the obstacle. A consequence of E16: a vessel on our port side heading west while we
+//! the obstacle. A consequence of erratum E16: a vessel on our port side heading west while we
 //! head north gets "give-way" as well.
 //!
 //! | class | Δχ = χ_b − χ_o | action |
@@ -82,12 +82,12 @@ impl ColregsParams {
 
 /// Course difference Δχ = wrap(χ_b − χ_o) \[rad\] in (−π, π], eq. (5.17)–(5.18), from the
 /// barycenter velocity `v_b` [m/s] and the obstacle velocity `v_o` [m/s] (courses by atan2,
-/// E2; a zero velocity has course 0).
+/// erratum E2; a zero velocity has course 0).
 pub fn course_difference(v_b: &Vec2, v_o: &Vec2) -> f64 {
     wrap_angle(angle_of(v_b) - angle_of(v_o))
 }
 
-/// The thesis' classifier by course difference, eqs. (5.17)–(5.24) (E16: as published).
+/// The thesis' classifier by course difference, eqs. (5.17)–(5.24) (erratum E16: as published).
 /// `v_b` barycenter velocity [m/s], `v_o` obstacle velocity [m/s]. Never
 /// [`Situation::None`]: every obstacle the policy sees is an encounter.
 pub fn classify(v_b: &Vec2, v_o: &Vec2, params: &ColregsParams) -> Situation {
@@ -195,7 +195,7 @@ pub struct Assessment {
     /// Whether it triggers the critical mode (5.26): on collision course and
     /// d_bo ≤ d_critical.
     pub critical: bool,
-    /// Time to CPA \[s\] ([`colav_env::geometry::cpa`], E1: 0 when diverging).
+    /// Time to CPA \[s\] ([`colav_env::geometry::cpa`], erratum E1: 0 when diverging).
     pub tcpa: f64,
     /// Current centre distance d_bo \[m\].
     pub distance: f64,

@@ -114,7 +114,7 @@ impl CaaNsbPolicy {
         self.time_in_ca
     }
 
-    /// True once an encounter was met where Assumption 5.1 fails (E6: not avoidable by CAA).
+    /// True once an encounter was met where Assumption 5.1 fails (erratum E6: not avoidable by CAA).
     pub fn saw_unavoidable(&self) -> bool {
         self.unavoidable
     }

@@ -1,4 +1,4 @@
-//! The thesis reproduction set (SPEC 8) and the policy's COLREGs behaviour, run end to end
+//! The thesis reproduction set (design spec §8) and the policy's COLREGs behaviour, run end to end
 //! through the Episode with the reference policy at the guidance level.
 
 use colav_baselines::caa::Side;
@@ -33,7 +33,7 @@ fn by_name<'a>(all: &'a [(ReproResult, bool, f64)], name: &str) -> &'a ReproResu
 #[test]
 fn every_reproduction_scenario_is_safe_returns_to_the_path_and_respects_the_circles() {
     let all = results();
-    assert_eq!(all.len(), 10, "the ten scenarios of SPEC 8");
+    assert_eq!(all.len(), 10, "the ten scenarios of design spec §8");
     for (r, circles, r_c) in &all {
         assert_eq!(r.collision, Collision::None, "{}: collision", r.name);
         assert!(
@@ -114,7 +114,7 @@ fn each_thesis_colregs_class_turns_the_prescribed_way() {
 
 #[test]
 fn the_chapter_9_overtaking_experiment_passes_at_a_safe_distance() {
-    // It failed in the thesis because of the sign error of (5.7) (E6). Safe: the closest
+    // It failed in the thesis because of the sign error of (5.7) (erratum E6). Safe: the closest
     // barycenter–obstacle distance exceeds the activation distance's cone margin
     // d_ca·sin(α₀) = 240·sin(π/8) ≈ 92 m.
     let all = results();

@@ -1,4 +1,4 @@
-//! `EnvConfig`: every parameter of an episode, with the thesis defaults (SPEC 8), validated
+//! `EnvConfig`: every parameter of an episode, with the thesis defaults (design spec §8), validated
 //! once by [`EnvConfig::validate`]. Scenario files and Python keyword arguments override
 //! fields by name through [`EnvConfig::with_overrides`].
 
@@ -22,7 +22,7 @@ pub const MAX_SUBSTEPS: usize = 10_000;
 
 crate::named_enum! {
     ("action_level", "action level", serde);
-    /// Which layer the agent's action replaces (SPEC 7.1). Names and parsing:
+    /// Which layer the agent's action replaces (design spec §7.1). Names and parsing:
     /// [`vocabulary`](crate::vocabulary).
     #[derive(Default)]
     pub enum ActionLevel {
@@ -37,7 +37,7 @@ crate::named_enum! {
     }
 }
 
-/// Scaling of the actions (SPEC 7.1). Each component is in [−1, 1]; 0 is the nominal
+/// Scaling of the actions (design spec §7.1). Each component is in [−1, 1]; 0 is the nominal
 /// value and ±1 the ends of the range, linearly on each side (so 0 is always nominal even
 /// when the range is not centred on it).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -64,7 +64,7 @@ impl Default for ActionParams {
     }
 }
 
-/// Weights of the reward terms (SPEC 7.3), all ≥ 0; the sign of each term is fixed.
+/// Weights of the reward terms (design spec §7.3), all ≥ 0; the sign of each term is fixed.
 /// Per-step terms are averaged over the physics steps of one agent step, so at the nominal
 /// state the progress term gives about +w_progress per agent step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -138,7 +138,7 @@ impl Default for SweepLimits {
     }
 }
 
-/// Every parameter of an episode. Defaults are the thesis values (SPEC 8) where the thesis
+/// Every parameter of an episode. Defaults are the thesis values (design spec §8) where the thesis
 /// gives one, and documented project choices elsewhere.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -147,7 +147,7 @@ pub struct EnvConfig {
     pub dt: f64,
     /// Agent step \[s\], a whole multiple of `dt`; default 1.0 (10 physics steps).
     pub decision_interval: f64,
-    /// Where the agent's action enters (SPEC 7.1).
+    /// Where the agent's action enters (design spec §7.1).
     pub action_level: ActionLevel,
     /// Number of vessels, 1 or 2, when a scenario does not say.
     pub num_vessels: usize,

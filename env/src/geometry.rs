@@ -1,4 +1,4 @@
-//! Geometry used by everything else: angle wrapping (E7), planar vectors and rotations,
+//! Geometry used by everything else: angle wrapping (erratum E7), planar vectors and rotations,
 //! and the closest point of approach (CPA) — computed here once for the baseline, the
 //! observation and the metrics alike.
 
@@ -89,7 +89,7 @@ pub fn cpa(rel_pos: &Vec2, rel_vel: &Vec2) -> Cpa {
     Cpa { tcpa, dcpa }
 }
 
-/// Radius R_sys \[m\] of the formation treated as one system (6.2.3.3, SPEC 6): half the
+/// Radius R_sys \[m\] of the formation treated as one system (6.2.3.3, design spec §6): half the
 /// distance between the two vessels plus one vessel radius, so that the barycenter can be
 /// treated as a point against obstacle circles inflated by it. `p1`, `p2` are the vessel
 /// positions \[m\] (NED), `vessel_radius` \[m\] (thesis: 5). One vessel is its own system:
@@ -166,7 +166,7 @@ mod tests {
         // Obstacle 100 m north, closing at 10 m/s with a 20 m lateral offset.
         let c = cpa(&Vec2::new(100.0, 20.0), &Vec2::new(-10.0, 0.0));
         assert!((c.tcpa - 10.0).abs() < 1e-12 && (c.dcpa - 20.0).abs() < 1e-12);
-        // Diverging: CPA is now (E1 clamp), distance is the current one.
+        // Diverging: CPA is now (the clamp of erratum E1), distance is the current one.
         let c = cpa(&Vec2::new(100.0, 0.0), &Vec2::new(5.0, 0.0));
         assert_eq!(c.tcpa, 0.0);
         assert!((c.dcpa - 100.0).abs() < 1e-12);

@@ -1,26 +1,33 @@
 //! colav-env: one colavgym episode.
 //!
-//! Everything one episode of two (or one) FFI water-jet USVs, Odin and Frigg, needs:
-//! - `model`: the 3-DOF Fossen hull with the Appendix A coefficients of the thesis, the
-//!   water jets and the moving circular obstacles (chapter 3);
-//! - `control`: the autopilot chain of chapter 4 (reference models, heading, surge and
-//!   yaw-rate controllers, thrust and nozzle allocation); `plant`: one USV as a whole —
-//!   hull, jets and autopilot — and its physics step;
+//! Everything one episode of two (or one) FFI water-jet USVs, Odin and Frigg, needs,
+//! its modules in the order data flows through one step:
+//! - `math`, `error`, `geometry`, `limits`, `vocabulary`: the deterministic transcendental
+//!   functions, the error type, the shared 2-D geometry (angle wrapping, CPA, frames), the
+//!   fixed sizes, and the names and codes of the enums that cross an interface;
+//! - `plant`: the 3-DOF Fossen hull with the Appendix A coefficients, the water jets, the
+//!   reference models and the autopilot of chapter 4, one USV as a whole and its physics
+//!   step (chapters 3–4);
 //! - `guidance`: the reference paths, LOS and the NSB formation guidance of chapter 6;
-//! - `scenario`: scenario files and the seeded encounter sampler; `config` the episode
-//!   configuration and its validation;
+//! - `evaluation`: the independent COLREGs referee that scores an episode;
+//! - `traffic`: the moving circular obstacles (3.20) and the reactive target ships;
+//! - `config` and `scenario`: the episode configuration and its validation, scenario files
+//!   and the seeded encounter sampler;
 //! - `episode`: the [`episode::Episode`] itself (actions, observation, reward,
-//!   termination), and `evaluation` the independent COLREGs referee that scores it;
-//! - `geometry` and `math`: the shared 2-D geometry and the deterministic transcendental
-//!   functions.
+//!   termination, metrics).
+//!
+//! No module uses a sibling that uses it back (`tools/module_cycles.py`; the layering is
+//! drawn in `docs/design/architecture.md`).
 //!
 //! Conventions, used everywhere in the workspace:
 //! - NED frame: `x` north \[m\], `y` east \[m\], angles from north, clockwise positive \[rad\].
 //! - Every angle difference is wrapped to (−π, π] with [`geometry::wrap_angle`] before use
 //!   (erratum E7).
 //! - Equation numbers `(3.10)` etc. refer to the thesis this project implements (an NTNU
-//!   master's thesis on COLREGs-compliant collision avoidance for FFI's Odin and Frigg);
-//!   `E3` etc. name the project's corrections of it, each explained where it is applied.
+//!   master's thesis on COLREGs-compliant collision avoidance for FFI's Odin and Frigg).
+//!   "design spec §7.1" etc. cite the sections of `docs/design/spec.md`, the design equation
+//!   by equation; "erratum E3" etc. the project's corrections of the thesis, each in
+//!   `docs/design/errata.md` and explained again where it is applied.
 
 pub mod config;
 pub mod episode;
@@ -42,7 +49,7 @@ pub use error::{ConfigError, Result};
 pub type EpisodeRng = rand_chacha::ChaCha8Rng;
 
 /// The RNG of episode number `episode` of environment `env_index` in a run seeded with
-/// `seed` (SPEC 7.6). The three numbers are mixed by SplitMix64 into a 256-bit ChaCha key,
+/// `seed` (design spec §7.6). The three numbers are mixed by SplitMix64 into a 256-bit ChaCha key,
 /// so neighbouring seeds, envs and episodes give unrelated streams.
 pub fn episode_rng(seed: u64, env_index: u64, episode: u64) -> EpisodeRng {
     use rand::SeedableRng;

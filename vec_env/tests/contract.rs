@@ -1,4 +1,4 @@
-//! Contract tests of colav-vec-env (SPEC 7.6, issue 5).
+//! Contract tests of colav-vec-env (design spec §7.6, issue 5).
 //!
 //! **Results are bit-identical for 1, 2 and N threads and for any batch split.** Env `i`
 //! of a batch seeded with `s` (or given `seeds[i]`) runs its `k`-th episode from

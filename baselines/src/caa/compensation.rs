@@ -1,6 +1,6 @@
 //! Obstacle-velocity compensation of the extended vision cone, eqs. (5.1)–(5.10): the own
 //! courses at barycenter speed U_b whose relative velocity runs along an edge, by the vector
-//! identity of E6 (or (5.7) as printed, to reproduce chapter 8), giving V_c of (5.12).
+//! identity of erratum E6 (or (5.7) as printed, to reproduce chapter 8), giving V_c of (5.12).
 
 use colav_env::geometry::{cross, unit, wrap_angle, Vec2};
 use colav_env::math;
@@ -12,7 +12,7 @@ use super::{Cone, Side, VisionCone, REL_SPEED_EPS};
 pub struct CompensatedEdge {
     /// Compensated course χ_dca⁽ʲ⁾ = ψ_α⁽ʲ⁾ + γ_ca⁽ʲ⁾ \[rad\], wrapped.
     pub course: f64,
-    /// Compensation angle γ_ca⁽ʲ⁾ \[rad\] in [−π/2, π/2], eq. (5.4) with (5.9) (E6).
+    /// Compensation angle γ_ca⁽ʲ⁾ \[rad\] in [−π/2, π/2], eq. (5.4) with (5.9) (erratum E6).
     pub gamma_ca: f64,
     /// Speed u_α [m/s] along the edge in the obstacle's frame, eq. (5.1):
     /// U_b·e(χ) − v_o = u_α·e(ψ_α).
@@ -28,7 +28,7 @@ colav_env::named_enum! {
     /// Which formula gives the compensation angle γ_ca of an edge.
     #[derive(Default)]
     pub enum Compensation {
-        /// (5.4), the vector identity U_b·e(χ) = u_α·e(ψ_α) + v_o (E6): correct, and what the
+        /// (5.4), the vector identity U_b·e(χ) = u_α·e(ψ_α) + v_o (erratum E6): correct, and what the
         /// thesis' chapter-9 experiments ran. The default.
         #[default]
         #[serde(rename = "identity_5_4")]
@@ -48,7 +48,7 @@ colav_env::named_enum! {
     }
 }
 
-/// Velocity compensation of one edge, eqs. (5.1)–(5.10) by the vector identity of E6:
+/// Velocity compensation of one edge, eqs. (5.1)–(5.10) by the vector identity of erratum E6:
 /// find χ with U_b·e(χ) = u_α·e(ψ_α) + v_o and u_α > 0, i.e.
 /// χ = ψ_α + asin(‖v_o‖·sin(χ_o − ψ_α)/U_b).
 ///
@@ -60,7 +60,7 @@ pub fn compensate_edge(psi_alpha: f64, v_o: &Vec2, u_b: f64) -> CompensatedEdge 
     compensate_edge_with(psi_alpha, v_o, u_b, Compensation::Identity, Side::Port)
 }
 
-/// [`compensate_edge`] with the compensation angle of `compensation`: (5.4) (E6), or
+/// [`compensate_edge`] with the compensation angle of `compensation`: (5.4) (erratum E6), or
 /// (5.7) as printed for the edge of `side` (see [`Compensation`]). With (5.7) the edge is
 /// in general not the course whose relative velocity runs along ψ_α; `u_alpha` is then
 /// the along-edge component U_b·cos γ_ca − v_o·e(ψ_α) of that course.
@@ -165,7 +165,7 @@ impl CompensatedCone {
 }
 
 /// Compensates both edges of `vision` for obstacle velocity `v_o` [m/s] at barycenter
-/// speed `u_b` [m/s], eq. (5.10) (E6).
+/// speed `u_b` [m/s], eq. (5.10) (erratum E6).
 ///
 /// The compensated width is w + γ_ca⁽²⁾ − γ_ca⁽¹⁾. When ‖v_o‖ < U_b this is exact: seen
 /// from the tip of v_o, which lies inside the circle of radius U_b, each ray hits that

@@ -129,10 +129,10 @@ impl Cone {
         off > 0.0 && off < self.width
     }
 
-    /// Exit test of (5.14)–(5.15) with the side condition of E13: whether `angle` \[rad\]
+    /// Exit test of (5.14)–(5.15) with the side condition of erratum E13: whether `angle` \[rad\]
     /// (the nominal course χ_d) lies outside the arc beyond the edge of `side`:
     /// wrap(χ_d − χ⁽¹⁾) ≤ 0 for port, wrap(χ_d − χ⁽²⁾) ≥ 0 for starboard. The hysteresis
-    /// part of E13 is the mode machine's.
+    /// part of erratum E13 is the mode machine's.
     pub fn cleared(&self, side: Side, angle: f64) -> bool {
         if self.is_full() {
             return false;

@@ -1,5 +1,5 @@
 //! Where the thesis' CAA has no answer: the arc of collision courses when Assumption 5.1
-//! fails and (5.10) has no solution (E6), and the course that passes farthest when no
+//! fails and (5.10) has no solution (erratum E6), and the course that passes farthest when no
 //! course is free at all (a full cone). Neither is in the thesis.
 
 use std::f64::consts::TAU;
@@ -9,7 +9,7 @@ use colav_env::geometry::{angle_of, cpa, unit, wrap_angle, Vec2};
 use super::{clockwise_offset, Cone, VisionCone};
 
 /// The own courses (at speed `u_b` [m/s]) on collision course with an obstacle of velocity
-/// `v_o` [m/s]: the fallback of the baseline when Assumption 5.1 fails (‖v_o‖ > U_b, E6),
+/// `v_o` [m/s]: the fallback of the baseline when Assumption 5.1 fails (‖v_o‖ > U_b, erratum E6),
 /// where (5.10) has no solution. The result is the arc of collision courses that contains
 /// `course` \[rad\] if `course` is one, else the widest arc; an empty arc (width 0) when no
 /// course collides. For a faster vessel coming up from astern the arc is centred on its
@@ -132,7 +132,7 @@ const PASSING_TIE: f64 = 1.0;
 /// barycenter at `p_b` \[m\]. Courses are tried outwards from `course` \[rad\], the current
 /// one, a degree at a time on alternate sides, and a farther course wins only by at least
 /// `PASSING_TIE`, so equal options resolve to the smallest turn. Not in the thesis,
-/// whose CAA has no answer when Assumption 5.1 fails (E6): a full cone has no edge, and
+/// whose CAA has no answer when Assumption 5.1 fails (erratum E6): a full cone has no edge, and
 /// any fixed edge (north, say) would steer one absolute course whatever the geometry.
 ///
 /// A scan, because over several obstacles the passing distance is not unimodal in χ; the

@@ -3,11 +3,11 @@
 //!
 //! - `cone`: arcs of NED courses ([`Cone`]) and the thesis' edge index j ([`Side`]).
 //! - `vision`: the extended vision cone of one obstacle seen from the barycenter,
-//!   [`VisionCone`] (5.11), with the exact tangent (E5) and the safety angle α₀ (constant, or
+//!   [`VisionCone`] (5.11), with the exact tangent (erratum E5) and the safety angle α₀ (constant, or
 //!   from a minimum distance δ by (5.28)–(5.31), see [`alpha0_from_min_distance`] and
 //!   [`alpha0_dynamic`]).
 //! - `compensation`: the obstacle-velocity compensation [`compensate_edge`] /
-//!   [`compensate`] (5.1)–(5.10) by the vector identity of E6, giving the
+//!   [`compensate`] (5.1)–(5.10) by the vector identity of erratum E6, giving the
 //!   [`CompensatedCone`] V_c of (5.12).
 //! - `fallback`: what the baseline steers where the thesis' CAA has no answer — the arc of
 //!   collision courses when Assumption 5.1 fails ([`collision_courses`]) and the best
@@ -18,7 +18,7 @@
 //! This module itself holds the constants the modules share and the system radius.
 //!
 //! # Conventions
-//! NED angles from north, clockwise positive, wrapped to (−π, π] (E7). An arc of courses
+//! NED angles from north, clockwise positive, wrapped to (−π, π] (erratum E7). An arc of courses
 //! ([`Cone`]) runs *clockwise* from its port edge to its starboard edge. The thesis' edge
 //! index is kept: **j = 1 is the port edge** χ⁽¹⁾ (the smaller angle, γ_o − γ_t − α₀ by
 //! (5.11b)–(5.11c)) and **j = 2 the starboard edge** χ⁽²⁾ (γ_o + γ_t + α₀). This is the
@@ -31,7 +31,7 @@
 //! avoidance course, and (5.14) exits with equality.
 //!
 //! Radii: every function here takes the *inflated* radius R = R_o + R_sys, the obstacle
-//! radius plus the system radius of [`system_radius`] (SPEC 6), so the barycenter can be
+//! radius plus the system radius of [`system_radius`] (design spec §6), so the barycenter can be
 //! treated as a point.
 
 mod compensation;

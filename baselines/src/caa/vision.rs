@@ -1,5 +1,5 @@
 //! The extended vision cone of one obstacle seen from the barycenter, eq. (5.11) with the
-//! exact tangent (E5), and its safety angle α₀: constant, or from a minimum distance δ by
+//! exact tangent (erratum E5), and its safety angle α₀: constant, or from a minimum distance δ by
 //! (5.28)–(5.31).
 
 use std::f64::consts::FRAC_PI_2;
@@ -33,7 +33,7 @@ pub fn alpha0_from_min_distance(delta: f64, reference_distance: f64) -> f64 {
 #[serde(rename_all = "snake_case")]
 pub enum CpaReading {
     /// As printed: d_CPA of (5.30), the centre distance at the CPA, from
-    /// [`colav_env::geometry::cpa`] (E1).
+    /// [`colav_env::geometry::cpa`] (erratum E1).
     AsPrinted,
     /// The distance travelled in the obstacle's frame until the CPA, ‖v_o − v_b‖·t_CPA
     /// (= √(d² − d_CPA²) while approaching). In that frame the triangle of Figure 5.9 is
@@ -47,7 +47,7 @@ pub enum CpaReading {
 }
 
 /// Safety angle α₀ \[rad\] for a moving obstacle from a desired minimum distance, eq. (5.31)
-/// with (5.29)–(5.30) corrected by E1. `delta` is δ \[m\] (see
+/// with (5.29)–(5.30) corrected by erratum E1. `delta` is δ \[m\] (see
 /// [`alpha0_from_min_distance`]); `rel_pos = p_o − p_b` \[m\]; `rel_vel = v_o − v_b` [m/s];
 /// `reading` picks the distance (see [`CpaReading`]). Result in [0, π/2].
 pub fn alpha0_dynamic(delta: f64, rel_pos: &Vec2, rel_vel: &Vec2, reading: CpaReading) -> f64 {
@@ -61,7 +61,7 @@ pub fn alpha0_dynamic(delta: f64, rel_pos: &Vec2, rel_vel: &Vec2, reading: CpaRe
 }
 
 /// Extended vision cone of one obstacle seen from the barycenter, eq. (5.11) with the exact
-/// tangent of E5. `edges` is the cone of *relative-velocity* directions ψ_α⁽¹⁾..ψ_α⁽²⁾ that
+/// tangent of erratum E5. `edges` is the cone of *relative-velocity* directions ψ_α⁽¹⁾..ψ_α⁽²⁾ that
 /// lead into the obstacle with margin α₀.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VisionCone {
@@ -70,11 +70,11 @@ pub struct VisionCone {
     /// Inflated radius R = R_o + R_sys \[m\].
     pub radius: f64,
     /// Bearing γ_o \[rad\] from the barycenter to the obstacle centre, eq. (5.11a) with
-    /// atan2 (E2); 0 when the two coincide.
+    /// atan2 (erratum E2); 0 when the two coincide.
     pub bearing: f64,
     /// Centre distance d = ‖p_o − p_b‖ \[m\].
     pub distance: f64,
-    /// Tangent half-angle γ_t = asin(min(1, R/d)) \[rad\] in [0, π/2], eq. (7.6) (E5):
+    /// Tangent half-angle γ_t = asin(min(1, R/d)) \[rad\] in [0, π/2], eq. (7.6) (erratum E5):
     /// the angle between the line of sight and each tangent; π/2 inside the circle.
     pub half_angle: f64,
     /// Safety angle α₀ \[rad\], in [0, π/2].
@@ -84,7 +84,7 @@ pub struct VisionCone {
 }
 
 impl VisionCone {
-    /// Eq. (5.11), exact tangent (E5). `p_b` barycenter \[m\]; `p_o` obstacle centre \[m\];
+    /// Eq. (5.11), exact tangent (erratum E5). `p_b` barycenter \[m\]; `p_o` obstacle centre \[m\];
     /// `radius` the inflated radius R \[m\] (negative is treated as 0); `alpha0` the safety
     /// angle α₀ \[rad\], clamped to [0, π/2]. Inside the circle (d ≤ R) the tangent cone is
     /// the half-plane of directions towards the centre (γ_t = π/2).

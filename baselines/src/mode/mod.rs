@@ -1,6 +1,6 @@
 //! The collision-avoidance mode machine of thesis 5.2, 5.4.2 and 5.7: entry (5.12),
-//! critical mode (5.26)–(5.27), exit (5.13)–(5.15) with the side condition of E13, and the
-//! CPA-time hysteresis (5.29, corrected E1) plus a configurable margin.
+//! critical mode (5.26)–(5.27), exit (5.13)–(5.15) with the side condition of erratum E13, and the
+//! CPA-time hysteresis (5.29, corrected by erratum E1) plus a configurable margin.
 //!
 //! Each decision step the policy builds a [`Perception`] — the compensated extended vision
 //! cones of the obstacles in range, merged (5.6) — and [`ModeState::update`] applies the
@@ -15,7 +15,7 @@
 //!   while standing on, of one at most `stand_on_critical_time` from its CPA (ours, see
 //!   [`CaaParams::stand_on_critical_time`]). The side is the shortest way out (5.27) of
 //!   the cone built with the critical α₀.
-//! - **Exit** (5.13)–(5.15), E13: once the hysteresis t₁ + t_CPA(t₁) + margin has
+//! - **Exit** (5.13)–(5.15), erratum E13: once the hysteresis t₁ + t_CPA(t₁) + margin has
 //!   elapsed, χ_d is inside no cone, and χ_d has passed the chosen edge of the cone that
 //!   holds the triggering obstacle (j = 1: wrap(χ_d − χ⁽¹⁾) ≤ 0; j = 2: wrap(χ_d − χ⁽²⁾) ≥ 0).
 //!
@@ -75,7 +75,7 @@ pub struct ModeState {
     pub trigger: u8,
     /// Entry time t₁ \[s\].
     pub entered_at: f64,
-    /// Earliest exit time t₁ + t_CPA(t₁) + margin \[s\] (5.29, E1).
+    /// Earliest exit time t₁ + t_CPA(t₁) + margin \[s\] (5.29, erratum E1).
     pub hold_until: f64,
     /// Stand-on course χ_b(t₁) \[rad\] (5.23a).
     pub keep_course: f64,
@@ -330,7 +330,7 @@ impl ModeState {
         }
     }
 
-    /// Exit (5.13)–(5.15), E13, with the angular margin.
+    /// Exit (5.13)–(5.15), erratum E13, with the angular margin.
     fn try_exit(&mut self, params: &CaaParams, per: &Perception, t: f64, chi_d: f64) -> Transition {
         let holding = self.holding_cone(per);
         let m = params.exit_angle_margin;

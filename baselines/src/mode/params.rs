@@ -61,7 +61,7 @@ pub struct CaaParams {
     /// Whether the avoidance line is re-planned (`replan_margin`, and the escalation of a
     /// line being followed); false is the thesis' plan-once line. Default true.
     pub replan: bool,
-    /// Compensation angle of the cone edges: `identity_5_4` (default, E6) or
+    /// Compensation angle of the cone edges: `identity_5_4` (default, erratum E6) or
     /// `as_printed_5_7`, only to reproduce the thesis' chapter-8 simulations (see
     /// [`Compensation`]).
     pub compensation: Compensation,

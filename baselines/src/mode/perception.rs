@@ -89,7 +89,7 @@ pub struct Perception {
     pub seen: SeenCones,
 }
 
-/// Builds the cones of every obstacle of `ep` from the barycenter (SPEC 6).
+/// Builds the cones of every obstacle of `ep` from the barycenter (design spec §6).
 ///
 /// With a minimum distance δ, α₀ of (5.28)/(5.31) is computed when the obstacle first
 /// comes within d_ca (the thesis' construction: a circle of radius d_ca around the
@@ -173,7 +173,7 @@ pub fn perceive_with(
             urgent |= 1 << j;
         }
         // Obstacles out of range get an empty cone (width 0 contains nothing).
-        // Where Assumption 5.1 fails (the obstacle is too fast for U_b, E6) the compensated
+        // Where Assumption 5.1 fails (the obstacle is too fast for U_b, erratum E6) the compensated
         // cone is meaningless — it can cover every course — so its arc is replaced by the
         // scanned set of collision courses (`collision_courses`), whose edges lead across
         // the faster vessel's track. The encounter is flagged as not avoidable by CAA.

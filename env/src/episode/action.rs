@@ -1,4 +1,4 @@
-//! The action of an agent step (SPEC 7.1): its size per level, its scaling to physical
+//! The action of an agent step (design spec §7.1): its size per level, its scaling to physical
 //! references, decoded here for the episode and encoded here for the reference policy (the
 //! inverse maps sit beside the forward ones, so a level's scaling is written once).
 //!

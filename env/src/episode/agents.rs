@@ -151,7 +151,7 @@ obs_group! {
     SurfaceDistance: "obstacle{k}_surface_distance", "m", 1000.0, [0.0, 10.0],
         "own hull surface distance ‖p_o − p_i‖ − R_o − vessel_radius, at least 0";
     Tcpa: "obstacle{k}_tcpa", "s", 600.0, [0.0, 1.0],
-        "time to CPA of the own vessel (E1)";
+        "time to CPA of the own vessel (erratum E1)";
     Dcpa: "obstacle{k}_dcpa", "m", 1000.0, [0.0, 10.0],
         "distance at CPA, obstacle centre to the own vessel";
     Present: "obstacle{k}_present", "1", 1.0, [0.0, 1.0],

@@ -1,4 +1,4 @@
-//! `Episode`: the state of one scenario and its step loop (SPEC 7).
+//! `Episode`: the state of one scenario and its step loop (design spec §7).
 //!
 //! One agent step runs `decision_interval / dt` physics steps. In each, the action enters
 //! at the configured [`ActionLevel`](crate::config::ActionLevel) (decoded and scaled in
@@ -11,13 +11,13 @@
 //! until `reset`.
 //!
 //! The concerns, one module each:
-//! - [`action`]: action sizes and scaling (SPEC 7.1), both directions.
-//! - [`observation`]: the observation (SPEC 7.2) — its field table is declared once there
+//! - [`action`]: action sizes and scaling (design spec §7.1), both directions.
+//! - [`observation`]: the observation (design spec §7.2) — its field table is declared once there
 //!   (and rendered in `docs/observation.md`); every entry is its raw value divided by its
 //!   field's scale and clipped to its field's range.
-//! - [`reward`]: the reward terms (SPEC 7.3), weights in
+//! - [`reward`]: the reward terms (design spec §7.3), weights in
 //!   [`RewardWeights`](crate::config::RewardWeights).
-//! - [`monitor`]: collision detection, [`EpisodeMetrics`] (SPEC 7.4), the evaluators.
+//! - [`monitor`]: collision detection, [`EpisodeMetrics`] (design spec §7.4), the evaluators.
 //! - `targets`: the reactive obstacles' step (their views of the others, their helms).
 //! - `soundness`: the bounds of a sound state ([`NUMERICAL_LIMITS`]) and their check.
 //! - [`agents`]: the formation as two agents — the per-vessel observation (its own field
@@ -402,7 +402,7 @@ impl Episode {
     pub fn barycenter_course(&self) -> f64 {
         angle_of(&self.barycenter_velocity())
     }
-    /// System radius R_sys \[m\] (SPEC 6): [`geometry::system_radius`] of the two vessels,
+    /// System radius R_sys \[m\] (design spec §6): [`geometry::system_radius`] of the two vessels,
     /// the vessel radius for one.
     pub fn system_radius(&self, cfg: &EnvConfig) -> f64 {
         if self.num_vessels == 2 {

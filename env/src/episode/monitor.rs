@@ -1,4 +1,4 @@
-//! Collision detection, the episode metrics (SPEC 7.4) and the bookkeeping of the
+//! Collision detection, the episode metrics (design spec §7.4) and the bookkeeping of the
 //! independent COLREGs evaluator: everything the episode measures of its state after each
 //! physics step. What the measurement means for the agent is the reward's concern
 //! ([`super::reward`]); whether it ends the episode, the step loop's.
@@ -73,7 +73,7 @@ impl Collision {
     }
 }
 
-/// Episode metrics (SPEC 7.4), updated every physics step; final at the episode's end.
+/// Episode metrics (design spec §7.4), updated every physics step; final at the episode's end.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeMetrics {
     /// The collision that ended the episode, if any.
@@ -100,7 +100,7 @@ pub struct EpisodeMetrics {
     pub sweep_violation_time: f64,
     /// Time turning to port in a give-way or head-on situation \[s\].
     pub colregs_violation_time: f64,
-    /// Situation of the first obstacle to come within the evaluation range (E16).
+    /// Situation of the first obstacle to come within the evaluation range (erratum E16).
     pub first_situation: Situation,
     /// Fraction of the route length covered along track, in [0, 1].
     pub progress: f64,
@@ -393,7 +393,7 @@ impl Episode {
         }
         (if n == 0 { 1.0 } else { sum / n as f64 }, n, bad)
     }
-    /// The situation the independent classifier froze for each obstacle (E16).
+    /// The situation the independent classifier froze for each obstacle (erratum E16).
     pub fn situations(&self) -> &[Situation] {
         &self.situations[..self.obstacles.len()]
     }

@@ -1,4 +1,4 @@
-//! The observation (SPEC 7.2): its field table, declared once here, and [`Episode::observe`].
+//! The observation (design spec §7.2): its field table, declared once here, and [`Episode::observe`].
 //!
 //! The observation is `float32`, `19 + 9K` entries: a header of [`HEADER`] fields, the
 //! [`VESSEL`] fields of each of the [`MAX_VESSELS`] vessels (zero for a missing vessel) and
@@ -283,7 +283,7 @@ obs_group! {
     SurfaceDistance: "obstacle{k}_surface_distance", "m", 1000.0, [0.0, 10.0],
         "surface distance ‖p_o − p_b‖ − R_o − R_sys, at least 0";
     Tcpa: "obstacle{k}_tcpa", "s", 600.0, [0.0, 1.0],
-        "time to CPA of the barycenter (E1)";
+        "time to CPA of the barycenter (erratum E1)";
     Dcpa: "obstacle{k}_dcpa", "m", 1000.0, [0.0, 10.0],
         "distance at CPA, obstacle centre to barycenter";
     Present: "obstacle{k}_present", "1", 1.0, [0.0, 1.0],

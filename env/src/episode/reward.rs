@@ -1,4 +1,4 @@
-//! The reward (SPEC 7.3), weights and defaults in [`RewardWeights`]: what the monitor
+//! The reward (design spec §7.3), weights and defaults in [`RewardWeights`]: what the monitor
 //! measured, weighed. Per agent step, the mean over its physics steps of
 //! `+ progress·(v_b·e(γ_p))/U_d − cross_track·min(|y_pb|/cross_track_scale, 1)
 //!  − formation·min(‖σ̃_f‖/formation_scale, 1) − proximity·Σ max(0, 1 − d/proximity_range)²

@@ -1,4 +1,4 @@
-//! COLREGs evaluation of the metrics, independent of any policy (SPEC 7.4, erratum E16):
+//! COLREGs evaluation of the metrics, independent of any policy (design spec §7.4, erratum E16):
 //! the referee. This doc specifies the scoring once; each submodule holds one concern:
 //!
 //! - [`situation`]: the COLREGs vocabulary ([`Situation`]) and the referee's classifier

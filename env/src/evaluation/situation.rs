@@ -114,7 +114,7 @@ pub fn classify(
     }
 }
 
-/// The independent COLREGs classifier of the metrics (E16), not the policy's: the
+/// The independent COLREGs classifier of the metrics (erratum E16), not the policy's: the
 /// classification geometry, which [`EvaluatorParams::scaled`](crate::evaluation::EvaluatorParams::scaled)
 /// leaves alone. Angles in radians (defaults quoted in degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

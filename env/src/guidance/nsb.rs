@@ -7,7 +7,7 @@
 //!
 //! The configuration is `p = [x₁, y₁, x₂, y₂]` \[m\] (NED, vessel 1 = Odin, vessel 2 =
 //! Frigg). The desired barycenter velocity `v_b,d` is an *input*: the caller computes it
-//! from LOS (6.32)–(6.33) or takes it from the RL action (SPEC 7.1, `guidance` level).
+//! from LOS (6.32)–(6.33) or takes it from the RL action (design spec §7.1, `guidance` level).
 //!
 //! # Closed-form pseudo-inverses
 //! Every Jacobian has full row rank with `J Jᵀ` a multiple of the identity, so the
@@ -46,7 +46,7 @@ pub const COINCIDENT_DISTANCE: f64 = 1e-9;
 pub const STANDSTILL_SPEED: f64 = 1e-9;
 
 /// Tuning of the NSB tasks. Immutable; validate once with [`NsbParams::validate`].
-/// Defaults are the thesis values (SPEC 8).
+/// Defaults are the thesis values (design spec §8).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NsbParams {
@@ -450,7 +450,7 @@ pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, velocity: &Vec2, sway: f6
     } else {
         Vec2::new(1.0, 0.0)
     };
-    // cos(χ_NSB − χ_i) from the two velocity vectors: no angle needed, and no wrap (E7).
+    // cos(χ_NSB − χ_i) from the two velocity vectors: no angle needed, and no wrap (erratum E7).
     let cos_diff = if speed >= STANDSTILL_SPEED && own >= STANDSTILL_SPEED {
         (v_nsb.dot(velocity) / (speed * own)).clamp(-1.0, 1.0)
     } else {
@@ -458,7 +458,7 @@ pub fn surge_heading(params: &NsbParams, v_nsb: &Vec2, velocity: &Vec2, sway: f6
     };
     let surge = speed * 0.5 * (1.0 + cos_diff);
     // ψ_d = χ_NSB − atan2(v_i, u) is the angle from the body velocity [u, v_i] to the
-    // course direction: one atan2, already wrapped (E7).
+    // course direction: one atan2, already wrapped (erratum E7).
     let body = Vec2::new(surge.max(params.crab_surge_floor), sway);
     SurgeHeading {
         surge,

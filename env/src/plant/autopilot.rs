@@ -1,5 +1,5 @@
 //! The autopilot of one vessel, thesis chapter 4: heading reference model (4.15), heading
-//! controller with saturation (4.6)–(4.7) (sign of E15), velocity reference model
+//! controller with saturation (4.6)–(4.7) (sign of erratum E15), velocity reference model
 //! (4.9)–(4.14), feedback-linearising surge and yaw-rate controllers (4.1) with optional
 //! integral terms (4.4), and the water-jet allocation (4.16)–(4.17).
 //!
@@ -107,7 +107,7 @@ impl AutopilotParams {
     }
 
     /// Desired yaw rate from the heading reference, (4.6)–(4.7) with the error sign of
-    /// E15: r_d = ψ̇_d − sat(k_f·wrap(ψ − ψ_d)) [rad/s].
+    /// Erratum E15: r_d = ψ̇_d − sat(k_f·wrap(ψ − ψ_d)) [rad/s].
     #[inline]
     pub fn heading_to_yaw_rate(&self, psi: f64, psi_d: f64, psi_dot_d: f64) -> f64 {
         psi_dot_d - (self.k_f * wrap_angle(psi - psi_d)).clamp(-self.r_fp, self.r_fp)
@@ -117,7 +117,7 @@ impl AutopilotParams {
 /// Internal state of one autopilot: the three reference channels and the integrators.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AutopilotState {
-    /// Heading reference [ψ_d, ψ̇_d] (E8).
+    /// Heading reference [ψ_d, ψ̇_d] (erratum E8).
     pub heading: RefState,
     /// Surge reference [u_d, u̇_d].
     pub surge: RefState,

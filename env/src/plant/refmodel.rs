@@ -4,7 +4,7 @@
 //! (4.12)–(4.13), discretised by forward Euler (4.14). The velocity model (4.10)–(4.13) is
 //! diagonal, so it is two independent scalar channels (surge and yaw rate); the heading
 //! model (4.15) is one more channel whose state is [ψ_d, ψ̇_d] (erratum E8) and whose
-//! error is wrapped (E7).
+//! error is wrapped (erratum E7).
 
 use crate::error::{check_positive, check_range, Result};
 use crate::geometry::wrap_angle;
@@ -52,7 +52,7 @@ impl SecondOrder {
     }
 
     /// One step of the heading channel (4.15) towards the heading `psi_ref` \[rad\]: the
-    /// error is wrapped (E7) so the filter turns the short way, and ψ_d stays in (−π, π].
+    /// error is wrapped (erratum E7) so the filter turns the short way, and ψ_d stays in (−π, π].
     #[inline]
     pub fn step_heading(&self, s: &mut RefState, psi_ref: f64, h: f64) {
         self.step_with_error(s, wrap_angle(psi_ref - s.x), h);

@@ -388,7 +388,7 @@ mod tests {
 
     #[test]
     fn actuator_level_drift_from_positive_n_r_is_bounded() {
-        // E14: with the nozzle centred nothing cancels N_r = +1281; the yaw rate grows from
+        // Erratum E14: with the nozzle centred nothing cancels N_r = +1281; the yaw rate grows from
         // any disturbance but is bounded by the limit cycle |r| = N_r/|N_|r|r|.
         let p = UsvParams::default();
         let r_star = p.vessel.n_r / -p.vessel.n_rr;

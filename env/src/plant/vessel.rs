@@ -1,12 +1,12 @@
 //! 3-DOF displacement model of Odin and Frigg, thesis (3.1)–(3.10) with the Appendix A
-//! coefficients (SPEC 2.1). Added mass is zero, so M = M_RB and C = C_RB.
+//! coefficients (design spec §2.1). Added mass is zero, so M = M_RB and C = C_RB.
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
 use crate::geometry::Vec2;
 use crate::math;
 
 /// Hydrodynamic and rigid-body coefficients (Appendix A, duplicated labels resolved as in
-/// SPEC 2.1). Damping coefficients follow Fossen's sign convention: a negative `X_u` is
+/// design spec §2.1). Damping coefficients follow Fossen's sign convention: a negative `X_u` is
 /// positive damping.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -31,7 +31,7 @@ pub struct VesselParams {
     pub y_r: f64,
     /// Yaw moment from sway N_v [kg m/s].
     pub n_v: f64,
-    /// Linear yaw damping N_r [kg m²/s]; +1281 as given (E14): destabilising below
+    /// Linear yaw damping N_r [kg m²/s]; +1281 as given (erratum E14): destabilising below
     /// |r| ≈ N_r/|N_|r|r| ≈ 0.0128 rad/s, and cancelled by the yaw-rate controller.
     pub n_r: f64,
     /// Quadratic yaw damping N_|r|r [kg m²].
@@ -167,7 +167,7 @@ impl VesselParams {
     ///   (the sway speed is below the speed over ground),
     /// - yaw:   dt·(−N_r − 2·N_|r|r·r_max − 3·N_rrr·r_max²) / I_z < 2.
     ///
-    /// A factor above +1 (the positive N_r near r = 0, E14) is the model's own, physical
+    /// A factor above +1 (the positive N_r near r = 0, erratum E14) is the model's own, physical
     /// instability, bounded by the nonlinear damping, not a numerical one. The Coriolis
     /// terms (v·r, −u·r) and the off-diagonal Y_r, N_v couple the degrees of freedom
     /// without damping and are left out.
@@ -258,7 +258,7 @@ mod tests {
 
     #[test]
     fn appendix_a_drag_at_ten_knots_matches_spec() {
-        // SPEC 2.2: T ≈ 2020 N per jet at 5.144 m/s from the Appendix A drag.
+        // Design spec §2.2 (i): T ≈ 2020 N per jet at 5.144 m/s from the Appendix A drag.
         let p = VesselParams::default();
         let f = p.steady_surge_force(5.144);
         assert!((f - (50.0 * 5.144 + 143.0 * 5.144 * 5.144)).abs() < 1e-9);
@@ -267,7 +267,7 @@ mod tests {
 
     #[test]
     fn free_yaw_settles_on_the_e14_limit_cycle() {
-        // E14: with no moment, r converges to ±N_r/|N_|r|r| (the +1281 makes r = 0 unstable).
+        // Erratum E14: with no moment, r converges to ±N_r/|N_|r|r| (the +1281 makes r = 0 unstable).
         let p = VesselParams::default();
         let r_star = p.n_r / -p.n_rr;
         for r0 in [1e-4, 0.005, 0.3] {

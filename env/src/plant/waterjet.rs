@@ -1,5 +1,5 @@
 //! The two water jets of one vessel, thesis (3.11)–(3.19) and their inversion (4.16)–(4.17)
-//! (SPEC 2.2). Both jets always get the same demand and the reverse buckets stay fully
+//! (design spec §2.2). Both jets always get the same demand and the reverse buckets stay fully
 //! raised, so the pair acts as one thruster with a steerable nozzle.
 //!
 //! # Nozzle sign convention (erratum E4)
@@ -195,7 +195,7 @@ impl WaterjetParams {
     }
 
     /// One physics step of the actuators: range limits of (3.11)/(3.15), then the rate
-    /// limits (3.12)/(3.16) as corrected by E3 — the step is ±rate·dt towards the demand,
+    /// limits (3.12)/(3.16) as corrected by erratum E3 — the step is ±rate·dt towards the demand,
     /// and the demand itself once it is within reach. A non-finite demand holds the state.
     #[inline]
     pub fn actuate(&self, s: &mut WaterjetState, demand: &JetDemand, dt: f64) {
@@ -227,7 +227,7 @@ impl WaterjetParams {
     }
 
     /// Thrust and nozzle demand for a surge force `tau_u` \[N\] and yaw moment `tau_r` [N m]
-    /// at surge speed `u` [m/s]: (4.16) with the sign of E4, then (4.17).
+    /// at surge speed `u` [m/s]: (4.16) with the sign of erratum E4, then (4.17).
     ///
     /// Unsaturated, this is (4.16) exactly: T = ½‖[τ_u, τ_r/l_x]‖ and δ the angle of that
     /// force. When δ would leave ±δ_max (a large moment, or a braking demand τ_u < 0), δ is
@@ -297,7 +297,7 @@ mod tests {
         let u = 10.0 * KNOT;
         let drag_per_jet = 0.5 * v.steady_surge_force(u);
         assert!((p.thrust(1096.0, u) - drag_per_jet).abs() < 1e-6);
-        // Thrust grows about with RPM² and falls with speed (SPEC 2.2 ii).
+        // Thrust grows about with RPM² and falls with speed (design spec §2.2 (ii)).
         let ratio = p.thrust(2000.0, u) / p.thrust(1000.0, u);
         assert!(ratio > 3.5 && ratio < 4.5, "{ratio}");
         assert!(p.thrust(1096.0, 8.0) < p.thrust(1096.0, 2.0));
@@ -315,7 +315,7 @@ mod tests {
         };
         let tau = p.force(&s, u);
         assert!((tau.u - 4000.0).abs() < 1e-6 && (tau.r - 1500.0).abs() < 1e-6);
-        // E4: positive yaw moment with l_x < 0 needs a negative nozzle angle.
+        // Erratum E4: positive yaw moment with l_x < 0 needs a negative nozzle angle.
         assert!(a.demand.nozzle < 0.0);
         // Braking, huge moments, zero demand, infinities: always inside the limits, never NaN.
         for (tu, tr) in [
@@ -368,7 +368,7 @@ mod tests {
 
     #[test]
     fn positive_yaw_moment_demand_turns_to_starboard() {
-        // E4, end to end through the plant: hold the allocation for a positive τ_r.
+        // Erratum E4, end to end through the plant: hold the allocation for a positive τ_r.
         let (p, v) = (WaterjetParams::default(), VesselParams::default());
         let mut vs = VesselState {
             u: 5.0,

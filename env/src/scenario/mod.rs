@@ -1,6 +1,6 @@
 //! Scenarios: the serde types of a hand-written scenario file (`spec`), their validated
 //! form under a config that episodes start from (`validated`: [`Scenario`]), the seeded
-//! encounter sampler (`sampler`), SPEC 7.5, and the scenario files built into the library
+//! encounter sampler (`sampler`), design spec §7.5, and the scenario files built into the library
 //! (`embedded`).
 
 pub mod embedded;

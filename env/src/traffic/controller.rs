@@ -46,8 +46,8 @@ struct Prediction {
 }
 
 /// The CPA of a target at `p` [m] with velocity `v` [m/s] and radius `radius` [m] and
-/// the vessel `other`, from [`crate::geometry::cpa`] (the thesis' (5.29) with erratum
-/// E1's clamp), ranges counted between the circles.
+/// the vessel `other`, from [`crate::geometry::cpa`] (the thesis' (5.29) with the clamp
+/// of erratum E1), ranges counted between the circles.
 #[inline]
 fn predict(p: &Vec2, v: &Vec2, radius: f64, other: &VesselView) -> Prediction {
     let rel = other.position - p;

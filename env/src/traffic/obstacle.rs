@@ -1,4 +1,4 @@
-//! Moving circular obstacles, thesis (3.20)–(3.23) (SPEC 2.3).
+//! Moving circular obstacles, thesis (3.20)–(3.23) (design spec §2.3).
 //!
 //! An obstacle is a circle of radius R_o whose centre moves with speed u_o along heading
 //! ψ_o; heading rate r_o and acceleration a_o are bounded (Assumption 3.4) and the speed

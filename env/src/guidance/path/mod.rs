@@ -21,7 +21,7 @@
 //! [`PathPoint`] and the [`PathParams`] they share.
 //!
 //! θ has the unit of arc length \[m\] on straight legs; on a circle the path advances
-//! `r_c·f_c` metres per unit θ (one metre with the default `f_c = 1/r_c`, SPEC 5).
+//! `r_c·f_c` metres per unit θ (one metre with the default `f_c = 1/r_c`, design spec §5).
 //!
 //! One guidance step, in this order (nothing here allocates):
 //! 1. `route.update(&mut path, theta, &p_b, &params)` (or `path.update(theta)` while a
@@ -65,7 +65,7 @@ pub struct PathParams {
     /// circles, so every heading change becomes a corner of the path.
     pub r_c: f64,
     /// Circle update frequency f_c [rad per unit θ, i.e. 1/m]; `None` means 1/r_c, which
-    /// makes θ the arc length on circles too (SPEC 5). The thesis used 0.01 with r_c = 125.
+    /// makes θ the arc length on circles too (design spec §5). The thesis used 0.01 with r_c = 125.
     pub f_c: Option<f64>,
     /// Exit tolerance ε_c of (6.60) \[rad\], typically 0.005–0.05: a heading change of at most
     /// ε_c is applied as a new straight leg without a circle, as is a target that has moved
@@ -78,7 +78,7 @@ pub struct PathParams {
 }
 
 impl Default for PathParams {
-    /// The thesis' circle radius (chapter 8), f_c = 1/r_c (SPEC 5), ε_c = 0.01 rad and the
+    /// The thesis' circle radius (chapter 8), f_c = 1/r_c (design spec §5), ε_c = 0.01 rad and the
     /// automatic switching distance.
     fn default() -> Self {
         Self {

@@ -134,7 +134,7 @@ impl WaypointRoute {
     }
 
     /// The initial reference path: the straight (6.52) from waypoint 0 towards waypoint 1,
-    /// with θ = 0 at waypoint 0 (E2: the angle is atan2(Δeast, Δnorth)).
+    /// with θ = 0 at waypoint 0 (erratum E2: the angle is atan2(Δeast, Δnorth)).
     pub fn initial_path(&self) -> ReferencePath {
         let w = self.waypoints.as_slice();
         let (w0, w1) = (w[0], w[1]);

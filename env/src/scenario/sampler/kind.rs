@@ -11,7 +11,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use crate::error::{ConfigError, Result};
 use crate::evaluation::Situation;
 
-/// A COLREGs encounter type (thesis 5.4, SPEC 7.5), seen from own ship (the barycenter of
+/// A COLREGs encounter type (thesis 5.4, design spec §7.5), seen from own ship (the barycenter of
 /// the formation). Its code — the `sampled_kind` statistic — is its index in
 /// [`EncounterKind::ALL`]: the situations in their code order, then traffic. Named like the
 /// situation (`head_on`, …), or `traffic`, in serde, scenario names and Python.

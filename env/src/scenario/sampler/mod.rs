@@ -1,4 +1,4 @@
-//! Seeded encounter sampler (SPEC 7.5): one random COLREGs encounter per episode, written
+//! Seeded encounter sampler (design spec §7.5): one random COLREGs encounter per episode, written
 //! into a reused [`Scenario`] without allocating, so the vectorised environment can
 //! reset episodes inside its step loop. This module draws the kind and the path and fills
 //! the scenario; one concern per submodule:
@@ -69,7 +69,7 @@
 //!
 //! The default crossing range starts at 67.5° (= 3π/8): below it the thesis'
 //! course-difference classifier (5.24) would call the encounter overtaking while the
-//! relative-bearing classifier of the metrics (E16) calls it crossing; starting there keeps
+//! relative-bearing classifier of the metrics (erratum E16) calls it crossing; starting there keeps
 //! the baseline and the evaluation in agreement on every sampled crossing.
 //!
 //!
