@@ -1,19 +1,37 @@
 """The documentation site's generated tables (docs/hooks.py) match the Rust schema as
-the binding exposes it, and every marker the pages use renders (no mkdocs build)."""
+the binding exposes it, and every marker the pages use renders (no mkdocs build).
+
+The citation checks at the end scan files only: every "design spec §N" and "erratum EN"
+in the tracked sources and docs names a heading anchor of docs/design/spec.md or
+docs/design/errata.md. They need no built extension:
+``python -m pytest --noconftest tests/python/test_docs.py -k "citation or layering"``.
+"""
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 from types import ModuleType
 
 import pytest
-from colavgym import _native
-from colavgym.cli import build_parser, commands
+
+try:
+    from colavgym import _native
+    from colavgym.cli import build_parser, commands
+except ImportError:  # only the file-scanning tests below can run
+    _native = None
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
+
+#: The tests that read the binding's tables.
+needs_native = pytest.mark.skipif(
+    _native is None, reason="colavgym._native is not built"
+)
 
 
 def _hooks() -> ModuleType:
@@ -45,6 +63,7 @@ def _page(name: str) -> str:
     return hooks.render((DOCS / name).read_text())
 
 
+@needs_native
 @pytest.mark.parametrize(
     ("page", "num_vessels"), [("envs/formation.md", 2), ("envs/single_usv.md", 1)]
 )
@@ -77,6 +96,7 @@ def test_env_page_action_rows_are_the_binding_action_tables(
         assert r[6] == f["unit"]
 
 
+@needs_native
 @pytest.mark.parametrize(
     ("page", "num_vessels"), [("envs/formation.md", 2), ("envs/single_usv.md", 1)]
 )
@@ -96,6 +116,7 @@ def test_env_page_observation_rows_are_the_binding_fields(
     assert f"(default {cfg['observed_obstacles']}: {dim} entries" in _page(page)
 
 
+@needs_native
 @pytest.mark.parametrize(
     ("page", "num_vessels"), [("envs/formation.md", 2), ("envs/single_usv.md", 1)]
 )
@@ -122,6 +143,7 @@ def test_env_page_reward_rows_are_the_binding_reward_table(
         assert r[1] == ("+" if p["sign"] > 0 else "−") + f" w · {p['formula']}"
 
 
+@needs_native
 def test_cli_page_has_every_command_and_option_of_the_parser() -> None:
     markdown = _page("cli.md")
     subs = hooks._subcommands(build_parser())
@@ -134,9 +156,187 @@ def test_cli_page_has_every_command_and_option_of_the_parser() -> None:
                     assert f"`{flag}`" in markdown, (name, flag)
 
 
+@needs_native
 def test_every_marker_renders_and_an_unknown_one_is_an_error() -> None:
     for page in DOCS.rglob("*.md"):
         rendered = hooks.render(page.read_text())
         assert "<!-- colavgym:" not in rendered, page
     with pytest.raises(ValueError, match="colavgym:nosuch: unknown; expected one of"):
         hooks.render("<!-- colavgym:nosuch -->")
+
+
+# ---- citations of the design pages ----
+
+SPEC_PAGE = DOCS / "design" / "spec.md"
+ERRATA_PAGE = DOCS / "design" / "errata.md"
+#: A citation of a section of the design specification: "design spec §7.1".
+SPEC_CITATION = re.compile(r"\bdesign spec §(\d+(?:\.\d+)*)", re.IGNORECASE)
+#: A citation of an erratum: "erratum E7".
+ERRATUM_CITATION = re.compile(r"\berratum (E\d+)\b", re.IGNORECASE)
+#: A markdown link into one of the two pages: "spec.md#spec-7-1", "errata.md#e7".
+PAGE_LINK = re.compile(r"\b(spec|errata)\.md#([\w-]+)")
+#: The retired forms: the internal document's upper-case name with a section number
+#: (also in parentheses), or its file name.
+OLD_FORM = re.compile(r"\bSPEC\s*\(?§?\s*\d|\bSPEC\.md\b")
+#: An erratum id without "erratum" before it (allowed only on the errata page itself).
+BARE_ERRATUM = re.compile(r"(?<![Ee]rratum )\bE\d{1,2}\b")
+#: A heading with an explicit anchor: "## 7.1 Action levels {#spec-7-1}".
+HEADING_ANCHOR = re.compile(r"^#{1,6} .*\{#([\w-]+)\}\s*$", re.MULTILINE)
+#: Tracked files that can hold a citation.
+TEXT_SUFFIXES = {
+    ".rs",
+    ".py",
+    ".pyi",
+    ".md",
+    ".toml",
+    ".txt",
+    ".yml",
+    ".yaml",
+    ".ini",
+    ".cfg",
+}
+TEXT_NAMES = {"Makefile", "run"}
+#: Folders a walk of an untracked tree skips (build output, environments).
+SKIP_DIRS = {
+    ".git",
+    "target",
+    ".venv",
+    "site",
+    "dist",
+    "build",
+    "__pycache__",
+    "node_modules",
+}
+
+
+def _source_files() -> list[Path]:
+    """The repository's tracked text files (``git ls-files``), or, outside a git checkout,
+    every text file under the root but build output and environments."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True
+        ).stdout.decode()
+        paths = [ROOT / p for p in out.split("\0") if p]
+    except (OSError, subprocess.CalledProcessError):
+        paths = []
+        for dirpath, dirnames, filenames in os.walk(ROOT):
+            dirnames[:] = [d for d in dirnames if d not in SKIP_DIRS]
+            paths += [Path(dirpath) / f for f in filenames]
+    return sorted(
+        p
+        for p in paths
+        if (p.suffix in TEXT_SUFFIXES or p.name in TEXT_NAMES) and p.is_file()
+    )
+
+
+def _anchors(page: Path) -> set[str]:
+    return set(HEADING_ANCHOR.findall(page.read_text(encoding="utf-8")))
+
+
+def _spec_anchor(section: str) -> str:
+    return "spec-" + section.replace(".", "-")
+
+
+def _line_problems(line: str, anchors: dict[str, set[str]], bare_ok: bool) -> list[str]:
+    """What is wrong with the citations of one line (``anchors``: the heading anchors of
+    spec.md and errata.md; ``bare_ok``: the line is on the errata page itself)."""
+    spec, errata = anchors["spec"], anchors["errata"]
+    out = [
+        f"'{m.group(0)}' has no heading {{#{_spec_anchor(m.group(1))}}} in "
+        "docs/design/spec.md"
+        for m in SPEC_CITATION.finditer(line)
+        if _spec_anchor(m.group(1)) not in spec
+    ]
+    out += [
+        f"'{m.group(0)}' has no heading {{#{m.group(1).lower()}}} in docs/design/errata.md"
+        for m in ERRATUM_CITATION.finditer(line)
+        if m.group(1).lower() not in errata
+    ]
+    out += [
+        f"link '{m.group(0)}' has no such heading anchor"
+        for m in PAGE_LINK.finditer(line)
+        if m.group(2) not in anchors[m.group(1)]
+    ]
+    out += [
+        f"'{m.group(0)}…' is the retired citation form: write 'design spec §N' "
+        "(docs/design/spec.md)"
+        for m in OLD_FORM.finditer(line)
+    ]
+    if not bare_ok:
+        out += [
+            f"bare '{m.group(0)}': write 'erratum {m.group(0)}' (docs/design/errata.md)"
+            for m in BARE_ERRATUM.finditer(line)
+        ]
+    return out
+
+
+def _citation_problems(files: list[Path]) -> list[str]:
+    """One line per citation without a target heading, per retired-form citation and per
+    bare erratum id: ``file:line: what``."""
+    anchors = {"spec": _anchors(SPEC_PAGE), "errata": _anchors(ERRATA_PAGE)}
+    problems: list[str] = []
+    for path in files:
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue
+        rel = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else path
+        for n, line in enumerate(text.splitlines(), 1):
+            for what in _line_problems(line, anchors, bare_ok=path == ERRATA_PAGE):
+                problems.append(f"{rel}:{n}: {what}")
+    return problems
+
+
+def test_every_citation_of_the_design_pages_resolves() -> None:
+    files = _source_files()
+    assert SPEC_PAGE in files and ERRATA_PAGE in files
+    problems = _citation_problems(files)
+    assert not problems, "dangling citations:\n" + "\n".join(problems)
+
+
+def test_citation_check_names_file_and_line_of_a_dangling_citation(
+    tmp_path: Path,
+) -> None:
+    # The checker itself, on a file with two good and five bad citations.
+    bad = tmp_path / "page.md"
+    # The sample is assembled from pieces so that this file itself carries none of it.
+    old, cite, e = "S" + "PEC", "design spec §", "E"
+    bad.write_text(
+        f"{cite}7.1 and erratum {e}7 resolve.\n"
+        f"{cite}99.9 does not.\n"
+        f"Nor does erratum {e}99, nor errata.md#{e.lower()}98.\n"
+        f"The old form ({old} 7.1) and a bare {e}7 are refused.\n",
+        encoding="utf-8",
+    )
+    problems = _citation_problems([bad])
+    assert [p.split(": ", 1)[0] for p in problems] == [
+        f"{bad}:2",
+        f"{bad}:3",
+        f"{bad}:3",
+        f"{bad}:4",
+        f"{bad}:4",
+    ], problems
+    assert "{#spec-99-9}" in problems[0] and "{#e99}" in problems[1]
+
+
+def test_every_section_and_erratum_has_a_stable_anchor() -> None:
+    """Each numbered section of spec.md and each erratum heading of errata.md carries the
+    explicit anchor the citations resolve to."""
+    spec = SPEC_PAGE.read_text(encoding="utf-8")
+    for m in re.finditer(r"^#{2,3} (\d+(?:\.\d+)*) .*$", spec, re.MULTILINE):
+        assert m.group(0).endswith(f"{{#{_spec_anchor(m.group(1))}}}"), m.group(0)
+    errata = ERRATA_PAGE.read_text(encoding="utf-8")
+    ids = re.findall(r"^## (E\d+) .*\{#(e\d+)\}$", errata, re.MULTILINE)
+    assert ids and all(i.lower() == a for i, a in ids), ids
+    assert len(ids) == len(re.findall(r"^## E\d+ ", errata, re.MULTILINE))
+
+
+def test_layering_no_module_cycle_in_env_and_baselines() -> None:
+    """The in-crate layering rule of docs/design/architecture.md."""
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "module_cycles.py"), "env", "baselines"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
