@@ -75,12 +75,18 @@ bench: install
 # Long fuzzing: proptest and hypothesis with thousands of cases each (FUZZ_CASES);
 # prints the cases run per second. Failing inputs are kept (proptest's regressions file,
 # the @example corpus of tests/python/test_fuzz.py) and replayed by `make test`.
+# A failing case, a failing build or a failing example fails the target: the proptest
+# output is filtered for display only (pipefail keeps cargo's exit status), and its whole
+# text is in FUZZ_LOG; the hypothesis run starts only after proptest passed.
+FUZZ_LOG ?= target/fuzz-proptest.log
 fuzz: install
-	@start=$$(date +%s); \
-	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --release -p colav-vec-env --test fuzz -- --nocapture 2>&1 | grep -E "test result|minimal failing|panicked" ; \
+	@set -o pipefail; mkdir -p $(dir $(FUZZ_LOG)); start=$$(date +%s); \
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --release -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
+		| tee $(FUZZ_LOG) | grep -E "^error|test result|minimal failing|panicked" \
+		|| { rc=$$?; echo "make fuzz: proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
 	mid=$$(date +%s); echo "proptest: 2 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
-	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py -q -p no:cacheprovider ; \
-	end=$$(date +%s); echo "hypothesis: 5 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
+	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py -q -p no:cacheprovider \
+		&& end=$$(date +%s) && echo "hypothesis: 5 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
 
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
