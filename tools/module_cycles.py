@@ -59,7 +59,9 @@ def strip(text: str) -> str:
                     depth, i = depth - 1, i + 2
                 else:
                     i += 1
-        elif (m := re.compile(r'b?r(#*)"').match(text, i)) and (i == 0 or not text[i - 1].isalnum()):
+        elif (m := re.compile(r'b?r(#*)"').match(text, i)) and (
+            i == 0 or not text[i - 1].isalnum()
+        ):
             close = '"' + m.group(1)
             j = text.find(close, m.end())
             i = n if j < 0 else j + len(close)
@@ -120,7 +122,7 @@ def reexports(mods) -> dict[tuple[tuple[str, ...], str], str]:
         for m in re.finditer(r"\bpub(?:\([^)]*\))?\s+use\s+([^;]*);", text, re.S):
             body = m.group(1).strip()
             head = body.split("::", 1)[0]
-            if head not in ("crate", "super", "self") and (here + (head,)) not in mods:
+            if head not in ("crate", "super", "self") and (*here, head) not in mods:
                 continue  # another crate's item
             if head not in ("crate", "super", "self"):
                 body = "self::" + body
@@ -131,7 +133,9 @@ def reexports(mods) -> dict[tuple[tuple[str, ...], str], str]:
     return out
 
 
-def resolve(path: str, here: tuple[str, ...], is_dir_mod: bool, mods, reexp=None, depth=0):
+def resolve(
+    path: str, here: tuple[str, ...], is_dir_mod: bool, mods, reexp=None, depth=0
+):
     parts = path.split("::")
     head, rest = parts[0], [p for p in parts[1:] if p]
     if head == "crate":
@@ -144,8 +148,8 @@ def resolve(path: str, here: tuple[str, ...], is_dir_mod: bool, mods, reexp=None
         while rest and rest[0] == "super":
             cur, rest = cur[:-1], rest[1:]
     best = cur
-    for i, p in enumerate(rest):
-        cand = best + (p,)
+    for p in rest:
+        cand = (*best, p)
         if cand in mods:
             best = cand
             continue
@@ -158,7 +162,8 @@ def resolve(path: str, here: tuple[str, ...], is_dir_mod: bool, mods, reexp=None
     return best
 
 
-def cycles(crate: Path) -> list[list[str]]:
+# One pass from files to edges to Tarjan's components, read top to bottom.
+def cycles(crate: Path) -> list[list[str]]:  # noqa: C901
     src = crate / "src"
     mods = module_files(src)
     reexp = reexports(mods)
