@@ -116,7 +116,7 @@ impl Episode {
         self.towing.then(|| &self.loads[i])
     }
 
-    /// The cable's node positions [m], empty without a cable.
+    /// The cable's node positions \[m\], empty without a cable.
     pub fn cable_nodes<'a>(&'a self, cfg: &EnvConfig) -> &'a [Vec2] {
         if self.towing {
             self.cable.nodes(&cfg.cable)

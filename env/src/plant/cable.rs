@@ -53,16 +53,16 @@ type Mat2 = nalgebra::Matrix2<f64>;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CableParams {
-    /// Unstretched length L [m]; default 60 (the hulls are 40 m apart in formation).
+    /// Unstretched length L \[m\]; default 60 (the hulls are 40 m apart in formation).
     pub length: f64,
     /// Number of nodes N, 3..=64 (both tow points included); default 9 (odd, so the
     /// sweep body sits at the middle).
     pub nodes: usize,
-    /// Hydrodynamic diameter d [m] (line and floats); default 0.012.
+    /// Hydrodynamic diameter d \[m\] (line and floats); default 0.012.
     pub diameter: f64,
     /// Mass per unit length μ [kg/m] in air, floats included; default 0.5.
     pub mass_per_length: f64,
-    /// Axial stiffness EA [N]; default 1.0e6 (a 12 mm synthetic rope).
+    /// Axial stiffness EA \[N\]; default 1.0e6 (a 12 mm synthetic rope).
     pub ea: f64,
     /// Internal damping ratio ζ of a segment's axial mode [-]; default 0.8.
     pub damping_ratio: f64,
@@ -74,18 +74,18 @@ pub struct CableParams {
     pub can: f64,
     /// Tangential added-mass coefficient C_at [-]; default 0.0.
     pub cat: f64,
-    /// Mass of the lumped sweep body at the middle node [kg]; default 100 (0: none).
+    /// Mass of the lumped sweep body at the middle node \[kg\]; default 100 (0: none).
     pub body_mass: f64,
-    /// Drag area C_d·A of the sweep body [m²]; default 0.05 (0: none).
+    /// Drag area C_d·A of the sweep body \[m²\]; default 0.05 (0: none).
     pub body_drag_area: f64,
-    /// Tow point on each hull's centre line, x in the body frame [m] (negative: astern of
+    /// Tow point on each hull's centre line, x in the body frame \[m\] (negative: astern of
     /// the CG); default −1.0: a towing hook just aft of the pivot point, as on tugs. Far
     /// astern (−4 m, the transom) the lever arm turns the tow's lateral pull into a yaw
     /// moment the jets' ±27° nozzles cannot hold in a sharp avoidance turn.
     pub tow_point: f64,
-    /// Working load limit [N]: tension above it counts as over the limit; default 10 000.
+    /// Working load limit \[N\]: tension above it counts as over the limit; default 10 000.
     pub working_load: f64,
-    /// Tension below which an end counts as slack [N]; default 50.
+    /// Tension below which an end counts as slack \[N\]; default 50.
     pub slack_tension: f64,
 }
 
@@ -111,10 +111,10 @@ impl Default for CableParams {
     }
 }
 
-/// A tension [N] past which the line would have parted many times over: the step is
+/// A tension \[N\] past which the line would have parted many times over: the step is
 /// numerically unsound (the episode ends through the `numerical` outcome).
 pub const SOUND_TENSION: f64 = 1.0e7;
-/// How long [s] [`CableState::settled`] tows the cable before an episode starts: long
+/// How long \[s\] [`CableState::settled`] tows the cable before an episode starts: long
 /// enough for the transient of a cable laid still in the water to die out.
 pub const SETTLE_TIME: f64 = 60.0;
 /// A node speed [m/s] no towed line reaches: past it the step is unsound.
@@ -148,7 +148,7 @@ impl CableParams {
         Ok(())
     }
 
-    /// Unstretched segment length l = L/(N−1) [m].
+    /// Unstretched segment length l = L/(N−1) \[m\].
     #[inline]
     pub fn segment_length(&self) -> f64 {
         self.length / (self.nodes - 1) as f64
@@ -167,7 +167,7 @@ impl CableParams {
         (self.nodes - 1) / 2
     }
 
-    /// The tow point of a hull at `position` [m] with heading `psi` \[rad\], and its
+    /// The tow point of a hull at `position` \[m\] with heading `psi` \[rad\], and its
     /// velocity over ground for the hull's NED velocity `velocity` [m/s] and yaw rate `r`
     /// [rad/s] (rigid-body kinematics, (3.2)).
     #[inline]
@@ -184,7 +184,7 @@ impl CableParams {
     }
 
     /// The generalised force [surge N, sway N, yaw N·m] on a hull with heading `psi`
-    /// \[rad\] of the NED force `force` [N] at its tow point: the force in the body
+    /// \[rad\] of the NED force `force` \[N\] at its tow point: the force in the body
     /// frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the centre
     /// line).
     #[inline]
@@ -244,7 +244,7 @@ mod fixed_array {
 /// One end of the cable as the hull's step left it: the tow point and its velocity.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CableEnd {
-    /// Tow point position [m] (NED).
+    /// Tow point position \[m\] (NED).
     pub position: Vec2,
     /// Tow point velocity over ground [m/s] (NED).
     pub velocity: Vec2,
@@ -254,18 +254,18 @@ pub struct CableEnd {
 /// measured at the ends.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CableState {
-    /// Node positions [m] (NED); the first `nodes` are in use.
+    /// Node positions \[m\] (NED); the first `nodes` are in use.
     #[serde(with = "fixed_array")]
     pub position: [Vec2; MAX_CABLE_NODES],
     /// Node velocities [m/s] (NED).
     #[serde(with = "fixed_array")]
     pub velocity: [Vec2; MAX_CABLE_NODES],
-    /// Force the cable exerts on each hull at its tow point [N] (NED): index 0 on Odin
+    /// Force the cable exerts on each hull at its tow point \[N\] (NED): index 0 on Odin
     /// (node 0), 1 on Frigg (node N−1).
     pub end_force: [Vec2; 2],
-    /// Tension of each end segment [N].
+    /// Tension of each end segment \[N\].
     pub end_tension: [f64; 2],
-    /// Largest segment tension of the last step [N].
+    /// Largest segment tension of the last step \[N\].
     pub max_tension: f64,
 }
 
@@ -387,7 +387,7 @@ fn inv2(m: &Mat2) -> Mat2 {
 }
 
 impl CableState {
-    /// The cable laid between `a` and `b` [m] on a circular arc of its unstretched length
+    /// The cable laid between `a` and `b` \[m\] on a circular arc of its unstretched length
     /// bulging towards `astern` (a unit vector), every node moving at `velocity` [m/s];
     /// straight if the ends are at least L apart.
     pub fn laid(p: &CableParams, a: &Vec2, b: &Vec2, astern: &Vec2, velocity: &Vec2) -> Self {
@@ -440,7 +440,7 @@ impl CableState {
     }
 
     /// The cable in its steady tow behind ends moving at constant velocity: laid as in
-    /// [`CableState::laid`], then stepped (at `h` [s]) for [`SETTLE_TIME`] with both ends
+    /// [`CableState::laid`], then stepped (at `h` \[s\]) for [`SETTLE_TIME`] with both ends
     /// moving straight on at their velocities, and moved back so that the ends are at `a`
     /// and `b` again (a uniform translation, under which the cable's forces are
     /// invariant). The start of a tow, without the transient of a cable laid still in
@@ -475,7 +475,7 @@ impl CableState {
         &self.position[..p.nodes]
     }
 
-    /// One step of `h` [s] with the ends moved to `a` (Odin's tow point) and `b`
+    /// One step of `h` \[s\] with the ends moved to `a` (Odin's tow point) and `b`
     /// (Frigg's): linearly implicit Euler on the interior nodes (module doc), then the
     /// end forces and tensions of the new state. Allocation-free; finite in, finite out
     /// unless the tensions leave the sound range ([`CableState::is_sound`]).
@@ -599,12 +599,12 @@ impl CableState {
             })
     }
 
-    /// Total length of the polyline [m].
+    /// Total length of the polyline \[m\].
     pub fn stretched_length(&self, p: &CableParams) -> f64 {
         self.nodes(p).windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
 
-    /// Elastic energy ½·(EA/l)·Σ(max(len − l, 0))² [J] stored in the segments.
+    /// Elastic energy ½·(EA/l)·Σ(max(len − l, 0))² \[J\] stored in the segments.
     pub fn elastic_energy(&self, p: &CableParams) -> f64 {
         let l = p.segment_length();
         self.nodes(p)
@@ -616,7 +616,7 @@ impl CableState {
             .sum()
     }
 
-    /// Kinetic energy of the interior nodes [J], added mass included.
+    /// Kinetic energy of the interior nodes \[J\], added mass included.
     pub fn kinetic_energy(&self, p: &CableParams) -> f64 {
         let n = p.nodes;
         let l = p.segment_length();
@@ -636,7 +636,7 @@ impl CableState {
             .sum()
     }
 
-    /// The cable's span across `direction` (a unit vector: the barycenter's course) [m]:
+    /// The cable's span across `direction` (a unit vector: the barycenter's course) \[m\]:
     /// the width it sweeps.
     pub fn swept_width(&self, p: &CableParams, direction: &Vec2) -> f64 {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -648,7 +648,7 @@ impl CableState {
         hi - lo
     }
 
-    /// Distance [m] from `q` to the nearest cable segment (the polyline).
+    /// Distance \[m\] from `q` to the nearest cable segment (the polyline).
     pub fn distance_to(&self, p: &CableParams, q: &Vec2) -> f64 {
         self.nodes(p)
             .windows(2)
