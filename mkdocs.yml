@@ -64,6 +64,7 @@ nav:
       - Guidance (NSB): design/guidance.md
       - The CAA policy: design/caa.md
       - The COLREGs referee: design/referee.md
+      - The towed sweep cable: design/cable.md
       - Reactive traffic: design/traffic.md
       - "Chapter 7: the safety bound": design/chapter7.md
       - Decisions and measurements: design/decisions.md
