@@ -273,7 +273,7 @@ fn write(out: &mut [f32], i: usize, v: f64) {
     }
 }
 
-/// Course lead [rad] the reference policy allows over the barycenter's course while
+/// Course lead \[rad\] the reference policy allows over the barycenter's course while
 /// towing the cable: the formation frame turns with the commanded course, so a larger lead
 /// swings the formation's slots round faster than the hulls can follow with the tow.
 pub const TOW_COURSE_LEAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
