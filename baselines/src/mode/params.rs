@@ -28,7 +28,7 @@ pub struct CaaParams {
     /// rate (2.2°/s) d_critical = 150 m is too late at high closing speeds (at 8 m/s it
     /// leaves 19 s, in which the formation turns about 40°). COLREGs Rule 17(a)(ii) allows
     /// the stand-on vessel to act once the give-way vessel is seen not to. Default 45 s;
-    /// the collision rates that chose it are in `docs/decisions.md` ("Time-based stand-on
+    /// the collision rates that chose it are in `docs/design/decisions.md` ("Time-based stand-on
     /// escalation").
     pub stand_on_critical_time: f64,
     /// Desired minimum distance δ \[m\] from the obstacle boundary: when set, α₀ comes from
@@ -61,7 +61,7 @@ pub struct CaaParams {
     /// Whether the avoidance line is re-planned (`replan_margin`, and the escalation of a
     /// line being followed); false is the thesis' plan-once line. Default true.
     pub replan: bool,
-    /// Compensation angle of the cone edges: `identity_5_4` (default, E6) or
+    /// Compensation angle of the cone edges: `identity_5_4` (default, erratum E6) or
     /// `as_printed_5_7`, only to reproduce the thesis' chapter-8 simulations (see
     /// [`Compensation`]).
     pub compensation: Compensation,

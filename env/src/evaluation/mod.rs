@@ -1,4 +1,4 @@
-//! COLREGs evaluation of the metrics, independent of any policy (SPEC 7.4, erratum E16):
+//! COLREGs evaluation of the metrics, independent of any policy (design spec §7.4, erratum E16):
 //! the referee. This doc specifies the scoring once; each submodule holds one concern:
 //!
 //! - [`situation`]: the COLREGs vocabulary ([`Situation`]) and the referee's classifier
@@ -183,7 +183,7 @@
 //! r_nm, r_safe, the action, critical, window, crossing-ahead and clearance ranges, the
 //! window time, the apparent, detectable and tolerated course and speed changes — by one
 //! factor, and leaves the physical collision range r_col, the weights and the
-//! classification geometry ([`ColregsEvalParams`](crate::evaluation::ColregsEvalParams): head-on ±6°, 22.5° abaft the beam, the
+//! classification geometry ([`ColregsEvalParams`]: head-on ±6°, 22.5° abaft the beam, the
 //! evaluation range) alone.
 
 pub mod params;
