@@ -61,7 +61,6 @@ nav:
       - Errata of the thesis: design/errata.md
       - Architecture: design/architecture.md
       - The plant: design/plant.md
-      - The towed cable: design/cable.md
       - Guidance (NSB): design/guidance.md
       - The CAA policy: design/caa.md
       - The COLREGs referee: design/referee.md
