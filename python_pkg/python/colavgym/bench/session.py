@@ -306,7 +306,7 @@ def run(
         "encounter_seed": "encounter j is the first episode of an env seeded seed + j",
         "config": {
             k: env_config[k]
-            for k in ("sweep", "evaluator", "colregs")
+            for k in ("sweep", "sweep_limits", "cable", "evaluator", "colregs")
             if k in env_config
         },
         "stat_columns": [vars(c) for c in st.COLUMNS],
