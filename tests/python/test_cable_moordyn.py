@@ -14,9 +14,9 @@ step with the ends moving linearly between the track's samples); the Rust cable 
 linearly implicit Euler steps of 0.1 s. Compared after the transient: node positions
 (largest distance, over the cable length) and end-segment tensions (relative error).
 ``docs/design/cable.md`` ("Validation against MoorDyn") has the numbers and explains
-the tolerances; the cases marked ``xfail(strict=True)`` are the two known defects of
-the Rust step it describes, and turn into failures once they are fixed, so that the
-marks go with them.
+the tolerances (and the two defects of the Rust step this comparison found and that
+are fixed: the body node's drag about the chord tangent, the prescribed end moved by
+h·v_end instead of its true displacement).
 """
 
 from __future__ import annotations
@@ -225,24 +225,9 @@ def _cross_check(
     return rust, md, p
 
 
-BODY_NODE_DEFECT = pytest.mark.xfail(
-    strict=True,
-    reason="cable.rs takes the body node's drag and added mass about the chord tangent "
-    "r_{i+1} - r_{i-1}; at the kink the body makes, MoorDyn's point takes each "
-    "half-segment along its own segment: +14.7 % end tension in the straight tow "
-    "(docs/design/cable.md)",
-)
-END_DISPLACEMENT_DEFECT = pytest.mark.xfail(
-    strict=True,
-    reason="cable.rs moves a prescribed end by h·v_end in the implicit solve instead of "
-    "its actual displacement: in a turn the chord and h·v differ by ~1 mm, worth "
-    "+2.8 % / -0.7 % end tension at 0.1 s (docs/design/cable.md)",
-)
-
-
 @pytest.mark.parametrize(
     "overrides",
-    [LINE, pytest.param(WITH_BODY, marks=BODY_NODE_DEFECT)],
+    [LINE, WITH_BODY],
     ids=["line", "body"],
 )
 def test_straight_tow_matches_moordyn(
@@ -262,8 +247,8 @@ def test_straight_tow_matches_moordyn(
 @pytest.mark.parametrize(
     "overrides",
     [
-        pytest.param(LINE, marks=END_DISPLACEMENT_DEFECT),
-        pytest.param(WITH_BODY, marks=[BODY_NODE_DEFECT, END_DISPLACEMENT_DEFECT]),
+        LINE,
+        WITH_BODY,
     ],
     ids=["line", "body"],
 )
@@ -282,7 +267,7 @@ def test_steady_turn_matches_moordyn(tmp_path: Path, overrides: dict[str, Any]) 
 
 @pytest.mark.parametrize(
     "overrides",
-    [LINE, pytest.param(WITH_BODY, marks=BODY_NODE_DEFECT)],
+    [LINE, WITH_BODY],
     ids=["line", "body"],
 )
 def test_sudden_stop_matches_moordyn(tmp_path: Path, overrides: dict[str, Any]) -> None:

@@ -389,6 +389,50 @@ fn tangent(x: &[Vec2], i: usize) -> Vec2 {
     }
 }
 
+/// Whether node `i` carries the sweep body (a configured body at the middle node).
+#[inline]
+fn is_body(p: &CableParams, i: usize) -> bool {
+    i == p.body_node() && (p.body_mass > 0.0 || p.body_drag_area > 0.0)
+}
+
+/// Added mass ρ·(π/4)d²·λ·(C_an·nnᵀ + C_at·ttᵀ) [kg] of a length `lambda` [m] of line
+/// along `d` (any length).
+#[inline]
+fn added_mass(p: &CableParams, lambda: f64, d: &Vec2) -> Mat2 {
+    let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
+    let d2 = d.norm_squared();
+    let tt = if d2 > 0.0 {
+        d * d.transpose() / d2
+    } else {
+        Mat2::zeros()
+    };
+    ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * lambda)
+}
+
+/// Mass matrix [kg], drag [N] and drag Jacobian [N·s/m] of interior node `i`. A plain
+/// node takes its line length l about its tangent r_{i+1} − r_{i−1}; the body node, where
+/// the line kinks, takes each half-segment about its own segment (as MoorDyn's point
+/// joining two lines does), plus the body's mass and drag.
+#[inline]
+fn node_load(p: &CableParams, x: &[Vec2], v: &[Vec2], i: usize) -> (Mat2, Vec2, Mat2) {
+    let l = p.segment_length();
+    let m_line = Mat2::identity() * (p.mass_per_length * l);
+    if !is_body(p, i) {
+        let t = tangent(x, i);
+        let (f, jd) = line_drag(p, l, &t, &v[i]);
+        return (m_line + added_mass(p, l, &t), f, jd);
+    }
+    let (d0, d1) = (x[i] - x[i - 1], x[i + 1] - x[i]);
+    let (f0, j0) = line_drag(p, 0.5 * l, &d0, &v[i]);
+    let (f1, j1) = line_drag(p, 0.5 * l, &d1, &v[i]);
+    let (fb, jb) = body_drag(p, &v[i]);
+    let m = m_line
+        + added_mass(p, 0.5 * l, &d0)
+        + added_mass(p, 0.5 * l, &d1)
+        + Mat2::identity() * p.body_mass;
+    (m, f0 + f1 + fb, j0 + j1 + jb)
+}
+
 /// Inverse of a 2×2 matrix (the blocks here are positive definite).
 #[inline]
 fn inv2(m: &Mat2) -> Mat2 {
@@ -499,10 +543,6 @@ impl CableState {
         let dv_b = b.velocity - self.velocity[n - 1];
         let x = &self.position[..n];
         let v = &self.velocity[..n];
-        let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
-        let m_line = p.mass_per_length * l;
-        let m_added_n = p.can * rho_a * l;
-        let m_added_t = p.cat * rho_a * l;
         // Rows of the block-tridiagonal system over the interior nodes 1..n−1, built and
         // eliminated in one forward pass (block Thomas): row i couples node i to i+1
         // through −(h·C + h²·K) of segment i; only the eliminated `cp`, `dp` are kept.
@@ -515,30 +555,18 @@ impl CableState {
         for i in 1..n - 1 {
             let right = Segment::of(p, l, c_int, &x[i], &x[i + 1], &v[i], &v[i + 1]);
             max_tension = max_tension.max(right.tension);
-            let t = tangent(x, i);
-            let t2 = t.norm_squared();
-            let tt = if t2 > 0.0 {
-                t * t.transpose() / t2
-            } else {
-                Mat2::zeros()
-            };
-            let mut m = Mat2::identity() * (m_line + m_added_n) + tt * (m_added_t - m_added_n);
-            let (mut f, mut jd) = line_drag(p, l, &t, &v[i]);
-            if i == p.body_node() {
-                m += Mat2::identity() * p.body_mass;
-                let (fb, jb) = body_drag(p, &v[i]);
-                f += fb;
-                jd += jb;
-            }
+            let (m, mut f, jd) = node_load(p, x, v, i);
             f += right.u * right.tension - left.u * left.tension;
             let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
             let mut r = f * h + kv * h2;
             let ah_right = right.c * h + right.k * h2;
+            // An end's true displacement enters its neighbour's row: the tow point is
+            // where the hull put it, not where h·v_end would have taken it.
             if i == 1 {
-                r += ah_left * dv_a;
+                r += (left.c * dv_a + left.k * (a.position - x[0] - v[0] * h)) * h;
             }
             if i == n - 2 {
-                r += ah_right * dv_b;
+                r += (right.c * dv_b + right.k * (b.position - x[n - 1] - v[n - 1] * h)) * h;
             }
             let mut diag = m - jd * h + ah_left + ah_right;
             if i > 1 {
@@ -647,19 +675,11 @@ impl CableState {
     /// Kinetic energy of the interior nodes \[J\], added mass included.
     pub fn kinetic_energy(&self, p: &CableParams) -> f64 {
         let n = p.nodes;
-        let l = p.segment_length();
-        let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
-        let x = &self.position[..n];
+        let (x, v) = (&self.position[..n], &self.velocity[..n]);
         (1..n - 1)
             .map(|i| {
-                let t = tangent(x, i);
-                let tt = t * t.transpose() / t.norm_squared();
-                let mut m = Mat2::identity() * (p.mass_per_length * l)
-                    + ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * l);
-                if i == p.body_node() {
-                    m += Mat2::identity() * p.body_mass;
-                }
-                0.5 * self.velocity[i].dot(&(m * self.velocity[i]))
+                let (m, _, _) = node_load(p, x, v, i);
+                0.5 * v[i].dot(&(m * v[i]))
             })
             .sum()
     }
@@ -873,14 +893,10 @@ mod tests {
         let l = p.segment_length();
         let mut drag = Vec2::zeros();
         for i in 0..p.nodes {
-            let lambda = if i == 0 || i == p.nodes - 1 {
-                0.5 * l
+            if i == 0 || i == p.nodes - 1 {
+                drag += line_drag(&p, 0.5 * l, &tangent(x, i), &st.velocity[i]).0;
             } else {
-                l
-            };
-            drag += line_drag(&p, lambda, &tangent(x, i), &st.velocity[i]).0;
-            if i == p.body_node() {
-                drag += body_drag(&p, &st.velocity[i]).0;
+                drag += node_load(&p, x, &st.velocity[..p.nodes], i).1;
             }
         }
         let total = st.end_force[0] + st.end_force[1];
