@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 
 import gymnasium as gym
-from colavgym import throughput
+from colavgym.cli import throughput
 from colavgym.render import render_frame
 
 #: Budget of one rendered frame [s]: a 20 fps video of an episode must not be throttled by

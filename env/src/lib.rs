@@ -2,9 +2,10 @@
 //!
 //! Everything one episode of two (or one) FFI water-jet USVs, Odin and Frigg, needs,
 //! its modules in the order data flows through one step:
-//! - `math`, `error`, `geometry`, `limits`, `vocabulary`: the deterministic transcendental
-//!   functions, the error type, the shared 2-D geometry (angle wrapping, CPA, frames), the
-//!   fixed sizes, and the names and codes of the enums that cross an interface;
+//! - `math`, `error`, `geometry`, `limits`, `thesis`, `vocabulary`: the deterministic
+//!   transcendental functions, the error type, the shared 2-D geometry (angle wrapping,
+//!   CPA, frames), the fixed sizes, the thesis values read by several layers (d_ca), and
+//!   the names and codes of the enums that cross an interface;
 //! - `plant`: the 3-DOF Fossen hull with the Appendix A coefficients, the water jets, the
 //!   reference models and the autopilot of chapter 4, one USV as a whole and its physics
 //!   step (chapters 3–4);
@@ -39,6 +40,7 @@ pub mod limits;
 pub mod math;
 pub mod plant;
 pub mod scenario;
+pub mod thesis;
 pub mod traffic;
 pub mod vocabulary;
 

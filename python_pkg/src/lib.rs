@@ -77,6 +77,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(setup::scaled_evaluator_config, m)?)?;
     m.add_function(wrap_pyfunction!(setup::_sample_kind, m)?)?;
     m.add_function(wrap_pyfunction!(plant::plant_rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::config_substeps, m)?)?;
     m.add("STAT_NAMES", pyo3::types::PyTuple::new(py, STAT_NAMES)?)?;
     m.add(
         "ACTION_LEVELS",

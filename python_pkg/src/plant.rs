@@ -1,5 +1,5 @@
 //! The plant of one USV driven from Python with given inputs, for the align test and the
-//! throughput comparison against the numpy implementation (tests/numpy_plant.py).
+//! throughput comparison against the numpy implementation (`colavgym._numpy_plant`).
 //!
 //! [`plant_rollout`] steps N independent [`Usv`]s — hull (3.10), water jets (3.11)–(3.18)
 //! and, in `autopilot` mode, the autopilot of chapter 4 — with commands given per step,
@@ -12,6 +12,7 @@
 //! `int_u, int_r` (integrators). Eight-column input rows leave the autopilot settled on
 //! the vessel state ([`AutopilotState::settled`]).
 
+use colav_env::config::EnvConfig;
 use colav_env::plant::autopilot::AutopilotState;
 use colav_env::plant::refmodel::RefState;
 use colav_env::plant::vessel::VesselState;
@@ -114,18 +115,17 @@ fn f64_array(
 /// `commands` (float64: `(T, N, 2)` one per step, or `(N, 2)` held for `steps` steps).
 /// `mode = "jets"`: `[rpm, nozzle]` jet demands [RPM, rad] (the autopilot is bypassed and
 /// its state carried unchanged); `mode = "autopilot"`: `[surge, heading]` references [m/s,
-/// rad]. `dt` [s]; `config`: EnvConfig overrides (only `usv` matters). Returns the states
+/// rad]. `config`: EnvConfig overrides, validated by [`EnvConfig::validate`] as an env's
+/// are; its `dt` [s] is the step and its `usv` the plant (the rest is unused). Returns the states
 /// after every step, `(T + 1, N, 16)` with the initial row first, or only the final
 /// `(N, 16)` when `record` is false.
 #[pyfunction]
-#[pyo3(signature = (states, commands, *, mode="jets", dt=0.1, steps=None, record=true, config=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (states, commands, *, mode="jets", steps=None, record=true, config=None))]
 pub fn plant_rollout<'py>(
     py: Python<'py>,
     states: &Bound<'py, PyAny>,
     commands: &Bound<'py, PyAny>,
     mode: &str,
-    dt: f64,
     steps: Option<i64>,
     record: bool,
     config: Option<&Bound<'py, PyAny>>,
@@ -140,11 +140,6 @@ pub fn plant_rollout<'py>(
             .into())
         }
     };
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(
-            Error::invalid(format!("dt = {dt} (expected a positive number of seconds)")).into(),
-        );
-    }
     let (s_shape, s_data) = f64_array(states, "states", "of shape (N, 8) or (N, 16)")?;
     let (n, cols) = match s_shape[..] {
         [n, c] if n > 0 && (c == 8 || c == STATE_LEN) => (n, c),
@@ -189,9 +184,7 @@ pub fn plant_rollout<'py>(
         _ => toml::Table::new(),
     };
     let cfg = crate::build_config(1, &overrides, &[])?;
-    let p: UsvParams = cfg.usv;
-    p.validate(dt)
-        .map_err(|e| Error::config(format!("usv.{e}")))?;
+    let (p, dt): (UsvParams, f64) = (cfg.usv, cfg.dt);
     let mut usvs: Vec<Usv> = s_data.chunks_exact(cols).map(to_usv).collect();
     let rows = if record { t + 1 } else { 1 };
     let mut out = vec![0.0; rows * n * STATE_LEN];
@@ -243,4 +236,15 @@ pub fn plant_rollout<'py>(
         flat.reshape([n, STATE_LEN])?.into_any()
     };
     Ok(arr)
+}
+
+/// Physics steps per agent step of the config `config` (a full config dict, as an env's
+/// `config`, or overrides of the defaults): [`EnvConfig::substeps`] of it, validated.
+#[pyfunction]
+pub fn config_substeps(config: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let overrides = table(config, "config")?;
+    let cfg = EnvConfig::default()
+        .with_overrides(&overrides)
+        .map_err(|e| Error::config(e.to_string()))?;
+    Ok(cfg.substeps())
 }

@@ -390,7 +390,7 @@ impl NativeRun {
 
 /// One reproduction result as a dict: the columns of the table, the per-agent-step
 /// samples as arrays, and of the same run (ours) its `trajectory` (the fields of
-/// `colavgym.plots.Trajectory`: every physics step's row) and its `metrics` (those of
+/// `colavgym.cli.plots.Trajectory`: every physics step's row) and its `metrics` (those of
 /// [`NativeRun::metrics`]); `collision` is its code, `collision_name` its name (the
 /// convention of [`NativeRun::metrics`]).
 fn result_dict<'py>(

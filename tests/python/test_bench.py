@@ -18,7 +18,8 @@ import colavgym
 import gymnasium as gym
 import numpy as np
 import pytest
-from colavgym import _native, bench, stats, throughput
+from colavgym import _native, bench, stats
+from colavgym.cli import throughput
 from conftest import THESIS_DIR
 
 EPISODES = 24

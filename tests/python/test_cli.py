@@ -22,7 +22,7 @@ import colavgym
 import numpy as np
 import pytest
 from colavgym import _native, cli
-from colavgym.plots import Trajectory
+from colavgym.cli.plots import Trajectory
 from colavgym.policies import PolicyError, load_policy
 from conftest import SINGLE_SCENARIO, THESIS_DIR
 

@@ -551,7 +551,7 @@ def test_outputs_get_the_mode_open_would_give_them(
 def test_throughput_json_is_checked_first_and_written_atomically(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from colavgym import throughput
+    from colavgym.cli import throughput
 
     monkeypatch.setattr(throughput, "run", lambda **k: pytest.fail("measured"))
     assert throughput.main(["--json", str(tmp_path)]) == 2

@@ -1,4 +1,4 @@
-"""Align test: the batched numpy plant of tests/numpy_plant.py equals the Rust plant.
+"""Align test: the batched numpy plant of colavgym._numpy_plant equals the Rust plant.
 
 Contract: driven with the same actuator inputs (jet demands) — and with the same
 autopilot commands — from the same states, the numpy implementation and
@@ -11,22 +11,13 @@ yaw rate, nozzle angle) are judged on their own scale.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import colavgym
 import numpy as np
 import pytest
 from colavgym import _native
-
-_PATH = Path(__file__).resolve().parents[1] / "numpy_plant.py"
-_spec = importlib.util.spec_from_file_location("numpy_plant", _PATH)
-assert _spec is not None and _spec.loader is not None
-npl = importlib.util.module_from_spec(_spec)
-sys.modules.setdefault("numpy_plant", npl)
-_spec.loader.exec_module(npl)
+from colavgym import _numpy_plant as npl
 
 STEPS = 1000
 N = 64
@@ -161,7 +152,7 @@ def test_trimmed_jets_hold_ten_knots_at_1096_rpm() -> None:
         ({"commands": np.zeros((10, 3, 2))}, "commands has shape"),
         ({"commands": np.zeros((4, 2))}, "steps"),
         ({"mode": "rudder"}, "rudder"),
-        ({"dt": 0.0}, "dt"),
+        ({"config": {"dt": 0.0}}, "dt"),
         ({"config": {"usv": {"autopilot": {"k_pu": -1.0}}}}, "k_pu"),
     ],
 )
@@ -174,3 +165,23 @@ def test_plant_rollout_names_bad_input(kwargs: dict, message: str) -> None:
     states, commands = args.pop("states"), args.pop("commands")
     with pytest.raises(colavgym.InvalidInputError, match=message):
         _native.plant_rollout(states, commands, **args)
+
+
+@pytest.mark.parametrize("dt", [0.0, 5e-4, 2.0])
+def test_plant_rollout_takes_the_env_config_rule_for_dt(dt: float) -> None:
+    """The plant's dt is the config's: out of EnvConfig's range it is the env's error."""
+    states, commands = np.zeros((2, 8)), np.zeros((3, 2, 2))
+    with pytest.raises(colavgym.ConfigError) as plant:
+        _native.plant_rollout(states, commands, config={"dt": dt})
+    with pytest.raises(colavgym.ConfigError) as env:
+        colavgym.SingleUSVEnv(dt=dt)
+    assert str(plant.value) == str(env.value)
+
+
+def test_config_substeps_is_the_configs() -> None:
+    assert _native.config_substeps(_native.default_config(2)) == 10
+    assert _native.config_substeps({"dt": 0.05}) == 20
+    env = colavgym.FormationEnv(decision_interval=0.5)
+    assert _native.config_substeps(env.config) == 5
+    with pytest.raises(colavgym.ConfigError, match="dt"):
+        _native.config_substeps({"dt": -1.0})

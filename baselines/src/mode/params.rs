@@ -7,6 +7,7 @@ use super::Suggestion;
 use crate::caa::{Compensation, CpaReading, THESIS_ALPHA0, THESIS_CRITICAL_ALPHA0};
 use crate::colregs::ColregsParams;
 use colav_env::error::{check_positive, check_range, Result};
+use colav_env::thesis::THESIS_D_CA;
 
 /// Tuning of the CAA baseline. Defaults are the thesis' chapter-8 values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -89,7 +90,7 @@ pub struct CaaParams {
 impl Default for CaaParams {
     fn default() -> Self {
         Self {
-            d_ca: 300.0,
+            d_ca: THESIS_D_CA,
             d_critical: 150.0,
             alpha0: THESIS_ALPHA0,
             critical_alpha0: THESIS_CRITICAL_ALPHA0,

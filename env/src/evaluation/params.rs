@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::situation::{ColregsEvalParams, Situation};
 use crate::error::{check_ordered, check_positive, check_range, ConfigError, Result};
+use crate::thesis::THESIS_D_CA;
 
 /// Parameters of the per-encounter verdict ([`EncounterEvaluator`](super::EncounterEvaluator)), scaled to 5 m/s
 /// vessels in a 40 m formation. Angles in radians (defaults quoted in degrees); every range
@@ -58,7 +59,8 @@ pub struct EvaluatorParams {
     /// before its CPA. 0 disables the time test.
     pub stand_on_window_time: f64,
     /// Range within which crossing the other's bow line counts as crossing ahead \[m\];
-    /// default 300 = the thesis d_ca: farther ahead it is not a close-quarters crossing.
+    /// default [`THESIS_D_CA`] (300, the thesis d_ca): farther ahead it is not a
+    /// close-quarters crossing.
     pub crossing_ahead_range: f64,
     /// Δχ_app: course change readily apparent to the other (Rule 8(b)) \[rad\]; default 15°
     /// (Woerner and Minne use 30° for ships; halved for small, agile USVs, which make it in
@@ -129,7 +131,7 @@ impl Default for EvaluatorParams {
             critical_range: 150.0,
             stand_on_window_range: 225.0,
             stand_on_window_time: 45.0,
-            crossing_ahead_range: 300.0,
+            crossing_ahead_range: THESIS_D_CA,
             apparent_course_change: 15f64.to_radians(),
             apparent_course_change_overtaking: 10f64.to_radians(),
             apparent_speed_change: 2.5,

@@ -251,7 +251,7 @@ def reproduction(
     scenario run once per rule set: ``(document, results)``, the Markdown of
     docs/reproduction.md and one dict per scenario with the table's columns, the
     per-decision ``samples``, and of the run with our reference policy its
-    ``trajectory`` (the fields of :class:`colavgym.plots.Trajectory`, one row per physics
+    ``trajectory`` (the fields of :class:`colavgym.cli.plots.Trajectory`, one row per physics
     step as :meth:`NativeRun.step` returns them) and its ``metrics`` (as
     :meth:`NativeRun.metrics`)."""
 
@@ -288,17 +288,21 @@ def _sample_kind(
 # or (N, 16): x, y, psi, u, v, r, rpm, nozzle, then psi_d, psi_d_dot, u_d, u_d_dot, r_d,
 # r_d_dot, int_u, int_r; with `commands`, (T, N, 2) or (N, 2) held for `steps`: jet
 # demands [rpm, nozzle] or autopilot references [surge, heading]. Returns (T + 1, N, 16),
-# or the final (N, 16) when not `record`. Single-threaded (the numpy align test).
+# or the final (N, 16) when not `record`. The step dt and the plant are those of
+# `config` (EnvConfig overrides, validated as an env's). Single-threaded (the numpy align test).
 def plant_rollout(
     states: npt.NDArray[np.float64],
     commands: npt.NDArray[np.float64],
     *,
     mode: str = "jets",
-    dt: float = 0.1,
     steps: int | None = None,
     record: bool = True,
     config: str | dict[str, Any] | None = None,
 ) -> npt.NDArray[np.float64]: ...
+
+# Physics steps per agent step (decision_interval / dt) of a config: a full config dict
+# (an env's `config`) or overrides of the defaults, validated as an env's.
+def config_substeps(config: str | dict[str, Any]) -> int: ...
 def _panic(message: str) -> None: ...
 
 # The observation's field table, one dict per field: group ("header", "vessel",

@@ -11,6 +11,7 @@ use super::{EncounterKind, DURATION_FACTOR, FORMATION_CLEARANCE, MAX_SAMPLED_OBS
 use crate::error::{check_positive, check_range, ConfigError, Result};
 use crate::evaluation::Situation;
 use crate::math;
+use crate::thesis::THESIS_D_CA;
 
 /// `‖f·e(δ) − e(0)‖`: the relative speed over U_d of an obstacle at speed fraction `f`
 /// and relative course `δ` [rad].
@@ -243,10 +244,10 @@ sampler_params! {
         pub overtaking_tolerance_deg: f64 = 10.0,
         /// Least start distance barycenter–obstacle centre.
         ///
-        /// The default is the thesis' d_ca. Must exceed `radius_range[1]` +
+        /// The default is the thesis' d_ca, [`THESIS_D_CA`] (300 m). Must exceed `radius_range[1]` +
         /// [`FORMATION_CLEARANCE`].
         #[param(unit = "m")]
-        pub min_start_distance: f64 = 300.0,
+        pub min_start_distance: f64 = THESIS_D_CA,
     }
 }
 

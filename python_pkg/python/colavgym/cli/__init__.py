@@ -32,10 +32,10 @@ Subcommands
     summary has one per-class table by the evaluator's situation of the first encounter
     and one by the kind the sampler drew, and the sensitivity table (evaluator violation
     rate per sampled kind at threshold scales ×0.8 / ×1 / ×1.2, the first ``K`` encounters
-    re-run; see :mod:`colavgym.summary`).
+    re-run; see :mod:`colavgym.cli.summary`).
 ``throughput [--num-envs N [N ...]] ...``
     Steps per second of the native vector env against the alternatives
-    (:mod:`colavgym.throughput`).
+    (:mod:`colavgym.cli.throughput`).
 ``bench --policy P [--policy Q ...] --out DIR ...``
     Policies compared on the same seeded encounters (:mod:`colavgym.bench`).
 

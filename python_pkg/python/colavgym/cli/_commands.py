@@ -9,8 +9,9 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from colavgym import _native, throughput
+from colavgym import _native
 from colavgym.bench import cli as bench_cli
+from colavgym.cli import throughput
 from colavgym.cli._output import CliError, _os_error, info
 from colavgym.cli._reproduce import (
     add_demo_arguments,

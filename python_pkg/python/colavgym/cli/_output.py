@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from colavgym.plots import Trajectory
+from colavgym.cli.plots import Trajectory
 
 #: Largest seed + 1: seeds are unsigned 64-bit integers.
 SEED_LIMIT = 2**64
@@ -165,7 +165,7 @@ def write_csv(path: str | os.PathLike[str], traj: Trajectory) -> None:
 
 
 def _need_matplotlib() -> None:
-    from colavgym.plots import MissingMatplotlib, require_matplotlib
+    from colavgym.cli.plots import MissingMatplotlib, require_matplotlib
 
     try:
         require_matplotlib()

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from colavgym import _native, bench, summary
+from colavgym import _native, bench
+from colavgym.cli import summary
 from colavgym.cli._output import (
     CliError,
     _need_matplotlib,
@@ -22,7 +23,7 @@ from colavgym.cli._output import (
     write_csv,
     write_text,
 )
-from colavgym.plots import Trajectory
+from colavgym.cli.plots import Trajectory
 
 #: What ``reproduce`` accepts as a scenario ``name`` (it becomes a file stem).
 SAFE_STEM = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")
@@ -77,7 +78,7 @@ def reproduce(out: str | os.PathLike[str], scenarios: str | None = None) -> list
     """Runs the reproduction set into ``out`` (each scenario once: the table row, the
     trajectory file and the figure come from one run); returns the figure paths."""
     _need_matplotlib()
-    from colavgym.plots import plot_trajectory
+    from colavgym.cli.plots import plot_trajectory
 
     out_dir = check_output_dir(out)
     t0 = time.perf_counter()
@@ -155,7 +156,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """``colavgym demo``."""
-    from colavgym.plots import plot_encounters
+    from colavgym.cli.plots import plot_encounters
 
     if args.episodes < 1:
         raise CliError(f"--episodes {args.episodes} (expected at least 1)", code=2)

@@ -25,7 +25,7 @@ from colavgym.cli._output import (
     check_seed,
     info,
 )
-from colavgym.plots import Trajectory
+from colavgym.cli.plots import Trajectory
 from colavgym.policies import PolicyError, load_policy
 from colavgym.stats import json_safe
 
@@ -234,7 +234,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     info(f"wrote {args.out}")
     if args.plot:
-        from colavgym.plots import plot_trajectory
+        from colavgym.cli.plots import plot_trajectory
 
         traj = _trajectory(native, kept)
         with atomic_path(args.plot) as tmp:

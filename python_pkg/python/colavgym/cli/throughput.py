@@ -12,8 +12,8 @@ random actions (autoreset on, so resets are part of the cost):
   threads, the GIL released) at ``N`` = 256 and 4096 (``--num-envs``);
 - **SyncVectorEnv**: ``gymnasium.vector.SyncVectorEnv`` over ``gymnasium.make`` of the
   single env, ``N`` = 256 (``--sync-envs``) — the usual way to batch a Gymnasium env;
-- **numpy**: the batched numpy plant and autopilot of ``tests/numpy_plant.py`` — what a
-  Python user would write — stepping ``N`` = 4096 (``--numpy-envs``) envs' vessels (two
+- **numpy**: the batched numpy plant and autopilot of :mod:`colavgym._numpy_plant` —
+  what a Python user would write — stepping ``N`` = 4096 (``--numpy-envs``) envs' vessels (two
   per formation) with autopilot commands;
 - **Rust plant**: the same plant and autopilot in Rust on one thread
   (``colavgym._native.plant_rollout``), the numpy row's like-for-like counterpart.
@@ -31,10 +31,9 @@ inside Rust) and the Python around it; and the numpy ratio an env could reach if
 nothing but the Rust plant on every thread. The report holds figures and ratios only, no
 verdicts.
 
-The numpy implementation lives in the test suite (it is a reference written as a user
-would, not part of the package): it is found as ``tests/numpy_plant.py`` of the source
-tree this package runs from, or of the working directory, or at ``--numpy-plant PATH``;
-without it its row is skipped.
+The numpy implementation is the package's :mod:`colavgym._numpy_plant` (a reference
+written as a user would, the one ``tests/python/test_numpy_align.py`` checks against the
+Rust plant); ``--numpy-plant PATH`` times another module of the same interface instead.
 """
 
 from __future__ import annotations
@@ -53,8 +52,9 @@ from typing import Any
 
 import numpy as np
 
-from colavgym import _native
+from colavgym import _native, _numpy_plant
 from colavgym._argparse import namespace
+from colavgym.cli._output import CliError, check_output, write_text
 from colavgym.vector import VECTOR_ENVS
 
 #: One line of ``colavgym --help``.
@@ -100,17 +100,13 @@ def _action_bank(n: int, dim: int, seed: int = 0) -> list[np.ndarray]:
     return [rng.uniform(-1.0, 1.0, (n, dim)).astype(np.float32) for _ in range(8)]
 
 
-def _substeps(config: dict[str, Any]) -> int:
-    return round(config["decision_interval"] / config["dt"])
-
-
 def measure_native(env_id: str, n: int, threads: int, seconds: float) -> Measurement:
     """Agent and physics steps/s of the native vector env with ``n`` envs."""
     env = VECTOR_ENVS[env_id](n, num_threads=threads)
     env.reset(seed=0)
     bank = _action_bank(n, env.single_action_space.shape[0])
     k, t = _timed(lambda k: env.step(bank[k % len(bank)]), seconds)
-    sub = _substeps(env.config)
+    sub = _native.config_substeps(env.config)
     env.close()
     return Measurement(
         f"native ColavVectorEnv ({env_id.split('/')[1]})",
@@ -131,7 +127,7 @@ def measure_sync(env_id: str, n: int, seconds: float) -> Measurement:
     env.reset(seed=0)
     bank = _action_bank(n, env.single_action_space.shape[0])
     k, t = _timed(lambda k: env.step(bank[k % len(bank)]), seconds)
-    sub = _substeps(env.envs[0].unwrapped.config)
+    sub = _native.config_substeps(env.envs[0].unwrapped.config)
     env.close()
     return Measurement(
         "gymnasium SyncVectorEnv over gymnasium.make",
@@ -182,18 +178,13 @@ def measure_single_rust_us(env_id: str, seconds: float) -> float:
 
 
 def find_numpy_plant(path: str | os.PathLike[str] | None = None) -> Path | None:
-    """``tests/numpy_plant.py`` (module docs), or None."""
-    if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise ThroughputError(f"--numpy-plant {str(p)!r}: no such file")
-        return p
-    here = Path(__file__).resolve()
-    for root in (here.parents[3], Path.cwd()):
-        p = root / "tests" / "numpy_plant.py"
-        if p.is_file():
-            return p
-    return None
+    """The file of ``--numpy-plant PATH``, or None for the package's own module."""
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.is_file():
+        raise ThroughputError(f"--numpy-plant {str(p)!r}: no such file")
+    return p
 
 
 def load_numpy_plant(path: Path) -> ModuleType:
@@ -221,18 +212,22 @@ def _cruise(vessels: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
 
 
 def measure_numpy(
-    module: ModuleType, env_id: str, n: int, dt: float, seconds: float
+    module: ModuleType,
+    env_id: str,
+    n: int,
+    dt: float,
+    seconds: float,
+    name: str = "colavgym._numpy_plant",
 ) -> Measurement:
-    """Physics steps/s of the numpy plant + autopilot for ``n`` envs' vessels."""
+    """Physics steps/s of the numpy plant + autopilot for ``n`` envs' vessels
+    (``name``: the module's, for the row)."""
     vessels = n * VECTOR_ENVS[env_id].num_vessels
     params = module.UsvParams.from_config(_native.default_config(1)["usv"])
     rows, cmds = _cruise(vessels)
     plant = module.NumpyPlant.trimmed(params, rows)
     surge, heading = cmds[:, 0].copy(), cmds[:, 1].copy()
     k, t = _timed(lambda k: plant.step_autopilot(surge, heading, dt), seconds)
-    return Measurement(
-        "numpy plant + autopilot (tests/numpy_plant.py)", n, 1, None, n * k / t, k, t
-    )
+    return Measurement(f"numpy plant + autopilot ({name})", n, 1, None, n * k / t, k, t)
 
 
 def measure_rust_plant(env_id: str, n: int, dt: float, seconds: float) -> Measurement:
@@ -245,7 +240,12 @@ def measure_rust_plant(env_id: str, n: int, dt: float, seconds: float) -> Measur
 
     def step(_k: int) -> None:
         holder[0] = _native.plant_rollout(
-            holder[0], cmds, mode="autopilot", dt=dt, steps=chunk, record=False
+            holder[0],
+            cmds,
+            mode="autopilot",
+            steps=chunk,
+            record=False,
+            config={"dt": dt},
         )
 
     k, t = _timed(step, seconds, warmup=1)
@@ -337,19 +337,15 @@ def run(
         single_rust_us = min(
             measure_single_rust_us(env_id, seconds / 2) for _ in range(max(repeat, 1))
         )
-    skipped = None
     if numpy_envs:
-        if path is None:
-            skipped = (
-                "numpy plant: tests/numpy_plant.py not found (pass --numpy-plant PATH)"
-            )
-            say(skipped)
-        else:
-            say(f"measuring the numpy plant, N = {numpy_envs} …")
-            numpy = measure_numpy(
-                load_numpy_plant(path), env_id, numpy_envs, dt, seconds
-            )
-            rows.append(numpy)
+        say(f"measuring the numpy plant, N = {numpy_envs} …")
+        module, name = (
+            (_numpy_plant, "colavgym._numpy_plant")
+            if path is None
+            else (load_numpy_plant(path), str(path))
+        )
+        numpy = measure_numpy(module, env_id, numpy_envs, dt, seconds, name)
+        rows.append(numpy)
         say(f"measuring the Rust plant, N = {numpy_envs} …")
         rust = _best(
             lambda: measure_rust_plant(env_id, numpy_envs, dt, seconds), repeat
@@ -394,8 +390,7 @@ def run(
         "repeat": repeat,
         "rows": [asdict(r) for r in rows],
         "ratios": ratios,
-        "skipped": skipped,
-        "numpy_plant": str(path) if path else None,
+        "numpy_plant": str(path) if path else "colavgym._numpy_plant",
     }
 
 
@@ -462,8 +457,6 @@ def format_table(result: dict[str, Any]) -> str:
                 f"parallel thread(s) would give {r['plant_only_ceiling']:.1f}×; an env "
                 "step also runs guidance, obstacles, metrics and the observation."
             )
-    if result.get("skipped"):
-        out.append(f"skipped: {result['skipped']}")
     return "\n".join(out)
 
 
@@ -471,7 +464,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Adds the throughput options to ``parser`` (the ``colavgym throughput`` subparser)."""
     parser.description = (
         "Steps per second of the native vector env, gymnasium's SyncVectorEnv and a "
-        "batched numpy plant, in one run (see colavgym.throughput)."
+        "batched numpy plant, in one run (see colavgym.cli.throughput)."
     )
     parser.add_argument(
         "--env", default="colavgym/Formation-v0", choices=tuple(VECTOR_ENVS)
@@ -517,7 +510,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--numpy-plant",
         default=None,
         metavar="PATH",
-        help="the numpy implementation (default: tests/numpy_plant.py)",
+        help="the numpy implementation (default: the package's colavgym._numpy_plant)",
     )
     parser.add_argument(
         "--json", default=None, metavar="FILE", help="also write the figures as JSON"
@@ -532,8 +525,6 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     list (``None``: ``sys.argv[1:]``).
     """
     args = namespace(args, add_arguments, "colavgym throughput")
-    from colavgym.cli import CliError, check_output, write_text
-
     if args.json:
         try:  # before the measurement, not after it
             check_output(args.json, "--json")

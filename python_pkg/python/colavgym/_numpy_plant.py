@@ -15,7 +15,7 @@ array per state variable, ported line by line from the Rust crate colav-env:
   (``env/src/control/*.rs``); the chain of one physics step is ``Usv::step`` of
   ``env/src/plant/usv.rs``.
 
-Two uses: ``tests/python/test_numpy_align.py`` checks it against the Rust plant
+Two uses: ``tests/python/test_numpy_align.py`` (of the source tree) checks it against the Rust plant
 (``colavgym._native.plant_rollout``) to 1e-9 relative over 1 000 steps, and
 ``colavgym throughput`` times it against the native vector env. It needs numpy only.
 
