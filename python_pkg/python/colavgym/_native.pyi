@@ -303,6 +303,7 @@ def plant_rollout(
 # Physics steps per agent step (decision_interval / dt) of a config: a full config dict
 # (an env's `config`) or overrides of the defaults, validated as an env's.
 def config_substeps(config: str | dict[str, Any]) -> int: ...
+
 # Steps the towed cable with its ends on the tracks `ends_a` (node 0) and `ends_b` (node
 # N-1), (T, 4) float64 rows x, y, vx, vy at times k*dt; laid at row 0 on an arc bulging
 # towards `astern` (default: against the ends' mean initial velocity). `params`:
