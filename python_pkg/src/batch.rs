@@ -1,4 +1,4 @@
-//! The native batch base: what `NativeVecEnv` ([`VecEnv`]) and `NativeMultiVecEnv`
+//! The native batch base: what `NativeVecEnv` ([`VecEnv`]) and `NativeMultiAgentVecEnv`
 //! ([`MultiAgentVecEnv`]) share, written once. [`NativeBatch`] is their Python base
 //! class `colavgym._native._NativeBatch` (no constructor of its own): the lock around
 //! the env ([`NativeBatch::core`]), the opening of the env with the GIL released, the
@@ -6,15 +6,14 @@
 //! and read-only properties both classes have (`reset`, `reference_actions`,
 //! `episode_state`, `config`, `num_envs`, …, `seeds`, `__repr__`).
 //!
-//! A pyo3 class cannot be generic, so the two envs are the two variants of [`Batch`];
-//! the subclasses reach their own env through [`Batch::single`] / [`Batch::multi`].
+//! A pyo3 class cannot be generic, so the base holds either batch as a
+//! [`BatchEnv`] trait object, which the shared methods drive; the subclasses reach their
+//! own batch type through [`single`] / [`multi`].
 
 use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 
-use colav_env::config::EnvConfig;
 use colav_env::episode::observation::ObsEntry;
-use colav_vec_env::multi::NUM_AGENTS;
-use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, VecEnv, VecEnvError};
+use colav_vec_env::{BatchEnv, MultiAgentVecEnv, VecEnv, VecEnvError};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -22,145 +21,38 @@ use pyo3::types::PyDict;
 use crate::convert::{bool_1d, copy_f32_2d};
 use crate::errors::{self, guard, Error};
 
-/// The env of a native batch: one of the two vector envs. (One per Python object, made
-/// once and never moved afterwards: the variants' size difference costs nothing.)
-#[allow(clippy::large_enum_variant)]
-pub enum Batch {
-    /// `NativeVecEnv`: `num_envs` single-agent episodes.
-    Single(VecEnv),
-    /// `NativeMultiVecEnv`: `num_envs` formations of [`NUM_AGENTS`] agents.
-    Multi(MultiAgentVecEnv),
+/// The [`VecEnv`] of a `NativeVecEnv`'s batch.
+pub fn single(env: &mut dyn BatchEnv) -> errors::Result<&mut VecEnv> {
+    env.as_any_mut()
+        .downcast_mut()
+        .ok_or_else(|| Error::internal("a NativeVecEnv holds a MultiAgentVecEnv (expected a VecEnv)"))
 }
 
-impl Batch {
-    /// The underlying single-agent vector env (a formation's episodes and policies).
-    pub fn vec_env(&self) -> &VecEnv {
-        match self {
-            Self::Single(e) => e,
-            Self::Multi(e) => e.vec_env(),
-        }
-    }
+/// The [`MultiAgentVecEnv`] of a `NativeMultiAgentVecEnv`'s batch.
+pub fn multi(env: &mut dyn BatchEnv) -> errors::Result<&mut MultiAgentVecEnv> {
+    env.as_any_mut().downcast_mut().ok_or_else(|| {
+        Error::internal("a NativeMultiAgentVecEnv holds a VecEnv (expected a MultiAgentVecEnv)")
+    })
+}
 
-    /// The [`VecEnv`] of a `NativeVecEnv`.
-    pub fn single(&mut self) -> errors::Result<&mut VecEnv> {
-        match self {
-            Self::Single(e) => Ok(e),
-            Self::Multi(_) => Err(Error::internal(
-                "a NativeVecEnv holds a MultiAgentVecEnv (expected a VecEnv)",
-            )),
-        }
-    }
-
-    /// The [`MultiAgentVecEnv`] of a `NativeMultiVecEnv`.
-    pub fn multi(&mut self) -> errors::Result<&mut MultiAgentVecEnv> {
-        match self {
-            Self::Multi(e) => Ok(e),
-            Self::Single(_) => Err(Error::internal(
-                "a NativeMultiVecEnv holds a VecEnv (expected a MultiAgentVecEnv)",
-            )),
-        }
-    }
-
-    /// Number of envs (formations).
-    pub fn num_envs(&self) -> usize {
-        self.vec_env().num_envs()
-    }
-
-    /// The config in use.
-    pub fn config(&self) -> &EnvConfig {
-        self.vec_env().config()
-    }
-
-    /// Threads of the env's pool.
-    fn num_threads(&self) -> usize {
-        match self {
-            Self::Single(e) => e.num_threads(),
-            Self::Multi(e) => e.num_threads(),
-        }
-    }
-
-    /// What happens after an episode ends.
-    fn autoreset_mode(&self) -> AutoresetMode {
-        match self {
-            Self::Single(e) => e.autoreset_mode(),
-            Self::Multi(e) => e.autoreset_mode(),
-        }
-    }
-
+/// What a native class is, fixed when it is made: its name and the shapes of one env's
+/// observation and action.
+pub struct Kind {
+    /// The Python class name (in `__repr__`).
+    pub class: &'static str,
     /// What one env is called in messages: "env" or "formation".
-    fn unit(&self) -> &'static str {
-        match self {
-            Self::Single(_) => "env",
-            Self::Multi(_) => "formation",
-        }
-    }
-
-    /// The shape of one env's observation: `[observation_dim]` or `[2, agent_observation_dim]`.
-    fn observation_shape(&self) -> Vec<usize> {
-        match self {
-            Self::Single(e) => vec![e.observation_dim()],
-            Self::Multi(e) => vec![NUM_AGENTS, e.agent_observation_dim()],
-        }
-    }
-
+    pub unit: &'static str,
+    /// The shape of one env's observation: `[observation_dim]` or
+    /// `[2, agent_observation_dim]`.
+    pub observation: Vec<usize>,
     /// The shape of one env's action: `[action_dim]` or `[2, 2]` (agent, component).
-    fn action_shape(&self) -> Vec<usize> {
-        match self {
-            Self::Single(e) => vec![e.action_dim()],
-            Self::Multi(e) => vec![NUM_AGENTS, e.action_dim() / NUM_AGENTS],
-        }
-    }
-
-    /// Action components of one env, as `step` takes them (one row of `actions`).
-    pub fn action_width(&self) -> usize {
-        self.action_shape().iter().product()
-    }
-
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        seeds: Option<&[u64]>,
-        mask: Option<&[bool]>,
-    ) -> Result<(), VecEnvError> {
-        match self {
-            Self::Single(e) => e.reset(seed, seeds, mask),
-            Self::Multi(e) => e.reset(seed, seeds, mask),
-        }
-    }
-
-    fn step(&mut self, actions: &[f32]) -> Result<(), VecEnvError> {
-        match self {
-            Self::Single(e) => e.step(actions),
-            Self::Multi(e) => e.step(actions),
-        }
-    }
-
-    fn reference_actions(&mut self, out: &mut [f32]) -> Result<(), VecEnvError> {
-        match self {
-            Self::Single(e) => e.reference_actions(out),
-            Self::Multi(e) => e.reference_actions(out),
-        }
-    }
-
-    fn observations(&self) -> &[f32] {
-        match self {
-            Self::Single(e) => e.observations(),
-            Self::Multi(e) => e.observations(),
-        }
-    }
-
-    fn has_final(&self) -> &[bool] {
-        match self {
-            Self::Single(e) => e.has_final(),
-            Self::Multi(e) => e.has_final(),
-        }
-    }
+    pub action: Vec<usize>,
 }
 
 /// The mutable part of a native batch, behind its lock.
 pub struct Core {
-    /// The env.
-    pub env: Batch,
+    /// The env: a [`VecEnv`] or a [`MultiAgentVecEnv`].
+    pub env: Box<dyn BatchEnv>,
     /// Actions copied from numpy before the GIL is released.
     pub actions: Vec<f32>,
     /// Set when a panic interrupted a step or reset; cleared by a full reset or `set_state`.
@@ -168,11 +60,11 @@ pub struct Core {
 }
 
 impl Core {
-    /// One step of every env with `actions` (float32 `(num_envs, action_width)`, checked
+    /// One step of every env with `actions` (float32 `(num_envs, action_dim)`, checked
     /// and copied before anything is stepped; the GIL released around the step). Returns
     /// the envs whose episode ended in this step, ascending.
     pub fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
-        let (n, a) = (self.env.num_envs(), self.env.action_width());
+        let (n, a) = (self.env.num_envs(), self.env.action_dim());
         copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
         if self.poisoned {
             return Err(Error::internal(
@@ -218,27 +110,31 @@ pub struct NativeBatch {
     pub obs_high: Vec<f32>,
     /// Names of (an agent's) observation entries.
     pub obs_names: Vec<String>,
+    /// The class and its shapes.
+    pub kind: Kind,
 }
 
 impl NativeBatch {
-    /// Opens the env with `open` (named `what` in a panic's message), the GIL released;
-    /// `layout` is the observation (of an agent) that `observation_low` and the rest
-    /// describe.
-    pub fn open(
+    /// Opens the env of class `kind` with `open` (named `<class>()` in a panic's
+    /// message), the GIL released; `layout` is the observation (of an agent) that
+    /// `observation_low` and the rest describe.
+    pub fn open<B: BatchEnv + 'static>(
         py: Python<'_>,
-        what: &str,
+        kind: Kind,
         layout: Vec<ObsEntry>,
-        open: impl FnOnce() -> Result<Batch, VecEnvError> + Send,
+        open: impl FnOnce() -> Result<B, VecEnvError> + Send,
     ) -> PyResult<Self> {
-        let env = py.detach(|| guard(what, open))?.map_err(Error::from)?;
+        let what = format!("{}()", kind.class);
+        let env = py.detach(|| guard(&what, open))?.map_err(Error::from)?;
         Ok(Self {
             obs_low: layout.iter().map(|e| e.low).collect(),
             obs_high: layout.iter().map(|e| e.high).collect(),
             obs_names: layout.into_iter().map(|e| e.name).collect(),
+            kind,
             core: Mutex::new(Core {
-                actions: vec![0.0; env.num_envs() * env.action_width()],
+                actions: vec![0.0; env.num_envs() * env.action_dim()],
                 poisoned: false,
-                env,
+                env: Box::new(env),
             }),
         })
     }
@@ -265,7 +161,7 @@ impl NativeBatch {
     /// Resets the envs (formations) selected by `mask` (all when `None`): env `i` gets
     /// `seeds[i]`, or `seed + i`, or continues its own episode sequence. Returns the
     /// observations float32, `(num_envs, observation_dim)` of a `NativeVecEnv` or
-    /// `(num_envs, 2, agent_observation_dim)` of a `NativeMultiVecEnv` (a copy;
+    /// `(num_envs, 2, agent_observation_dim)` of a `NativeMultiAgentVecEnv` (a copy;
     /// unselected rows are unchanged).
     #[pyo3(signature = (seed=None, seeds=None, mask=None))]
     fn reset<'py>(
@@ -297,22 +193,21 @@ impl NativeBatch {
         if full {
             core.poisoned = false;
         }
-        let shape = core.env.observation_shape();
-        array_rows(py, core.env.observations(), n, &shape)
+        array_rows(py, core.env.observations(), n, &self.kind.observation)
     }
 
     /// The reference (CAA/NSB) policy's action for every env's current state, float32
     /// `(num_envs, action_dim)` of a `NativeVecEnv` or `(num_envs, 2, 2)` (per agent) of
-    /// a `NativeMultiVecEnv`. Envs waiting for a next-step reset get zeros.
+    /// a `NativeMultiAgentVecEnv`. Envs waiting for a next-step reset get zeros.
     fn reference_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let mut locked = self.core(py);
         let core = &mut *locked;
-        let (n, shape) = (core.env.num_envs(), core.env.action_shape());
-        let mut out = vec![0f32; n * core.env.action_width()];
+        let n = core.env.num_envs();
+        let mut out = vec![0f32; n * core.env.action_dim()];
         let env = &mut core.env;
         let res = py.detach(|| guard("reference_actions", || env.reference_actions(&mut out)))?;
         res.map_err(Error::from)?;
-        array_rows(py, &out, n, &shape)
+        array_rows(py, &out, n, &self.kind.action)
     }
 
     /// What a renderer needs of env (formation) `index` (NED metres and radians):
@@ -331,11 +226,11 @@ impl NativeBatch {
         if index < 0 || index as usize >= n {
             return Err(Error::invalid(format!(
                 "{} index {index} is out of range (expected 0..{n})",
-                core.env.unit()
+                self.kind.unit
             ))
             .into());
         }
-        crate::state::episode_state(py, core.env.vec_env(), index as usize)
+        crate::state::episode_state(py, &*core.env, index as usize)
     }
 
     /// The config in use, as a nested dict (every field).
@@ -348,7 +243,7 @@ impl NativeBatch {
     fn num_envs(&self, py: Python<'_>) -> usize {
         self.core(py).env.num_envs()
     }
-    /// The action level: "guidance", "vessel" or "actuator" (a `NativeMultiVecEnv`:
+    /// The action level: "guidance", "vessel" or "actuator" (a `NativeMultiAgentVecEnv`:
     /// "vessel" or "actuator").
     #[getter]
     fn action_level(&self, py: Python<'_>) -> &'static str {
@@ -383,16 +278,18 @@ impl NativeBatch {
     #[getter]
     fn seeds(&self, py: Python<'_>) -> Vec<u64> {
         let core = self.core(py);
-        let e = core.env.vec_env();
-        (0..e.num_envs()).map(|i| e.seed(i)).collect()
+        (0..core.env.num_envs()).map(|i| core.env.seed(i)).collect()
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
-        let core = self.core(py);
-        let (e, cfg) = (&core.env, core.env.config());
-        let (class, vessels) = match core.env {
-            Batch::Single(_) => ("NativeVecEnv", format!(", num_vessels={}", cfg.num_vessels)),
-            Batch::Multi(_) => ("NativeMultiVecEnv", String::new()),
+        let mut core = self.core(py);
+        // The single-agent env's vessel count (a formation always has two).
+        let is_single = core.env.as_any_mut().is::<VecEnv>();
+        let (e, cfg, class) = (&core.env, core.env.config(), self.kind.class);
+        let vessels = if is_single {
+            format!(", num_vessels={}", cfg.num_vessels)
+        } else {
+            String::new()
         };
         format!(
             "{class}(num_envs={}{vessels}, action_level={:?}, num_threads={}, autoreset_mode={:?})",

@@ -5,10 +5,11 @@
 //!
 //! - `batch`: the native batch base `_NativeBatch` that the two vector envs share (the
 //!   lock, reset, the checked GIL-free step, the shared methods and properties).
-//! - `vec`: `NativeVecEnv` over `VecEnv`; `multi`: `NativeMultiVecEnv` over
-//!   `MultiAgentVecEnv`. Every argument is checked (type, shape, dtype) before anything
-//!   runs, inputs are copied into Rust-owned buffers while the GIL is held, and the GIL
-//!   is released around the batched step.
+//! - `vec`: `NativeVecEnv` over `VecEnv`; `multi`: `NativeMultiAgentVecEnv` over
+//!   `MultiAgentVecEnv` (its old name `NativeMultiVecEnv` still resolves, deprecated).
+//!   Every argument is checked (type, shape, dtype) before anything runs, inputs are
+//!   copied into Rust-owned buffers while the GIL is held, and the GIL is released
+//!   around the batched step.
 //! - `setup`: the constructor keywords (config, sampler, scenarios, counts, autoreset
 //!   mode) and the config and scenario functions; `tables`: the schema tables.
 //! - `runner::NativeRun` runs one scenario file step by step and records every physics
@@ -40,6 +41,31 @@ mod vec;
 use errors::guard;
 use setup::{build_config, MAX_NUM_ENVS, MAX_NUM_THREADS};
 
+/// The classes of `colavgym._native` renamed, by their old names: (old, new). The old name
+/// still works, with a `DeprecationWarning` ([`module_getattr`]).
+const RENAMED: [(&str, &str); 1] = [("NativeMultiVecEnv", "NativeMultiAgentVecEnv")];
+
+/// The module's `__getattr__` (PEP 562), called only for a name the module does not have:
+/// a renamed class ([`RENAMED`]) under its old name, with a `DeprecationWarning`;
+/// otherwise the usual `AttributeError`.
+#[pyfunction]
+#[pyo3(name = "__getattr__", pass_module)]
+fn module_getattr<'py>(m: &Bound<'py, PyModule>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let py = m.py();
+    match RENAMED.iter().find(|(old, _)| *old == name) {
+        Some((old, new)) => {
+            let message = format!("colavgym._native.{old} is deprecated: use {new}");
+            let message = std::ffi::CString::new(message).expect("no NUL in a class name");
+            let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+            PyErr::warn(py, &category, &message, 1)?;
+            m.getattr(*new)
+        }
+        None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+            "module 'colavgym._native' has no attribute '{name}'"
+        ))),
+    }
+}
+
 /// Raises a Rust panic through the binding's guard (tests the panic mapping).
 #[pyfunction]
 fn _panic(message: &str) -> PyResult<()> {
@@ -56,7 +82,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::NativeBatch>()?;
     m.add_class::<vec::NativeVecEnv>()?;
     m.add_class::<runner::NativeRun>()?;
-    m.add_class::<multi::NativeMultiVecEnv>()?;
+    m.add_class::<multi::NativeMultiAgentVecEnv>()?;
+    // Set, not added: a hook of the module, not one of its names (`__all__`).
+    m.setattr("__getattr__", wrap_pyfunction!(module_getattr, m)?)?;
     m.add_function(wrap_pyfunction!(tables::agent_observation_fields, m)?)?;
     m.add(
         "AGENTS",

@@ -1,4 +1,4 @@
-//! [`NativeMultiVecEnv`]: the binding of [`MultiAgentVecEnv`] (N formations × 2 agents),
+//! [`NativeMultiAgentVecEnv`]: the binding of [`MultiAgentVecEnv`] (N formations × 2 agents),
 //! a subclass of the native batch base ([`NativeBatch`], which has `reset`,
 //! `reference_actions`, `episode_state`, `config` and the shared properties). Here: its
 //! constructor, its step (one reward and one pair of flags per agent) and the global
@@ -14,7 +14,7 @@ use colav_vec_env::{MultiAgentVecEnv, STATS_LEN};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 
-use crate::batch::{Batch, NativeBatch};
+use crate::batch::{multi, Kind, NativeBatch};
 use crate::convert::{array2, gather_rows};
 use crate::errors::{guard, Error};
 use crate::setup::Setup;
@@ -23,7 +23,7 @@ use crate::setup::Setup;
 /// reference policy. Actions `(num_envs, 4)` float32 (agent i's two components at
 /// `[2i, 2i + 2)`); observations `(num_envs, 2, agent_observation_dim)`.
 #[pyclass(module = "colavgym._native", extends = NativeBatch, frozen)]
-pub struct NativeMultiVecEnv {
+pub struct NativeMultiAgentVecEnv {
     state_low: Vec<f32>,
     state_high: Vec<f32>,
     state_names: Vec<String>,
@@ -48,7 +48,7 @@ fn gather3<'py, T: numpy::Element + Copy>(
     gather_rows(py, data, NUM_AGENTS * d, rows)?.reshape([rows.len(), NUM_AGENTS, d])
 }
 
-/// The outputs of [`NativeMultiVecEnv::step`].
+/// The outputs of [`NativeMultiAgentVecEnv::step`].
 type StepResult<'py> = (
     Bound<'py, PyArray3<f32>>,
     Bound<'py, PyArray2<f32>>,
@@ -61,7 +61,7 @@ type StepResult<'py> = (
 );
 
 #[pymethods]
-impl NativeMultiVecEnv {
+impl NativeMultiAgentVecEnv {
     /// `num_envs` formations; the arguments of `NativeVecEnv` (always two vessels; the
     /// config's `action_level` must be "vessel" or "actuator").
     #[new]
@@ -87,9 +87,14 @@ impl NativeMultiVecEnv {
         colav_env::episode::agents::check_agent_config(&s.cfg).map_err(Error::from)?;
         let layout = agent_observation_layout(&s.cfg);
         let state = observation_layout(&s.cfg);
-        let base = NativeBatch::open(py, "NativeMultiVecEnv()", layout, || {
+        let kind = Kind {
+            class: "NativeMultiAgentVecEnv",
+            unit: "formation",
+            observation: vec![NUM_AGENTS, layout.len()],
+            action: vec![NUM_AGENTS, AGENT_ACTION_DIM],
+        };
+        let base = NativeBatch::open(py, kind, layout, || {
             MultiAgentVecEnv::new(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
-                .map(Batch::Multi)
         })?;
         let sub = Self {
             state_low: state.iter().map(|e| e.low).collect(),
@@ -107,7 +112,7 @@ impl NativeMultiVecEnv {
         let py = slf.py();
         let mut core = slf.as_super().core(py);
         let ended = core.step(py, actions)?;
-        let e = core.env.multi()?;
+        let e = multi(&mut *core.env)?;
         let (n, d) = (e.num_envs(), e.agent_observation_dim());
         let (final_obs, stats, returns) = if ended.is_empty() {
             (None, None, None)
@@ -135,7 +140,7 @@ impl NativeMultiVecEnv {
     fn states<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let py = slf.py();
         let mut core = slf.as_super().core(py);
-        let env = core.env.multi()?;
+        let env = multi(&mut *core.env)?;
         let (n, d) = (env.num_envs(), env.state_dim());
         let s = guard("states", || env.states())?;
         array2(py, s, n, d)

@@ -123,7 +123,7 @@ fn autoreset(mode: &str) -> errors::Result<AutoresetMode> {
         .map_err(|e| Error::invalid(e.to_string()))
 }
 
-/// Largest `num_envs` of one `NativeVecEnv` or `NativeMultiVecEnv`: 2^20 envs, about 4 KiB
+/// Largest `num_envs` of one `NativeVecEnv` or `NativeMultiAgentVecEnv`: 2^20 envs, about 4 KiB
 /// of buffers and episode state each (some 4 GiB in all; a formation holds its per-agent
 /// buffers besides). Checked before anything is allocated, so a huge batch is an
 /// `InvalidInputError` instead of an aborted interpreter.
@@ -143,7 +143,7 @@ fn count(what: &str, v: i64, max: i64) -> errors::Result<usize> {
 }
 
 /// The checked constructor arguments of a native env (`NativeVecEnv`,
-/// `NativeMultiVecEnv`): counts, config, scenario source and autoreset mode.
+/// `NativeMultiAgentVecEnv`): counts, config, scenario source and autoreset mode.
 pub struct Setup {
     /// The config (defaults, scenario files' `[config]`, then the overrides).
     pub cfg: EnvConfig,

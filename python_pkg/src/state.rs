@@ -4,7 +4,7 @@
 
 use colav_baselines::mode::Mode;
 use colav_baselines::trajectory::Phase;
-use colav_vec_env::VecEnv;
+use colav_vec_env::BatchEnv;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -12,7 +12,11 @@ use pyo3::types::PyDict;
 use crate::convert::array2;
 
 /// The dict of env `i` (see `episode_state` of the batch base, `batch.rs`); `i` is in range.
-pub fn episode_state<'py>(py: Python<'py>, env: &VecEnv, i: usize) -> PyResult<Bound<'py, PyDict>> {
+pub fn episode_state<'py>(
+    py: Python<'py>,
+    env: &dyn BatchEnv,
+    i: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let cfg = env.config();
     let ep = env.episode(i);
     let policy = env.policy(i);

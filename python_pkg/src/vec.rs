@@ -6,14 +6,14 @@
 
 use std::path::PathBuf;
 
-use colav_env::episode::observation_layout;
+use colav_env::episode::{action_dim, observation_layout};
 use colav_vec_env::stats::STAT_NAMES;
 use colav_vec_env::{VecEnv, STATS_LEN};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use crate::batch::{Batch, NativeBatch};
+use crate::batch::{single, Kind, NativeBatch};
 use crate::convert::{array2, copy_f32_2d, gather_rows};
 use crate::errors::{guard, Error};
 use crate::setup::Setup;
@@ -62,8 +62,14 @@ impl NativeVecEnv {
             autoreset_mode,
         )?;
         let layout = observation_layout(&s.cfg);
-        let base = NativeBatch::open(py, "NativeVecEnv()", layout, || {
-            VecEnv::new(s.cfg, s.source, s.num_envs, s.num_threads, s.mode).map(Batch::Single)
+        let kind = Kind {
+            class: "NativeVecEnv",
+            unit: "env",
+            observation: vec![layout.len()],
+            action: vec![action_dim(s.cfg.action_level, s.cfg.num_vessels)],
+        };
+        let base = NativeBatch::open(py, kind, layout, || {
+            VecEnv::new(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
         })?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
@@ -80,7 +86,7 @@ impl NativeVecEnv {
         let py = slf.py();
         let mut core = slf.as_super().core(py);
         let ended = core.step(py, actions)?;
-        let e = core.env.single()?;
+        let e = single(&mut *core.env)?;
         let (n, d) = (e.num_envs(), e.observation_dim());
         // Copy the rows of the envs whose episode ended, and nothing when none did.
         let (final_obs, stats) = if ended.is_empty() {
@@ -113,7 +119,7 @@ impl NativeVecEnv {
         let py = slf.py();
         let mut locked = slf.as_super().core(py);
         let core = &mut *locked;
-        let env = core.env.single()?;
+        let env = single(&mut *core.env)?;
         let (n, a) = (env.num_envs(), env.action_dim());
         copy_f32_2d(actions, "actions", n, a, &mut core.actions)?;
         let acts = &core.actions;
@@ -145,7 +151,7 @@ impl NativeVecEnv {
     ) -> PyResult<Bound<'py, pyo3::types::PyList>> {
         let py = slf.py();
         let mut core = slf.as_super().core(py);
-        crate::avoid::avoidability(py, core.env.single()?, seeds, grid)
+        crate::avoid::avoidability(py, single(&mut *core.env)?, seeds, grid)
     }
 
     /// The state of every env (episodes, reference policies, reset bookkeeping, the last
@@ -154,7 +160,7 @@ impl NativeVecEnv {
     fn get_state<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyBytes>> {
         let py = slf.py();
         let mut core = slf.as_super().core(py);
-        Ok(PyBytes::new(py, &core.env.single()?.state()))
+        Ok(PyBytes::new(py, &single(&mut *core.env)?.state()))
     }
 
     /// Restores a state from `get_state` of an env of the same set-up; afterwards this
@@ -163,7 +169,7 @@ impl NativeVecEnv {
     /// env unchanged.
     fn set_state(slf: PyRef<'_, Self>, state: &[u8]) -> PyResult<()> {
         let mut core = slf.as_super().core(slf.py());
-        core.env.single()?.set_state(state).map_err(Error::from)?;
+        single(&mut *core.env)?.set_state(state).map_err(Error::from)?;
         core.poisoned = false;
         Ok(())
     }
@@ -183,7 +189,7 @@ impl NativeVecEnv {
     #[getter]
     fn action_dim(slf: PyRef<'_, Self>) -> PyResult<usize> {
         let mut core = slf.as_super().core(slf.py());
-        Ok(core.env.single()?.action_dim())
+        Ok(single(&mut *core.env)?.action_dim())
     }
     /// Number of vessels (1 or 2).
     #[getter]

@@ -238,3 +238,16 @@ def test_closed_envs_refuse_calls() -> None:
     batch.close()
     with pytest.raises(ColavError, match=r"step\(\) after close"):
         batch.step(np.zeros((2, 2, 2), np.float32))
+
+
+def test_the_old_name_of_the_native_batch_class_warns_and_is_the_class() -> None:
+    # Renamed NativeMultiVecEnv -> NativeMultiAgentVecEnv (the Python class's name); the
+    # old name resolves, deprecated, through the module's __getattr__.
+    with pytest.warns(DeprecationWarning, match="use NativeMultiAgentVecEnv"):
+        old = _native.NativeMultiVecEnv  # type: ignore[attr-defined]
+    assert old is _native.NativeMultiAgentVecEnv
+    assert "NativeMultiVecEnv" not in _native.__all__
+    native = old(1, config={"action_level": "vessel"})
+    assert repr(native).startswith("NativeMultiAgentVecEnv(num_envs=1, action_level=")
+    with pytest.raises(AttributeError, match="has no attribute 'NoSuchClass'"):
+        _native.NoSuchClass  # type: ignore[attr-defined]  # noqa: B018

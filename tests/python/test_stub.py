@@ -50,7 +50,7 @@ def test_every_module_name_is_in_the_stub_and_back() -> None:
     )
 
 
-@pytest.mark.parametrize("name", ["NativeVecEnv", "NativeMultiVecEnv"])
+@pytest.mark.parametrize("name", ["NativeVecEnv", "NativeMultiAgentVecEnv"])
 def test_every_method_of_the_native_class_is_in_the_stub_and_back(name: str) -> None:
     _, members = _stub_names()
     cls = getattr(_native, name)
@@ -62,7 +62,7 @@ def test_every_method_of_the_native_class_is_in_the_stub_and_back(name: str) -> 
 
 def test_the_stubbed_base_is_the_runtime_base() -> None:
     # The shared methods are stubbed once, on the class both envs derive from at run time.
-    for cls in (_native.NativeVecEnv, _native.NativeMultiVecEnv):
+    for cls in (_native.NativeVecEnv, _native.NativeMultiAgentVecEnv):
         assert cls.__mro__[1:] == (_native._NativeBatch, object)
     _, members = _stub_names()
     shared = {n for n in dir(_native._NativeBatch) if not n.startswith("_")}

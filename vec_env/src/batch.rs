@@ -1,39 +1,41 @@
-//! The batch core of both vectorised envs: the output buffers of N envs × G agents
-//! ([`Buffers`]), the chunked parallel step with Gymnasium's autoreset, and the reset
-//! rows — generic over a [`View`] of an episode (G = 1: [`crate::VecEnv`]; G = 2, the
-//! formation as two agents: [`crate::MultiAgentVecEnv`]). Monomorphised per view: no
-//! dynamic dispatch and no allocation per step.
+//! The batch of N envs × G agents, [`Batch`], generic over a [`View`] of an episode (G = 1:
+//! [`VecEnv`](crate::VecEnv); G = 2, the formation as two agents:
+//! [`MultiAgentVecEnv`](crate::MultiAgentVecEnv)): its output buffers ([`Buffers`]), the
+//! chunked parallel step with Gymnasium's autoreset, the reset rows and the reference
+//! actions. Monomorphised per view: no dynamic dispatch and no allocation per step.
+//! [`BatchEnv`] is either batch as a trait object, for code that drives both alike.
 
+use std::any::Any;
+use std::marker::PhantomData;
+
+use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
-use colav_env::episode::{Episode, StepOutcome};
+use colav_env::episode::{observation_dim, Episode, StepOutcome};
+use colav_env::scenario::sampler::EncounterKind;
 use serde::{Deserialize, Serialize};
 
-use crate::envs::{cut, for_each_chunk, restart, Envs, Shared, Slot, Split};
-use crate::{stats, Result, VecEnvError, STATS_LEN};
+use crate::envs::{cut, for_each_chunk, restart, AutoresetMode, Envs, Shared, Slot, Split};
+use crate::error::{Result, VecEnvError};
+use crate::source::ScenarioSource;
+use crate::stats::{self, STATS_LEN};
 
-colav_env::named_enum! {
-    ("autoreset_mode", "autoreset mode");
-    /// Gymnasium's autoreset modes, named `next_step`, `same_step`, `disabled`
-    /// (`colav_env::vocabulary`).
-    #[derive(Default)]
-    pub enum AutoresetMode {
-        /// Reset on the step after the end (Gymnasium's default).
-        #[default]
-        NextStep,
-        /// Reset within the ending step; final observation and info kept aside.
-        SameStep,
-        /// No automatic reset.
-        Disabled,
-    }
+/// Keeps [`View`] implemented by this crate's views only.
+pub(crate) mod sealed {
+    /// A type of this crate that may be a [`View`](super::View).
+    pub trait Sealed {}
 }
 
 /// How a batch sees an episode: its G agents, what each observes and how one step of
-/// the env rewards each.
-pub(crate) trait View {
+/// the env rewards each. Implemented by [`SingleAgent`](crate::SingleAgent) and
+/// [`MultiAgent`](crate::MultiAgent) (sealed: the batch relies on what they write).
+pub trait View: sealed::Sealed + 'static {
     /// Agents per env, G.
     const AGENTS: usize;
     /// Whether the batch keeps each agent's episode return.
     const RETURNS: bool;
+    /// Whether the batch has a buffer for each env's global state (the single-agent
+    /// observation of the formation).
+    const STATES: bool;
     /// Each agent's reward of one agent step, G values.
     type Rewards: Default + AsRef<[f64]>;
     /// Observation entries per agent, D.
@@ -68,6 +70,9 @@ struct Layout {
     act: usize,
     /// Returns kept: G, or 0 for a view that keeps none.
     returns: usize,
+    /// Global state entries: the single-agent observation's, or 0 for a view without
+    /// states.
+    states: usize,
 }
 
 impl Layout {
@@ -77,13 +82,14 @@ impl Layout {
             agents: V::AGENTS,
             act: V::act_dim(cfg),
             returns: if V::RETURNS { V::AGENTS } else { 0 },
+            states: if V::STATES { observation_dim(cfg) } else { 0 },
         }
     }
 }
 
 /// The output buffers of N envs × G agents, row-major by env. A saved state
-/// ([`crate::state`]) holds them, less the returns (only the single-agent env, which
-/// keeps none, saves states).
+/// ([`crate::state`]) holds them, less the returns and global states (only the
+/// single-agent env, which keeps neither, saves states).
 #[derive(Debug, Serialize, Deserialize)]
 pub(crate) struct Buffers {
     /// Observations, `N × G × D`.
@@ -109,6 +115,10 @@ pub(crate) struct Buffers {
     /// for a view without returns), valid where `has_final`.
     #[serde(skip)]
     pub(crate) final_returns: Vec<f64>,
+    /// Each env's global state, `N × observation_dim`, written on demand (empty for a
+    /// view without states).
+    #[serde(skip)]
+    pub(crate) states: Vec<f32>,
 }
 
 impl Buffers {
@@ -125,6 +135,7 @@ impl Buffers {
             stats: vec![0.0; n * STATS_LEN],
             returns: vec![0.0; n * l.returns],
             final_returns: vec![0.0; n * l.returns],
+            states: vec![0.0; n * l.states],
         }
     }
 
@@ -139,6 +150,7 @@ impl Buffers {
             && self.stats.len() == other.stats.len()
             && self.returns.len() == other.returns.len()
             && self.final_returns.len() == other.final_returns.len()
+            && self.states.len() == other.states.len()
     }
 
     /// Observes the envs selected by `mask` (all when `None`) afresh: observations
@@ -179,7 +191,7 @@ impl Buffers {
 
 /// Checks an action batch of view `V` for `n` envs (`n × act_dim`, row-major) without
 /// stepping: its length, then that every component is finite.
-pub(crate) fn validate_actions<V: View>(cfg: &EnvConfig, n: usize, actions: &[f32]) -> Result<()> {
+fn validate_actions<V: View>(cfg: &EnvConfig, n: usize, actions: &[f32]) -> Result<()> {
     let dim = V::act_dim(cfg);
     let expected = n * dim;
     if actions.len() != expected {
@@ -199,7 +211,7 @@ pub(crate) fn validate_actions<V: View>(cfg: &EnvConfig, n: usize, actions: &[f3
 /// One agent step of every env of `envs` with `actions` (`num_envs × act_dim`), results
 /// into `buf`, in parallel chunks. Validates the whole batch first: on error nothing is
 /// stepped.
-pub(crate) fn step<V: View>(envs: &mut Envs, buf: &mut Buffers, actions: &[f32]) -> Result<()> {
+fn step<V: View>(envs: &mut Envs, buf: &mut Buffers, actions: &[f32]) -> Result<()> {
     validate_actions::<V>(&envs.shared.cfg, envs.slots.len(), actions)?;
     let chunk = Chunk {
         slots: &mut envs.slots,
@@ -257,6 +269,28 @@ fn step_env<V: View>(shared: &Shared, c: Chunk<'_>) {
             slot.episode_index += 1;
             restart(shared, slot);
             V::observe(&slot.episode, cfg, r.obs);
+        }
+    }
+}
+
+/// Consecutive envs' slots beside their rows of the reference actions.
+struct Actions<'a> {
+    slots: &'a mut [Slot],
+    out: &'a mut [f32],
+    /// Action components per env.
+    dim: usize,
+}
+
+impl Split for Actions<'_> {
+    fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    fn take_front(&mut self, k: usize) -> Self {
+        Actions {
+            slots: cut(&mut self.slots, k),
+            out: cut(&mut self.out, k * self.dim),
+            dim: self.dim,
         }
     }
 }
@@ -320,137 +354,310 @@ impl Split for Rows<'_> {
     }
 }
 
-/// The public methods both batch types share, defined once: the constructor, reset,
-/// step, action check and the accessors of the set-up and buffers. `view` is the type's
-/// [`View`]; `envs` the path of its [`Envs`] from `self` (whose `reset` restarts them),
-/// `buf` its [`Buffers`] field; `env` what one row is called; `config` what the config
-/// must be; `rows`, `obs` and `act` the shapes of a per-agent buffer, of the observations
-/// and of an action batch. The type
-/// provides `from_envs(Envs) -> Self`, which makes its buffers.
-macro_rules! batch_api {
-    (
-        view: $view:ty,
-        envs: $($envs:ident).+,
-        buf: $buf:ident,
-        env: $env:literal,
-        config: $config:literal,
-        rows: $rows:literal,
-        obs: $obs:literal,
-        act: $act:literal $(,)?
-    ) => {
-        #[doc = concat!(
-            "`num_envs` ", $env, "s of `cfg`", $config, " with scenarios from `source`, \
-             stepped on a dedicated pool of `num_threads` threads (≥ 1). Episodes start \
-             seeded with 0; call `reset`."
-        )]
-        pub fn new(
-            cfg: ::colav_env::config::EnvConfig,
-            source: $crate::ScenarioSource,
-            num_envs: usize,
-            num_threads: usize,
-            autoreset: $crate::AutoresetMode,
-        ) -> $crate::Result<Self> {
-            <$view as $crate::batch::View>::check_config(&cfg)?;
-            let envs = $crate::envs::Envs::new(cfg, source, num_envs, num_threads, autoreset)?;
-            Ok(Self::from_envs(envs))
-        }
 
-        #[doc = concat!(
-            "Resets the ", $env, "s selected by `mask` (all when `None`): ", $env,
-            " `i` gets the seed `seeds[i]` when a per-env list is given, else `seed + i` \
-             when `seed` is given, else it continues its own episode sequence. Writes the \
-             observations. Checks every argument first: on error nothing is reset."
-        )]
-        pub fn reset(
-            &mut self,
-            seed: Option<u64>,
-            seeds: Option<&[u64]>,
-            mask: Option<&[bool]>,
-        ) -> $crate::Result<()> {
-            self.$($envs).+.reset(seed, seeds, mask)?;
-            self.$buf.observe_rows::<$view>(&self.$($envs).+, mask);
-            Ok(())
-        }
-
-        #[doc = concat!("Checks an action batch (`", $act, "`, row-major) without stepping.")]
-        pub fn validate_actions(&self, actions: &[f32]) -> $crate::Result<()> {
-            let envs = &self.$($envs).+;
-            $crate::batch::validate_actions::<$view>(&envs.shared.cfg, envs.slots.len(), actions)
-        }
-
-        #[doc = concat!(
-            "One agent step of every ", $env, " with `actions` (`", $act, "`, row-major, \
-             each in [−1, 1]; values outside are clipped). Validates the whole batch first: \
-             on error nothing is stepped. Results are in the buffers (`observations` etc.)."
-        )]
-        pub fn step(&mut self, actions: &[f32]) -> $crate::Result<()> {
-            $crate::batch::step::<$view>(&mut self.$($envs).+, &mut self.$buf, actions)
-        }
-
-        /// Action components per env (all its agents).
-        pub fn action_dim(&self) -> usize {
-            <$view as $crate::batch::View>::act_dim(self.config())
-        }
-        #[doc = concat!("Number of ", $env, "s.")]
-        pub fn num_envs(&self) -> usize {
-            self.$($envs).+.slots.len()
-        }
-        /// The configuration.
-        pub fn config(&self) -> &::colav_env::config::EnvConfig {
-            &self.$($envs).+.shared.cfg
-        }
-        /// The autoreset mode.
-        pub fn autoreset_mode(&self) -> $crate::AutoresetMode {
-            self.$($envs).+.shared.autoreset
-        }
-        /// Threads of the pool.
-        pub fn num_threads(&self) -> usize {
-            self.$($envs).+.pool.current_num_threads()
-        }
-        #[doc = concat!(
-            "The episode of ", $env, " `i` (read-only: rendering, trajectories, tests)."
-        )]
-        pub fn episode(&self, i: usize) -> &::colav_env::episode::Episode {
-            &self.$($envs).+.slots[i].episode
-        }
-        #[doc = concat!("Observations, `", $obs, "`.")]
-        pub fn observations(&self) -> &[f32] {
-            &self.$buf.obs
-        }
-        #[doc = concat!("Rewards of the last step, `", $rows, "`.")]
-        pub fn rewards(&self) -> &[f32] {
-            &self.$buf.rewards
-        }
-        #[doc = concat!("Terminated flags of the last step, `", $rows, "`.")]
-        pub fn terminated(&self) -> &[bool] {
-            &self.$buf.terminated
-        }
-        #[doc = concat!("Truncated flags of the last step, `", $rows, "`.")]
-        pub fn truncated(&self) -> &[bool] {
-            &self.$buf.truncated
-        }
-        #[doc = concat!(
-            "Final observations of episodes that ended in the last step, `", $obs,
-            "` (same-step mode; in next-step mode the ending step's observation is itself \
-             the final one)."
-        )]
-        pub fn final_observations(&self) -> &[f32] {
-            &self.$buf.final_obs
-        }
-        #[doc = concat!(
-            "True where the episode of a ", $env,
-            " ended in the last step and its statistics are in `stats`, `num_envs`."
-        )]
-        pub fn has_final(&self) -> &[bool] {
-            &self.$buf.has_final
-        }
-        /// Episode statistics, `num_envs × STATS_LEN` (columns [`stats::COLUMNS`]), valid
-        /// where `has_final`.
-        ///
-        /// [`stats::COLUMNS`]: crate::stats::COLUMNS
-        pub fn stats(&self) -> &[f64] {
-            &self.$buf.stats
-        }
-    };
+/// N envs of G agents each, seen through the view `V`, stepped in parallel into
+/// contiguous buffers: [`VecEnv`](crate::VecEnv) (`Batch<SingleAgent>`, G = 1) and
+/// [`MultiAgentVecEnv`](crate::MultiAgentVecEnv) (`Batch<MultiAgent>`, N formations ×
+/// G = 2 agents). The methods here are the same for both; the shapes they name use
+/// N = `num_envs`, G = [`View::AGENTS`] and D = the view's observation entries per agent
+/// (`observation_dim` of a `VecEnv`, `agent_observation_dim` of a `MultiAgentVecEnv`).
+/// Every buffer is row-major by env. For G = 1 the agent axis is just 1: the rewards are
+/// `N` values, the observations `N × D`.
+pub struct Batch<V: View> {
+    /// The slots, the pool and the set-up.
+    pub(crate) envs: Envs,
+    /// The output buffers.
+    pub(crate) buf: Buffers,
+    view: PhantomData<fn() -> V>,
 }
-pub(crate) use batch_api;
+
+impl<V: View> Batch<V> {
+    /// `num_envs` envs of `cfg` with scenarios from `source`, stepped on a dedicated pool
+    /// of `num_threads` threads (≥ 1). `cfg` must suit the view (a `MultiAgentVecEnv`:
+    /// two vessels at the vessel or actuator level,
+    /// [`check_agent_config`](colav_env::episode::agents::check_agent_config)). Env `i`
+    /// starts the first episode of seed `i` (as after `reset(Some(0), …)`), observed.
+    pub fn new(
+        cfg: EnvConfig,
+        source: ScenarioSource,
+        num_envs: usize,
+        num_threads: usize,
+        autoreset: AutoresetMode,
+    ) -> Result<Self> {
+        V::check_config(&cfg)?;
+        let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset)?;
+        let mut buf = Buffers::new::<V>(&envs.shared.cfg, envs.slots.len());
+        buf.observe_rows::<V>(&envs, None);
+        Ok(Self {
+            envs,
+            buf,
+            view: PhantomData,
+        })
+    }
+
+    /// Resets the envs selected by `mask` (all when `None`): env `i` gets the seed
+    /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given, else
+    /// it continues its own episode sequence. Writes the observations of the reset envs
+    /// and clears their rewards and flags. Checks every argument first: on error nothing
+    /// is reset.
+    pub fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<()> {
+        self.envs.reset(seed, seeds, mask)?;
+        self.buf.observe_rows::<V>(&self.envs, mask);
+        Ok(())
+    }
+
+    /// Checks an action batch (`N × action_dim`, row-major) without stepping: its length,
+    /// then that every component is finite (the error names the env and the component,
+    /// and of a `MultiAgentVecEnv` the agent).
+    pub fn validate_actions(&self, actions: &[f32]) -> Result<()> {
+        validate_actions::<V>(self.config(), self.num_envs(), actions)
+    }
+
+    /// One agent step of every env with `actions` (`N × action_dim`, row-major, each in
+    /// [−1, 1]; values outside are clipped), with autoreset (crate doc). Validates the
+    /// whole batch first ([`Batch::validate_actions`]): on error nothing is stepped.
+    /// Results are in the buffers ([`Batch::observations`] etc.).
+    pub fn step(&mut self, actions: &[f32]) -> Result<()> {
+        step::<V>(&mut self.envs, &mut self.buf, actions)
+    }
+
+    /// The reference policy's action for every env's current state, `N × action_dim`
+    /// into `out`, computed in parallel (of a `MultiAgentVecEnv`: `N × 2 × 2`, each
+    /// agent's part of the single-agent vessel- or actuator-level action). Envs waiting
+    /// for a next-step reset get zeros (their action is ignored).
+    pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
+        let (n, a) = (self.num_envs(), self.action_dim());
+        if out.len() != n * a {
+            return Err(VecEnvError::ActionLength {
+                got: out.len(),
+                expected: n * a,
+                num_envs: n,
+                dim: a,
+            });
+        }
+        let cfg = &self.envs.shared.cfg;
+        let rows = Actions {
+            slots: &mut self.envs.slots,
+            out,
+            dim: a,
+        };
+        for_each_chunk(&self.envs.pool, rows, |rows| {
+            for (slot, o) in rows.slots.iter_mut().zip(rows.out.chunks_mut(a)) {
+                if slot.needs_reset || slot.episode.is_done() {
+                    o.fill(0.0);
+                } else {
+                    slot.policy.act(cfg, &slot.episode, o);
+                }
+            }
+        });
+        Ok(())
+    }
+
+    /// Action components per env (all its agents).
+    pub fn action_dim(&self) -> usize {
+        V::act_dim(self.config())
+    }
+    /// Number of envs, N.
+    pub fn num_envs(&self) -> usize {
+        self.envs.slots.len()
+    }
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.envs.shared.cfg
+    }
+    /// The autoreset mode.
+    pub fn autoreset_mode(&self) -> AutoresetMode {
+        self.envs.shared.autoreset
+    }
+    /// Threads of the pool.
+    pub fn num_threads(&self) -> usize {
+        self.envs.pool.current_num_threads()
+    }
+    /// The episode of env `i` (read-only: rendering, trajectories, tests).
+    pub fn episode(&self, i: usize) -> &Episode {
+        &self.envs.slots[i].episode
+    }
+    /// The reference policy of env `i`.
+    pub fn policy(&self, i: usize) -> &CaaNsbPolicy {
+        &self.envs.slots[i].policy
+    }
+    /// Seed of env `i`'s current episode sequence.
+    pub fn seed(&self, i: usize) -> u64 {
+        self.envs.slots[i].seed
+    }
+    /// The encounter kind the sampler drew for env `i`'s current episode (`None` for a
+    /// fixed scenario); its statistics row has it as `sampled_kind`.
+    pub fn sampled_kind(&self, i: usize) -> Option<EncounterKind> {
+        self.envs.slots[i].kind
+    }
+    /// Observations, `N × G × D`.
+    pub fn observations(&self) -> &[f32] {
+        &self.buf.obs
+    }
+    /// Rewards of the last step, `N × G`.
+    pub fn rewards(&self) -> &[f32] {
+        &self.buf.rewards
+    }
+    /// Terminated flags of the last step, `N × G` (the G flags of an env are equal: it
+    /// ends as one).
+    pub fn terminated(&self) -> &[bool] {
+        &self.buf.terminated
+    }
+    /// Truncated flags of the last step, `N × G`.
+    pub fn truncated(&self) -> &[bool] {
+        &self.buf.truncated
+    }
+    /// Final observations of episodes that ended in the last step, `N × G × D` (same-step
+    /// mode; in next-step mode the ending step's observation is itself the final one).
+    pub fn final_observations(&self) -> &[f32] {
+        &self.buf.final_obs
+    }
+    /// True where an env's episode ended in the last step and its statistics are in
+    /// [`Batch::stats`], `N`.
+    pub fn has_final(&self) -> &[bool] {
+        &self.buf.has_final
+    }
+    /// Episode statistics, `N × STATS_LEN` (columns [`stats::COLUMNS`]; the formation's
+    /// row in either batch), valid where `has_final`.
+    pub fn stats(&self) -> &[f64] {
+        &self.buf.stats
+    }
+
+    /// Bytes of state per env: episode, policy and scenario buffer, with the heap parts
+    /// each owns alone (a fixed scenario's shared waypoints are [`Batch::shared_bytes`]).
+    pub fn bytes_per_env(&self) -> usize {
+        let s = &self.envs.slots[0];
+        std::mem::size_of::<Slot>()
+            + s.episode.heap_bytes()
+            + s.scenario.heap_bytes()
+            + s.policy.heap_bytes()
+    }
+
+    /// Bytes held once for the whole batch: the fixed scenarios, with their heap parts
+    /// and shared waypoint lists (0 for the sampler).
+    pub fn shared_bytes(&self) -> usize {
+        self.envs.shared.scenarios.shared_bytes()
+    }
+}
+
+/// Either batch, [`VecEnv`](crate::VecEnv) or [`MultiAgentVecEnv`](crate::MultiAgentVecEnv),
+/// as a trait object: for code that drives both alike through a `&mut dyn BatchEnv` (the
+/// Python binding's common base class, the throughput benchmark, the allocation test).
+/// Each method is the [`Batch`] method of the same name, documented there;
+/// [`BatchEnv::as_any_mut`] recovers the concrete batch.
+pub trait BatchEnv: Send {
+    /// [`Batch::reset`].
+    fn reset(&mut self, seed: Option<u64>, seeds: Option<&[u64]>, mask: Option<&[bool]>)
+        -> Result<()>;
+    /// [`Batch::validate_actions`].
+    fn validate_actions(&self, actions: &[f32]) -> Result<()>;
+    /// [`Batch::step`].
+    fn step(&mut self, actions: &[f32]) -> Result<()>;
+    /// [`Batch::reference_actions`].
+    fn reference_actions(&mut self, out: &mut [f32]) -> Result<()>;
+    /// [`Batch::action_dim`].
+    fn action_dim(&self) -> usize;
+    /// [`Batch::num_envs`].
+    fn num_envs(&self) -> usize;
+    /// [`Batch::config`].
+    fn config(&self) -> &EnvConfig;
+    /// [`Batch::autoreset_mode`].
+    fn autoreset_mode(&self) -> AutoresetMode;
+    /// [`Batch::num_threads`].
+    fn num_threads(&self) -> usize;
+    /// [`Batch::episode`].
+    fn episode(&self, i: usize) -> &Episode;
+    /// [`Batch::policy`].
+    fn policy(&self, i: usize) -> &CaaNsbPolicy;
+    /// [`Batch::seed`].
+    fn seed(&self, i: usize) -> u64;
+    /// [`Batch::observations`].
+    fn observations(&self) -> &[f32];
+    /// [`Batch::rewards`].
+    fn rewards(&self) -> &[f32];
+    /// [`Batch::terminated`].
+    fn terminated(&self) -> &[bool];
+    /// [`Batch::truncated`].
+    fn truncated(&self) -> &[bool];
+    /// [`Batch::final_observations`].
+    fn final_observations(&self) -> &[f32];
+    /// [`Batch::has_final`].
+    fn has_final(&self) -> &[bool];
+    /// [`Batch::stats`].
+    fn stats(&self) -> &[f64];
+    /// The concrete batch, to downcast: `b.as_any_mut().downcast_mut::<VecEnv>()`.
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl<V: View> BatchEnv for Batch<V> {
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<()> {
+        Batch::reset(self, seed, seeds, mask)
+    }
+    fn validate_actions(&self, actions: &[f32]) -> Result<()> {
+        Batch::validate_actions(self, actions)
+    }
+    fn step(&mut self, actions: &[f32]) -> Result<()> {
+        Batch::step(self, actions)
+    }
+    fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
+        Batch::reference_actions(self, out)
+    }
+    fn action_dim(&self) -> usize {
+        Batch::action_dim(self)
+    }
+    fn num_envs(&self) -> usize {
+        Batch::num_envs(self)
+    }
+    fn config(&self) -> &EnvConfig {
+        Batch::config(self)
+    }
+    fn autoreset_mode(&self) -> AutoresetMode {
+        Batch::autoreset_mode(self)
+    }
+    fn num_threads(&self) -> usize {
+        Batch::num_threads(self)
+    }
+    fn episode(&self, i: usize) -> &Episode {
+        Batch::episode(self, i)
+    }
+    fn policy(&self, i: usize) -> &CaaNsbPolicy {
+        Batch::policy(self, i)
+    }
+    fn seed(&self, i: usize) -> u64 {
+        Batch::seed(self, i)
+    }
+    fn observations(&self) -> &[f32] {
+        Batch::observations(self)
+    }
+    fn rewards(&self) -> &[f32] {
+        Batch::rewards(self)
+    }
+    fn terminated(&self) -> &[bool] {
+        Batch::terminated(self)
+    }
+    fn truncated(&self) -> &[bool] {
+        Batch::truncated(self)
+    }
+    fn final_observations(&self) -> &[f32] {
+        Batch::final_observations(self)
+    }
+    fn has_final(&self) -> &[bool] {
+        Batch::has_final(self)
+    }
+    fn stats(&self) -> &[f64] {
+        Batch::stats(self)
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}

@@ -1,6 +1,7 @@
-//! The N episodes of a batch: their shared set-up, one slot per env (episode, reference
-//! policy, reset bookkeeping), seeding and restarts, and the thread pool that runs work
-//! over the slots in chunks.
+//! The N episodes of a batch: their shared set-up (config, scenarios, [`AutoresetMode`],
+//! the set-up's fingerprint), one slot per env (episode, reference policy, reset
+//! bookkeeping), seeding and restarts, and the thread pool that runs work over the slots
+//! in chunks.
 
 use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
@@ -9,8 +10,24 @@ use colav_env::episode::Episode;
 use colav_env::scenario::sampler::EncounterKind;
 use colav_env::scenario::Scenario;
 
-use crate::source::Scenarios;
-use crate::{AutoresetMode, Result, ScenarioSource, VecEnvError};
+use crate::error::{Result, VecEnvError};
+use crate::source::{ScenarioSource, Scenarios};
+
+colav_env::named_enum! {
+    ("autoreset_mode", "autoreset mode");
+    /// Gymnasium's autoreset modes, named `next_step`, `same_step`, `disabled`
+    /// (`colav_env::vocabulary`).
+    #[derive(Default)]
+    pub enum AutoresetMode {
+        /// Reset on the step after the end (Gymnasium's default).
+        #[default]
+        NextStep,
+        /// Reset within the ending step; final observation and info kept aside.
+        SameStep,
+        /// No automatic reset.
+        Disabled,
+    }
+}
 
 /// Below this many envs a step runs on the calling thread: the rayon fork/join costs
 /// more than it saves for a handful of episodes.
@@ -36,6 +53,8 @@ pub(crate) struct Shared {
     pub(crate) cfg: EnvConfig,
     pub(crate) scenarios: Scenarios,
     pub(crate) autoreset: AutoresetMode,
+    /// [`fingerprint`] of this set-up, computed once.
+    pub(crate) fingerprint: u64,
 }
 
 /// The episodes of a batch and the pool that steps them.
@@ -95,11 +114,13 @@ impl Envs {
                 needs_reset: false,
             });
         }
+        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs);
         Ok(Self {
             shared: Shared {
                 cfg,
                 scenarios,
                 autoreset,
+                fingerprint,
             },
             slots,
             pool,
@@ -150,6 +171,25 @@ impl Envs {
         }
         Ok(())
     }
+}
+
+/// A fingerprint of what a saved state depends on (`crate::state`): FNV-1a over the
+/// config and the scenario source in postcard, the autoreset mode and the number of envs
+/// (not the thread count: results do not depend on it). Stable across machines and
+/// builds, unlike `std`'s hasher, whose output is unspecified.
+fn fingerprint(cfg: &EnvConfig, scenarios: &Scenarios, autoreset: AutoresetMode, n: usize) -> u64 {
+    let cfg = postcard::to_stdvec(cfg).expect("the config serialises without failing");
+    [
+        &cfg[..],
+        &scenarios.source_bytes(),
+        &[autoreset.code()],
+        &(n as u64).to_le_bytes(),
+    ]
+    .iter()
+    .flat_map(|part| part.iter())
+    .fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// Runs `f` over `rows` (one row per env) split into chunks of [`chunk_size`] envs, on

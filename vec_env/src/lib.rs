@@ -1,7 +1,9 @@
 //! colav-vec-env: N colavgym episodes stepped in parallel (rayon) into contiguous,
 //! preallocated batch buffers, with the CAA/NSB reference policy for every episode.
 //! [`MultiAgentVecEnv`] ([`multi`]) is the same batch as N formations × 2 agents: both are
-//! one batch core over an agents dimension (1 or 2), generic over how it views an episode.
+//! the one generic [`Batch`] over an agents dimension (1 or 2), differing only in how it
+//! views an episode ([`View`]: [`SingleAgent`], [`MultiAgent`]); [`BatchEnv`] drives
+//! either as a trait object.
 //!
 //! # Contract
 //! - **Determinism.** Env `i` of a batch seeded with `s` (or with `seeds[i]`) uses the
@@ -27,11 +29,13 @@
 //!   until `reset` with a mask selects them.
 //!
 //! # Modules
-//! `error` (the error type), `source` (where scenarios come from), `envs` (the episodes,
-//! their seeding and the pool), `batch` (the buffers and the parallel step with
-//! autoreset, for either view), `single` ([`VecEnv`]), [`multi`], `reference` (the
-//! reference policy and avoidability over a batch), [`state`] (saved states), [`stats`]
-//! (the statistics row).
+//! In layers, each using only those listed before it (`tools/module_cycles.py` checks
+//! that no two modules use each other): `error` (the error type), [`stats`] (the
+//! statistics row); `source` (where scenarios come from); `envs` (the episodes, their
+//! seeding, the autoreset mode and the pool); `batch` ([`Batch`], its buffers and the
+//! parallel step with autoreset, for either view; [`BatchEnv`]); `single` ([`VecEnv`]),
+//! [`multi`] ([`MultiAgentVecEnv`]) and `reference` (the encounters and their
+//! avoidability over a batch); [`state`] (saved states of a [`VecEnv`]).
 
 mod batch;
 mod envs;
@@ -43,11 +47,11 @@ mod source;
 pub mod state;
 pub mod stats;
 
-pub use batch::AutoresetMode;
-pub use envs::SERIAL_BELOW;
+pub use batch::{Batch, BatchEnv, View};
+pub use envs::{AutoresetMode, SERIAL_BELOW};
 pub use error::{Result, VecEnvError};
-pub use multi::MultiAgentVecEnv;
-pub use single::VecEnv;
+pub use multi::{MultiAgent, MultiAgentVecEnv};
+pub use single::{SingleAgent, VecEnv};
 pub use source::ScenarioSource;
 pub use state::STATE_FORMAT;
 pub use stats::STATS_LEN;

@@ -1,6 +1,7 @@
 //! The formation as two agents, batched: [`MultiAgentVecEnv`] steps N formations × 2
-//! agents (Odin, Frigg; [`colav_env::episode::agents`]) in one call, on the same slots,
-//! rayon pool, reset and autoreset logic as [`VecEnv`], for MAPPO-style training.
+//! agents (Odin, Frigg; [`colav_env::episode::agents`]) in one call — the [`Batch`] of the
+//! [`MultiAgent`] view: the same slots, rayon pool, reset and autoreset logic as
+//! [`VecEnv`](crate::VecEnv), for MAPPO-style training.
 //!
 //! # Shapes (row-major buffers)
 //! - actions in: `N × 2 × 2` (formation, agent, component): agent i's vessel- or
@@ -21,34 +22,38 @@
 //!   critic's global state).
 //!
 //! # Contract
-//! The [`VecEnv`] contract, unchanged: formation i seeded `s` runs the episodes of env i of
+//! The [`VecEnv`](crate::VecEnv) contract, unchanged: formation i seeded `s` runs the episodes of env i of
 //! a `VecEnv` seeded `s` (seed `s + i`, `episode_rng(s + i, 0, k)`), bit-identical for any
 //! thread count and chunking, and equal to a single [`Episode`] driven by
 //! [`Episode::step_agents`] with the same seed; the episode advances exactly as the
 //! single-agent env's with the same joint action (same state, statistics row and team
 //! return). No allocation per step; a bad action batch is an error naming the formation,
-//! the agent and the component, and nothing is stepped. Autoreset as [`VecEnv`]'s.
+//! the agent and the component, and nothing is stepped. Autoreset as [`VecEnv`](crate::VecEnv)'s.
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::agents::{
     agent_observation_dim, check_agent_config, AGENTS, AGENT_ACTION_DIM,
 };
-use colav_env::episode::{Episode, StepOutcome, MAX_VESSELS};
+use colav_env::episode::{observation_dim, Episode, StepOutcome, MAX_VESSELS};
 
-use crate::batch::{batch_api, Buffers, View};
-use crate::envs::Envs;
-use crate::{Result, VecEnv, VecEnvError};
+use crate::batch::{sealed, Batch, View};
+use crate::error::{Result, VecEnvError};
 
 /// Agents per formation.
 pub const NUM_AGENTS: usize = MAX_VESSELS;
 
 /// The per-agent view: each vessel of the formation an agent
-/// ([`Episode::observe_agents`], [`Episode::step_agents`]), keeping each agent's return.
-pub(crate) struct Agents;
+/// ([`Episode::observe_agents`], [`Episode::step_agents`]), keeping each agent's return
+/// and a buffer for the formations' global states.
+#[derive(Debug, Clone, Copy)]
+pub struct MultiAgent;
 
-impl View for Agents {
+impl sealed::Sealed for MultiAgent {}
+
+impl View for MultiAgent {
     const AGENTS: usize = NUM_AGENTS;
     const RETURNS: bool = true;
+    const STATES: bool = true;
     type Rewards = [f64; NUM_AGENTS];
 
     fn obs_dim(cfg: &EnvConfig) -> usize {
@@ -86,69 +91,34 @@ impl View for Agents {
     }
 }
 
-/// N formations of two agents stepped in parallel into contiguous buffers.
-pub struct MultiAgentVecEnv {
-    /// The slots, pool and resets (its own observation buffer holds the states).
-    inner: VecEnv,
-    /// The per-agent buffers.
-    buf: Buffers,
-}
+/// N formations of two agents stepped in parallel into contiguous buffers: the [`Batch`]
+/// methods with G = 2 and D = [`MultiAgentVecEnv::agent_observation_dim`] (shapes in the
+/// module doc).
+pub type MultiAgentVecEnv = Batch<MultiAgent>;
 
 impl MultiAgentVecEnv {
-    batch_api!(
-        view: Agents,
-        envs: inner.envs,
-        buf: buf,
-        env: "formation",
-        config: " (two vessels, vessel or actuator level: \
-                  [`check_agent_config`](colav_env::episode::agents::check_agent_config))",
-        rows: "num_envs × 2",
-        obs: "num_envs × 2 × agent_observation_dim",
-        act: "num_envs × 2 × 2",
-    );
-
-    /// The single-agent batch over `envs` (its observation buffer holds the states)
-    /// beside the per-agent buffers, observed.
-    fn from_envs(envs: Envs) -> Self {
-        let inner = VecEnv::from_envs(envs);
-        let mut buf = Buffers::new::<Agents>(inner.config(), inner.num_envs());
-        buf.observe_rows::<Agents>(&inner.envs, None);
-        Self { inner, buf }
-    }
-
-    /// The reference policy's per-agent actions for every formation's current state,
-    /// `num_envs × 2 × 2` into `out` (the vessel- or actuator-level action of the
-    /// single-agent env, agent by agent). Formations waiting for a next-step reset get
-    /// zeros.
-    pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
-        self.inner.reference_actions(out)
-    }
-
     /// The single-agent observation of every formation's current state, `num_envs ×
-    /// observation_dim` (the global state of a centralised critic; computed on call).
+    /// state_dim` (the global state of a centralised critic; computed on call).
     pub fn states(&mut self) -> &[f32] {
-        let envs = &self.inner.envs;
-        let d = self.inner.observation_dim();
-        for (slot, o) in envs.slots.iter().zip(self.inner.buf.obs.chunks_mut(d)) {
+        let (envs, states) = (&self.envs, &mut self.buf.states);
+        let d = observation_dim(&envs.shared.cfg);
+        for (slot, o) in envs.slots.iter().zip(states.chunks_mut(d)) {
             slot.episode.observe(&envs.shared.cfg, o);
         }
-        &self.inner.buf.obs
+        states
     }
 
-    /// Observation entries per agent.
+    /// Observation entries per agent, D.
     pub fn agent_observation_dim(&self) -> usize {
-        Agents::obs_dim(self.config())
+        MultiAgent::obs_dim(self.config())
     }
-    /// Entries of a formation's state ([`MultiAgentVecEnv::states`]).
+    /// Entries of a formation's state ([`MultiAgentVecEnv::states`]): the single-agent
+    /// observation's.
     pub fn state_dim(&self) -> usize {
-        self.inner.observation_dim()
+        observation_dim(self.config())
     }
     /// Each agent's episode return, `num_envs × 2`, valid where `has_final`.
     pub fn final_returns(&self) -> &[f64] {
         &self.buf.final_returns
-    }
-    /// The single-agent view of the batch (episodes, policies, seeds; read-only).
-    pub fn vec_env(&self) -> &VecEnv {
-        &self.inner
     }
 }

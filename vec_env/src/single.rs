@@ -1,21 +1,22 @@
-//! The single-agent batch [`VecEnv`]: the batch core with one agent per env, which
-//! observes and acts for the whole formation ([`Episode::observe`], [`Episode::step`]).
+//! The single-agent batch [`VecEnv`]: the [`Batch`] with one agent per env, which observes
+//! and acts for the whole formation ([`Episode::observe`], [`Episode::step`]).
 
-use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
 use colav_env::episode::{action_dim, observation_dim, Episode, StepOutcome};
-use colav_env::scenario::sampler::EncounterKind;
 
-use crate::batch::{batch_api, Buffers, View};
-use crate::envs::{Envs, Slot};
-use crate::{Result, VecEnvError};
+use crate::batch::{sealed, Batch, View};
+use crate::error::{Result, VecEnvError};
 
 /// The single-agent view: one agent, the formation's observation and joint action.
-pub(crate) struct Single;
+#[derive(Debug, Clone, Copy)]
+pub struct SingleAgent;
 
-impl View for Single {
+impl sealed::Sealed for SingleAgent {}
+
+impl View for SingleAgent {
     const AGENTS: usize = 1;
     const RETURNS: bool = false;
+    const STATES: bool = false;
     type Rewards = [f64; 1];
 
     fn obs_dim(cfg: &EnvConfig) -> usize {
@@ -49,61 +50,14 @@ impl View for Single {
     }
 }
 
-/// N episodes stepped in parallel into contiguous buffers.
-pub struct VecEnv {
-    pub(crate) envs: Envs,
-    pub(crate) buf: Buffers,
-}
+/// N episodes stepped in parallel into contiguous buffers, one agent per env: the
+/// [`Batch`] methods with G = 1 and D = [`VecEnv::observation_dim`]; saved states in
+/// [`crate::state`].
+pub type VecEnv = Batch<SingleAgent>;
 
 impl VecEnv {
-    batch_api!(
-        view: Single,
-        envs: envs,
-        buf: buf,
-        env: "env",
-        config: "",
-        rows: "num_envs",
-        obs: "num_envs × observation_dim",
-        act: "num_envs × action_dim",
-    );
-
-    /// The batch over `envs`, its buffers zeroed.
-    pub(crate) fn from_envs(envs: Envs) -> Self {
-        let buf = Buffers::new::<Single>(&envs.shared.cfg, envs.slots.len());
-        Self { envs, buf }
-    }
-
-    /// Observation entries per env.
+    /// Observation entries per env, D.
     pub fn observation_dim(&self) -> usize {
-        Single::obs_dim(self.config())
-    }
-    /// The reference policy of env `i`.
-    pub fn policy(&self, i: usize) -> &CaaNsbPolicy {
-        &self.envs.slots[i].policy
-    }
-    /// Seed of env `i`'s current episode sequence.
-    pub fn seed(&self, i: usize) -> u64 {
-        self.envs.slots[i].seed
-    }
-    /// The encounter kind the sampler drew for env `i`'s current episode (`None` for a
-    /// fixed scenario); its statistics row has it as `sampled_kind`.
-    pub fn sampled_kind(&self, i: usize) -> Option<EncounterKind> {
-        self.envs.slots[i].kind
-    }
-    /// Bytes of state per env: episode, policy and scenario buffer, with the heap parts
-    /// each owns alone (a fixed scenario's shared waypoints are
-    /// [`VecEnv::shared_bytes`]).
-    pub fn bytes_per_env(&self) -> usize {
-        let s = &self.envs.slots[0];
-        std::mem::size_of::<Slot>()
-            + s.episode.heap_bytes()
-            + s.scenario.heap_bytes()
-            + s.policy.heap_bytes()
-    }
-
-    /// Bytes held once for the whole batch: the fixed scenarios, with their heap parts
-    /// and shared waypoint lists (0 for the sampler).
-    pub fn shared_bytes(&self) -> usize {
-        self.envs.shared.scenarios.shared_bytes()
+        SingleAgent::obs_dim(self.config())
     }
 }

@@ -6,11 +6,13 @@ use std::sync::Arc;
 use colav_baselines::mode::CaaParams;
 use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::EnvConfig;
+use colav_env::geometry::Vec2;
+use colav_env::guidance::path::Waypoints;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
 use colav_env::scenario::{Scenario, ScenarioSpec};
 use colav_env::{episode_rng, EpisodeRng};
 
-use crate::{state, Result, VecEnvError};
+use crate::error::{Result, VecEnvError};
 
 /// Where each episode's scenario comes from.
 // Built once per batch and never moved in the step loop: its size does not matter, and
@@ -175,9 +177,22 @@ impl Scenarios {
     /// The source in postcard, for the fingerprint of a saved state.
     pub(crate) fn source_bytes(&self) -> Vec<u8> {
         match &self.source {
-            ScenarioSource::Sampler(p) => state::encode(&(0u8, p)),
-            ScenarioSource::Fixed(list) => state::encode(&(1u8, list)),
+            ScenarioSource::Sampler(p) => postcard::to_stdvec(&(0u8, p)),
+            ScenarioSource::Fixed(list) => postcard::to_stdvec(&(1u8, list)),
         }
+        .expect("the scenario source serialises without failing")
+    }
+
+    /// The shared waypoint list of each fixed scenario (empty for the sampler): what the
+    /// episodes and policies of a fixed source share, which a saved state writes once.
+    pub(crate) fn shared_routes(&self) -> Vec<Arc<[Vec2]>> {
+        self.fixed
+            .iter()
+            .filter_map(|s| match s.waypoints() {
+                Waypoints::Shared(a) => Some(Arc::clone(a)),
+                Waypoints::Owned(_) => None,
+            })
+            .collect()
     }
 
     /// Bytes held once for the whole batch: the fixed scenarios, with their heap parts

@@ -7,24 +7,39 @@
 //! `postcard` (a compact, stable serde encoding) of a header and the payload:
 //! - the magic bytes `colavgym-state` and [`STATE_FORMAT`], the version of this layout,
 //!   bumped whenever a saved type changes, so that bytes of another format are refused
-//!   rather than misread;
+//!   (the error names both versions) rather than misread;
 //! - the package version that wrote them (reported in errors);
 //! - a fingerprint of the set-up — the config, the scenario source, the autoreset mode,
 //!   the number of envs — so that a state is only restored into an env it came from
-//!   (the thread count is not part of it: results do not depend on it).
+//!   (the thread count is not part of it: results do not depend on it). It is computed
+//!   once, when the env is made ([`VecEnv::fingerprint`]).
+//!
+//! The payload: the waypoint list of each fixed scenario, once; then every env's slot,
+//! in which a route sharing one of those lists (the episode's and the reference policy's)
+//! is written as the list's index ([`Waypoints::with_listed`]); then the buffers. Restored,
+//! those routes share the restoring env's own lists again, as after a reset: a state of
+//! N envs on a route of many waypoints holds one copy of it, not 2N, and so does the env
+//! it is restored into.
+//!
+//! Format history: 1, every route written in full in each slot (and restored unshared);
+//! 2, the shared routes once.
 //!
 //! Restoring decodes and checks everything first and swaps the state in last: an error
 //! leaves the env unchanged. Bytes of any length and content are safe to pass: postcard
 //! bounds every length by the input it reads.
 
+use colav_env::geometry::Vec2;
+use colav_env::guidance::path::Waypoints;
 use serde::{Deserialize, Serialize};
 
 use crate::batch::Buffers;
 use crate::envs::Slot;
-use crate::{Result, VecEnv, VecEnvError};
+use crate::error::{Result, VecEnvError};
+use crate::single::VecEnv;
 
-/// Version of the saved-state layout; bumped whenever a saved type changes.
-pub const STATE_FORMAT: u32 = 1;
+/// Version of the saved-state layout; bumped whenever a saved type changes (module doc:
+/// the format history).
+pub const STATE_FORMAT: u32 = 2;
 
 /// First bytes of every saved state.
 const MAGIC: [u8; 14] = *b"colavgym-state";
@@ -44,6 +59,8 @@ struct Header {
 #[derive(Serialize)]
 struct Saved<'a> {
     header: Header,
+    /// The fixed scenarios' waypoint lists, which the slots refer to by index.
+    routes: Vec<&'a [Vec2]>,
     slots: &'a [Slot],
     buffers: &'a Buffers,
 }
@@ -53,20 +70,10 @@ struct Saved<'a> {
 struct Loaded {
     /// Checked before the whole state is decoded.
     _header: Header,
+    routes: Vec<Vec<Vec2>>,
     slots: Vec<Slot>,
     buffers: Buffers,
 }
-
-/// FNV-1a (64 bit) of `bytes`, continuing from `hash`: a stable fingerprint, the same on
-/// every machine and build (unlike `std`'s hasher, whose output is unspecified).
-fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(hash, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-/// FNV-1a's offset basis.
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 fn invalid(reason: impl Into<String>) -> VecEnvError {
     VecEnvError::State {
@@ -76,19 +83,15 @@ fn invalid(reason: impl Into<String>) -> VecEnvError {
 
 impl VecEnv {
     /// A fingerprint of what a saved state depends on: the config, the scenario source,
-    /// the autoreset mode and the number of envs (module doc).
+    /// the autoreset mode and the number of envs (module doc). Computed once, by `new`.
     pub fn fingerprint(&self) -> u64 {
-        let mut h = FNV_OFFSET;
-        let shared = &self.envs.shared;
-        h = fnv1a(h, &encode(&shared.cfg));
-        h = fnv1a(h, &shared.scenarios.source_bytes());
-        h = fnv1a(h, &[shared.autoreset.code()]);
-        fnv1a(h, &(self.envs.slots.len() as u64).to_le_bytes())
+        self.envs.shared.fingerprint
     }
 
     /// The state of every env and the batch buffers, as bytes (module doc). Restore with
     /// [`set_state`](Self::set_state) on an env of the same set-up.
     pub fn state(&self) -> Vec<u8> {
+        let lists = self.envs.shared.scenarios.shared_routes();
         let saved = Saved {
             header: Header {
                 magic: MAGIC,
@@ -96,16 +99,18 @@ impl VecEnv {
                 package: env!("CARGO_PKG_VERSION").to_owned(),
                 fingerprint: self.fingerprint(),
             },
+            routes: lists.iter().map(|l| &l[..]).collect(),
             slots: &self.envs.slots,
             buffers: &self.buf,
         };
-        postcard::to_stdvec(&saved).expect("the state types serialise without failing")
+        Waypoints::with_listed(&lists, || postcard::to_stdvec(&saved))
+            .expect("the state types serialise without failing")
     }
 
     /// Restores a state written by [`state`](Self::state). Errors (the env unchanged):
-    /// bytes that are not a colavgym state, a state of another format version, or one
-    /// saved from an env of another set-up (config, scenarios, autoreset mode or number
-    /// of envs).
+    /// bytes that are not a colavgym state, a state of another format version (an older
+    /// colavgym's), or one saved from an env of another set-up (config, scenarios,
+    /// autoreset mode or number of envs).
     pub fn set_state(&mut self, bytes: &[u8]) -> Result<()> {
         let header: Header = postcard::take_from_bytes::<Header>(bytes)
             .map(|(h, _)| h)
@@ -128,18 +133,19 @@ impl VecEnv {
                  autoreset mode or number of envs differ)",
             ));
         }
-        let loaded: Loaded = postcard::from_bytes(bytes)
+        // The slots' routes are read as this env's own lists (which the fingerprint says
+        // are the saved ones; checked below): shared, as the env's episodes share them.
+        let lists = self.envs.shared.scenarios.shared_routes();
+        let loaded: Loaded = Waypoints::with_listed(&lists, || postcard::from_bytes(bytes))
             .map_err(|e| invalid(format!("the saved state is damaged ({e})")))?;
         if loaded.slots.len() != self.envs.slots.len() || !loaded.buffers.same_shape(&self.buf) {
             return Err(invalid("the saved state is damaged (buffer sizes)"));
+        }
+        if !loaded.routes.iter().map(|r| &r[..]).eq(lists.iter().map(|l| &l[..])) {
+            return Err(invalid("the saved state is damaged (routes)"));
         }
         self.envs.slots = loaded.slots;
         self.buf = loaded.buffers;
         Ok(())
     }
-}
-
-/// `v` in postcard.
-pub(crate) fn encode<T: Serialize + ?Sized>(v: &T) -> Vec<u8> {
-    postcard::to_stdvec(v).expect("the set-up types serialise without failing")
 }

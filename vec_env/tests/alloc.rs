@@ -29,7 +29,9 @@ use colav_baselines::scenario_file::ScenarioFile;
 use colav_env::config::{ActionLevel, EnvConfig};
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::SamplerParams;
-use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, SERIAL_BELOW};
+use colav_vec_env::{
+    AutoresetMode, BatchEnv, MultiAgentVecEnv, ScenarioSource, VecEnv, SERIAL_BELOW,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -187,51 +189,20 @@ fn run_multi(
     measure(v, n, dim)
 }
 
-/// The batches [`measure`] steps.
-trait Batch {
-    fn reference_actions(&mut self, out: &mut [f32]);
-    fn step(&mut self, actions: &[f32]);
-    fn has_final(&self) -> &[bool];
-}
-
-impl Batch for VecEnv {
-    fn reference_actions(&mut self, out: &mut [f32]) {
-        VecEnv::reference_actions(self, out).unwrap();
-    }
-    fn step(&mut self, actions: &[f32]) {
-        VecEnv::step(self, actions).unwrap();
-    }
-    fn has_final(&self) -> &[bool] {
-        VecEnv::has_final(self)
-    }
-}
-
-impl Batch for MultiAgentVecEnv {
-    fn reference_actions(&mut self, out: &mut [f32]) {
-        MultiAgentVecEnv::reference_actions(self, out).unwrap();
-    }
-    fn step(&mut self, actions: &[f32]) {
-        MultiAgentVecEnv::step(self, actions).unwrap();
-    }
-    fn has_final(&self) -> &[bool] {
-        MultiAgentVecEnv::has_final(self)
-    }
-}
-
 /// The measurement of [`run`] on the batch `v` of `n` envs and `dim` action values per env.
-fn measure(mut v: impl Batch, n: usize, dim: usize) -> (Counts, usize, usize) {
+fn measure(mut v: impl BatchEnv, n: usize, dim: usize) -> (Counts, usize, usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // Every buffer the loop uses exists before the measurement.
     let mut actions = vec![0.0f32; n * dim];
-    let mut body = |step: usize, v: &mut dyn Batch| {
+    let mut body = |step: usize, v: &mut dyn BatchEnv| {
         if step % 2 == 0 {
-            v.reference_actions(&mut actions);
+            v.reference_actions(&mut actions).unwrap();
         } else {
             for a in actions.iter_mut() {
                 *a = rng.random_range(-1.0f32..1.0);
             }
         }
-        v.step(&actions);
+        v.step(&actions).unwrap();
         v.has_final().iter().filter(|&&f| f).count()
     };
     let warm: usize = (0..WARM_UP).map(|s| body(s, &mut v)).sum();

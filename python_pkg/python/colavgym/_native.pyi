@@ -55,8 +55,8 @@ class ConfigError(InvalidInputError):
 
 @disjoint_base
 class _NativeBatch:
-    """The base of ``NativeVecEnv`` and ``NativeMultiVecEnv`` (no constructor of its
-    own): what both have. Shapes of a ``NativeMultiVecEnv`` have an agent axis of 2
+    """The base of ``NativeVecEnv`` and ``NativeMultiAgentVecEnv`` (no constructor of its
+    own): what both have. Shapes of a ``NativeMultiAgentVecEnv`` have an agent axis of 2
     after the env axis."""
 
     def reset(
@@ -139,7 +139,7 @@ class NativeVecEnv(_NativeBatch):
     def stat_names(self) -> list[str]: ...
 
 @final
-class NativeMultiVecEnv(_NativeBatch):
+class NativeMultiAgentVecEnv(_NativeBatch):
     """``num_envs`` formations × 2 agents stepped in parallel in Rust (multi-agent)."""
 
     def __new__(

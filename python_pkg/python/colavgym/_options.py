@@ -355,7 +355,7 @@ def as_actions(
 
 class NativeViews:
     """The read-only properties of every env over a native batch (``_native``: a
-    ``NativeVecEnv`` or a ``NativeMultiVecEnv``, whose common base has them): the single,
+    ``NativeVecEnv`` or a ``NativeMultiAgentVecEnv``, whose common base has them): the single,
     vector and multi-agent envs."""
 
     _native: Any

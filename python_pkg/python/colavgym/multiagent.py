@@ -57,7 +57,7 @@ RENDER_MODES = ("rgb_array",)
 
 def _open(
     num_envs: int, num_threads: int, autoreset_mode: str, kwargs: Mapping[str, Any]
-) -> tuple[_native.NativeMultiVecEnv, _options.RenderOptions]:
+) -> tuple[_native.NativeMultiAgentVecEnv, _options.RenderOptions]:
     """The native batch for the keyword arguments of ``colavgym/Formation-v0``
     (:class:`colavgym._options.EnvOptions` and the ``EnvConfig`` fields), at the vessel
     level unless ``action_level`` says otherwise; and the checked render options."""
@@ -73,7 +73,7 @@ def _open(
         )
     args = _options.native_arguments(2, options, config, ENV_NAME)
     del args["num_vessels"]
-    native = _native.NativeMultiVecEnv(
+    native = _native.NativeMultiAgentVecEnv(
         num_envs, num_threads=num_threads, autoreset_mode=autoreset_mode, **args
     )
     return native, render
@@ -206,7 +206,7 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         (closing twice is fine)."""
         self._closed = True
 
-    def _use(self, what: str) -> _native.NativeMultiVecEnv:
+    def _use(self, what: str) -> _native.NativeMultiAgentVecEnv:
         if self._closed:
             raise ColavError(
                 f"{ENV_NAME}: {what}() after close() (the batch is closed; make a new one)"

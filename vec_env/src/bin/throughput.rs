@@ -43,7 +43,7 @@ use colav_env::episode::Episode;
 use colav_env::episode_rng;
 use colav_env::scenario::sampler::{EncounterKind, SamplerParams};
 use colav_env::scenario::ScenarioSpec;
-use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv};
+use colav_vec_env::{AutoresetMode, BatchEnv, MultiAgentVecEnv, ScenarioSource, VecEnv};
 
 /// Obstacles of every benchmark episode (issue 5).
 const OBSTACLES: usize = 4;
@@ -172,58 +172,28 @@ impl Cell {
     }
 }
 
-/// A batch the benchmark steps: the single-agent or the multi-agent vector env.
-trait Batch {
-    fn num_envs(&self) -> usize;
-    /// Action values of one batched step.
-    fn action_len(&self) -> usize;
-    fn reference_actions(&mut self, out: &mut [f32]);
-    fn step(&mut self, actions: &[f32]);
-}
-
-impl Batch for VecEnv {
-    fn num_envs(&self) -> usize {
-        VecEnv::num_envs(self)
-    }
-    fn action_len(&self) -> usize {
-        VecEnv::num_envs(self) * self.action_dim()
-    }
-    fn reference_actions(&mut self, out: &mut [f32]) {
-        VecEnv::reference_actions(self, out).expect("buffer of the right length");
-    }
-    fn step(&mut self, actions: &[f32]) {
-        VecEnv::step(self, actions).expect("finite actions of the right length");
-    }
-}
-
-impl Batch for MultiAgentVecEnv {
-    fn num_envs(&self) -> usize {
-        MultiAgentVecEnv::num_envs(self)
-    }
-    fn action_len(&self) -> usize {
-        MultiAgentVecEnv::num_envs(self) * self.action_dim()
-    }
-    fn reference_actions(&mut self, out: &mut [f32]) {
-        MultiAgentVecEnv::reference_actions(self, out).expect("buffer of the right length");
-    }
-    fn step(&mut self, actions: &[f32]) {
-        MultiAgentVecEnv::step(self, actions).expect("finite actions of the right length");
-    }
-}
-
 /// One batched step of `v`: with `reference`, the reference actions are computed first
 /// and stepped with, else `actions` (zeros) are.
-fn one_step(v: &mut dyn Batch, reference: bool, actions: &mut [f32]) {
+fn one_step(v: &mut dyn BatchEnv, reference: bool, actions: &mut [f32]) {
     if reference {
-        v.reference_actions(actions);
+        v.reference_actions(actions)
+            .expect("buffer of the right length");
     }
-    v.step(actions);
+    v.step(actions)
+        .expect("finite actions of the right length");
 }
 
 /// Steps every env of `envs` (one per thread count, or per kind of batch) for `seconds`
 /// each, in turns of [`SLICE`], after a warm-up of each; returns one cell per env.
-fn measure_interleaved(envs: &mut [&mut dyn Batch], reference: bool, seconds: f64) -> Vec<Cell> {
-    let mut actions: Vec<Vec<f32>> = envs.iter().map(|v| vec![0.0f32; v.action_len()]).collect();
+fn measure_interleaved(
+    envs: &mut [&mut dyn BatchEnv],
+    reference: bool,
+    seconds: f64,
+) -> Vec<Cell> {
+    let mut actions: Vec<Vec<f32>> = envs
+        .iter()
+        .map(|v| vec![0.0f32; v.num_envs() * v.action_dim()])
+        .collect();
     let warm_up = Duration::from_secs_f64((seconds / 5.0).clamp(0.05, SLICE));
     for (v, a) in envs.iter_mut().zip(&mut actions) {
         let start = Instant::now();
@@ -327,7 +297,7 @@ fn single_agent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
                 v
             })
             .collect();
-        let mut batches: Vec<&mut dyn Batch> = envs.iter_mut().map(|v| v as _).collect();
+        let mut batches: Vec<&mut dyn BatchEnv> = envs.iter_mut().map(|v| v as _).collect();
         let plain = measure_interleaved(&mut batches, false, o.seconds);
         let with_ref = measure_interleaved(&mut batches, true, o.seconds);
         for (((&t, v), plain), with_ref) in o.threads.iter().zip(&envs).zip(plain).zip(with_ref) {
@@ -429,7 +399,7 @@ fn multiagent(o: &Options, cfg: &EnvConfig, source: &ScenarioSource) {
                 MultiAgentVecEnv::new(cfg.clone(), source.clone(), n, t, AutoresetMode::NextStep)
                     .expect("valid setup");
             multi.reset(Some(0), None, None).expect("no seed list");
-            let mut batches: [&mut dyn Batch; 2] = [&mut single, &mut multi];
+            let mut batches: [&mut dyn BatchEnv; 2] = [&mut single, &mut multi];
             let cells = measure_interleaved(&mut batches, false, o.seconds);
             let cpus = |c: &Cell| c.cpus().map_or("n/a".to_owned(), |x| format!("{x:.2}"));
             let (s, m) = (&cells[0], &cells[1]);

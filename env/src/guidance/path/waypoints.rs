@@ -5,13 +5,21 @@
 //! environment of a batch and by each one's reference policy, and holds them once
 //! ([`Waypoints::Shared`]): copying a shared route is a reference-count increment, not
 //! a copy of the points.
+//!
+//! Serialised, a list is its points, except within [`Waypoints::with_listed`]: there a
+//! shared list of the given table is written as its index in it, and read back as that
+//! list, shared again (a batch's saved state writes each fixed scenario's route once, not
+//! once per episode and policy holding it).
 
+use std::cell::RefCell;
 use std::sync::Arc;
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::geometry::Vec2;
 
 /// Waypoints \[m\], NED, in route order.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone)]
 pub enum Waypoints {
     /// A buffer of its own, reused when the route is rewritten (sampled scenarios).
     Owned(Vec<Vec2>),
@@ -96,6 +104,105 @@ impl Waypoints {
             Waypoints::Owned(_) => 0,
             Waypoints::Shared(a) => std::mem::size_of_val::<[Vec2]>(a),
         }
+    }
+}
+
+thread_local! {
+    /// The table of the innermost [`Waypoints::with_listed`] running on this thread.
+    static LISTED: RefCell<Option<Vec<Arc<[Vec2]>>>> = const { RefCell::new(None) };
+}
+
+/// Puts back the table that was in force before a [`Waypoints::with_listed`], also when
+/// its closure panics.
+struct Restore(Option<Vec<Arc<[Vec2]>>>);
+
+impl Drop for Restore {
+    fn drop(&mut self) {
+        LISTED.with(|l| *l.borrow_mut() = self.0.take());
+    }
+}
+
+impl Waypoints {
+    /// Runs `f` with `lists` as this thread's table of shared lists for serialising and
+    /// deserialising waypoints. While `f` runs, a [`Waypoints::Shared`] list that is one
+    /// of `lists` (the same allocation, [`Arc::ptr_eq`]) is written as its index in
+    /// `lists` instead of its points, and an index read back becomes that entry of
+    /// `lists` (shared, not copied). Every other list is written and read as usual.
+    ///
+    /// Reading an index needs the table it was written with: outside `with_listed`, or
+    /// past the end of `lists`, it is a deserialisation error.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use colav_env::geometry::Vec2;
+    /// use colav_env::guidance::path::Waypoints;
+    ///
+    /// let list: Arc<[Vec2]> = vec![Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0)].into();
+    /// let w = Waypoints::Shared(Arc::clone(&list));
+    /// let table = [Arc::clone(&list)];
+    /// let text = Waypoints::with_listed(&table, || toml::to_string(&w)).unwrap();
+    /// assert_eq!(text, "Listed = 0\n"); // the index, not the points
+    /// let back: Waypoints = Waypoints::with_listed(&table, || toml::from_str(&text)).unwrap();
+    /// assert!(matches!(&back, Waypoints::Shared(a) if Arc::ptr_eq(a, &list)));
+    /// assert!(toml::from_str::<Waypoints>(&text).is_err()); // no table to read it with
+    /// ```
+    pub fn with_listed<R>(lists: &[Arc<[Vec2]>], f: impl FnOnce() -> R) -> R {
+        let before = LISTED.with(|l| l.borrow_mut().replace(lists.to_vec()));
+        let _restore = Restore(before);
+        f()
+    }
+}
+
+/// The serialised form of [`Waypoints`], borrowed: `Owned` and `Shared` carry the points,
+/// `Listed` the index of a shared list in the table of [`Waypoints::with_listed`].
+#[derive(Serialize)]
+#[serde(rename = "Waypoints")]
+enum WireRef<'a> {
+    Owned(&'a [Vec2]),
+    Shared(&'a [Vec2]),
+    Listed(usize),
+}
+
+/// The serialised form of [`Waypoints`], read ([`WireRef`]).
+#[derive(Deserialize)]
+#[serde(rename = "Waypoints")]
+enum Wire {
+    Owned(Vec<Vec2>),
+    Shared(Vec<Vec2>),
+    Listed(usize),
+}
+
+impl Serialize for Waypoints {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let wire = match self {
+            Waypoints::Owned(v) => WireRef::Owned(v),
+            Waypoints::Shared(a) => {
+                let listed = LISTED.with(|l| {
+                    l.borrow()
+                        .as_ref()
+                        .and_then(|t| t.iter().position(|b| Arc::ptr_eq(a, b)))
+                });
+                listed.map_or(WireRef::Shared(a), WireRef::Listed)
+            }
+        };
+        wire.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Waypoints {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(match Wire::deserialize(d)? {
+            Wire::Owned(v) => Waypoints::Owned(v),
+            Wire::Shared(v) => Waypoints::Shared(v.into()),
+            Wire::Listed(k) => {
+                let list = LISTED.with(|l| l.borrow().as_ref().and_then(|t| t.get(k).cloned()));
+                Waypoints::Shared(list.ok_or_else(|| {
+                    serde::de::Error::custom(format!(
+                        "shared waypoint list {k} is not in the table of lists read with"
+                    ))
+                })?)
+            }
+        })
     }
 }
 
