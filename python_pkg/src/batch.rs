@@ -23,9 +23,9 @@ use crate::errors::{self, guard, Error};
 
 /// The [`VecEnv`] of a `NativeVecEnv`'s batch.
 pub fn single(env: &mut dyn BatchEnv) -> errors::Result<&mut VecEnv> {
-    env.as_any_mut()
-        .downcast_mut()
-        .ok_or_else(|| Error::internal("a NativeVecEnv holds a MultiAgentVecEnv (expected a VecEnv)"))
+    env.as_any_mut().downcast_mut().ok_or_else(|| {
+        Error::internal("a NativeVecEnv holds a MultiAgentVecEnv (expected a VecEnv)")
+    })
 }
 
 /// The [`MultiAgentVecEnv`] of a `NativeMultiAgentVecEnv`'s batch.

@@ -169,7 +169,9 @@ impl NativeVecEnv {
     /// env unchanged.
     fn set_state(slf: PyRef<'_, Self>, state: &[u8]) -> PyResult<()> {
         let mut core = slf.as_super().core(slf.py());
-        single(&mut *core.env)?.set_state(state).map_err(Error::from)?;
+        single(&mut *core.env)?
+            .set_state(state)
+            .map_err(Error::from)?;
         core.poisoned = false;
         Ok(())
     }

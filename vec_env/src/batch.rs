@@ -354,7 +354,6 @@ impl Split for Rows<'_> {
     }
 }
 
-
 /// N envs of G agents each, seen through the view `V`, stepped in parallel into
 /// contiguous buffers: [`VecEnv`](crate::VecEnv) (`Batch<SingleAgent>`, G = 1) and
 /// [`MultiAgentVecEnv`](crate::MultiAgentVecEnv) (`Batch<MultiAgent>`, N formations ×
@@ -552,8 +551,12 @@ impl<V: View> Batch<V> {
 /// [`BatchEnv::as_any_mut`] recovers the concrete batch.
 pub trait BatchEnv: Send {
     /// [`Batch::reset`].
-    fn reset(&mut self, seed: Option<u64>, seeds: Option<&[u64]>, mask: Option<&[bool]>)
-        -> Result<()>;
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+    ) -> Result<()>;
     /// [`Batch::validate_actions`].
     fn validate_actions(&self, actions: &[f32]) -> Result<()>;
     /// [`Batch::step`].

@@ -141,7 +141,12 @@ impl VecEnv {
         if loaded.slots.len() != self.envs.slots.len() || !loaded.buffers.same_shape(&self.buf) {
             return Err(invalid("the saved state is damaged (buffer sizes)"));
         }
-        if !loaded.routes.iter().map(|r| &r[..]).eq(lists.iter().map(|l| &l[..])) {
+        if !loaded
+            .routes
+            .iter()
+            .map(|r| &r[..])
+            .eq(lists.iter().map(|l| &l[..]))
+        {
             return Err(invalid("the saved state is damaged (routes)"));
         }
         self.envs.slots = loaded.slots;

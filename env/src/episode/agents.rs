@@ -185,7 +185,7 @@ pub fn agent_observation_layout(cfg: &EnvConfig) -> Vec<ObsEntry> {
 }
 
 /// The per-vessel field tables as a markdown section (the last section of
-/// [`super::observation::observation_markdown`], `docs/observation.md`).
+/// [`super::observation_markdown`], `docs/observation.md`).
 pub fn agent_observation_markdown() -> String {
     let mut s = format!(
         "## Per-vessel observation (multi-agent)\n\n\

@@ -10,7 +10,7 @@
 //! Everything that describes an entry comes from these tables: the scales and bounds
 //! [`Episode::observe`] applies, the names and bounds of [`observation_layout`] (the
 //! Gymnasium spaces), the binding's `observation_fields()` (the Python docstrings) and
-//! `docs/observation.md` ([`observation_markdown`]; a test keeps it current).
+//! `docs/observation.md` ([`super::observation_markdown`]; a test keeps it current).
 
 use std::fmt::Write as _;
 

@@ -183,7 +183,7 @@
 //! r_nm, r_safe, the action, critical, window, crossing-ahead and clearance ranges, the
 //! window time, the apparent, detectable and tolerated course and speed changes — by one
 //! factor, and leaves the physical collision range r_col, the weights and the
-//! classification geometry ([`ColregsEvalParams`](crate::evaluation::ColregsEvalParams): head-on ±6°, 22.5° abaft the beam, the
+//! classification geometry ([`ColregsEvalParams`]: head-on ±6°, 22.5° abaft the beam, the
 //! evaluation range) alone.
 
 pub mod params;

@@ -179,17 +179,12 @@ fn one_step(v: &mut dyn BatchEnv, reference: bool, actions: &mut [f32]) {
         v.reference_actions(actions)
             .expect("buffer of the right length");
     }
-    v.step(actions)
-        .expect("finite actions of the right length");
+    v.step(actions).expect("finite actions of the right length");
 }
 
 /// Steps every env of `envs` (one per thread count, or per kind of batch) for `seconds`
 /// each, in turns of [`SLICE`], after a warm-up of each; returns one cell per env.
-fn measure_interleaved(
-    envs: &mut [&mut dyn BatchEnv],
-    reference: bool,
-    seconds: f64,
-) -> Vec<Cell> {
+fn measure_interleaved(envs: &mut [&mut dyn BatchEnv], reference: bool, seconds: f64) -> Vec<Cell> {
     let mut actions: Vec<Vec<f32>> = envs
         .iter()
         .map(|v| vec![0.0f32; v.num_envs() * v.action_dim()])
