@@ -53,6 +53,7 @@ test-train: install $(VENV)/.train-installed
 
 # Needs the built extension for the stub check, so it does its own `install` first.
 lint: install
+	python3 tools/module_cycles.py env baselines vec_env python_pkg
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet

@@ -100,6 +100,39 @@ pub(super) use obs_group;
 /// (`observed_obstacles` blocks), with the offsets, the layout and the markdown rows
 /// derived from that list (one declaration per observation, the single-agent one here and
 /// the per-vessel one of [`super::agents`]).
+///
+/// Each group is `Variant: "name", TABLE, blocks, placeholder;`, the per-obstacle one
+/// `@per_obstacle Variant: "name", TABLE, "placeholder";`. For example
+///
+/// ```text
+/// obs_groups! {
+///     /// Two groups.
+///     enum G;
+///     /// The header.
+///     Header: "header", HEADER, 1, None;
+///     @per_obstacle
+///     /// One block per obstacle.
+///     Obstacle: "obstacle", OBSTACLE, "{k}";
+/// }
+/// ```
+///
+/// expands to the enum and the per-group `match`es
+///
+/// ```text
+/// /// Two groups.
+/// #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// pub enum G { /** The header. */ Header, /** One block per obstacle. */ Obstacle }
+/// impl G {
+///     pub const ALL: [G; 2] = [G::Header, G::Obstacle];
+///     pub const fn name(self) -> &'static str        // "header", "obstacle"
+///     pub const fn fields(self) -> &'static [ObsField] // &HEADER, &OBSTACLE
+///     const fn fixed_blocks(self) -> usize             // 1, 0
+///     pub const fn placeholder(self) -> Option<&'static str> // None, Some("{k}")
+///     // ... and the same body in every declaration, derived from those:
+///     // offset(), blocks(cfg) (the last group: cfg.observed_obstacles), stride(),
+///     // entry(block, slot), HEADER_LEN, dim(cfg), layout(cfg), markdown_rows(s).
+/// }
+/// ```
 macro_rules! obs_groups {
     (
         $(#[$doc:meta])* enum $Group:ident;

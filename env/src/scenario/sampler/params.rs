@@ -57,7 +57,45 @@ impl Cell for Vec<EncounterKind> {
 /// Declares the parameter struct. Per field: the first doc line is its summary (the
 /// `describe` "meaning"), further doc lines the details; `#[param(unit = …)]` its unit
 /// (and optionally `show = |p| …`, how `describe` shows the value); `= default`. The
-/// generated field doc ends with the unit and the default.
+/// generated field doc ends with the unit and the default. For example
+///
+/// ```text
+/// sampler_params! {
+///     /// The parameters.
+///     #[derive(Debug)]
+///     pub struct P {
+///         /// Path length.
+///         ///
+///         /// From the origin.
+///         #[param(unit = "m")]
+///         pub length: f64 = 3000.0,
+///     }
+/// }
+/// ```
+///
+/// expands to
+///
+/// ```text
+/// /// The parameters.
+/// #[derive(Debug)]
+/// pub struct P {
+///     /// Path length.
+///     ///
+///     /// From the origin.
+///     ///
+///     /// Unit: m. Default: `3000.0`.
+///     pub length: f64,
+/// }
+/// impl Default for P {
+///     fn default() -> Self { Self { length: 3000.0 } }
+/// }
+/// impl P {
+///     pub const KEYS: [&'static str; 1] = ["length"];
+///     /// One row per field: `| length | <Cell::cell(&self.length)> | m | Path length |`
+///     /// (with `show`, `(show)(self)` instead), under the header row.
+///     pub fn describe(&self) -> String { … }
+/// }
+/// ```
 macro_rules! sampler_params {
     (
         $(#[$meta:meta])*
