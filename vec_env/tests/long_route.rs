@@ -90,3 +90,49 @@ fn the_steps_of_envs_sharing_a_route_stay_the_same_as_alone() {
         assert_eq!(row, alone);
     }
 }
+
+#[test]
+fn a_saved_state_writes_a_shared_route_once_and_restores_it_shared() {
+    // Saved, every env's episode and policy refer to the one list of the fixed scenario,
+    // which the state holds once; restored, they share the restoring env's own list again
+    // (as after a reset), not a copy each.
+    let n = 8;
+    let mut a = batch(long_route(WAYPOINTS), n);
+    let mut actions = vec![0f32; n * a.action_dim()];
+    for _ in 0..20 {
+        a.reference_actions(&mut actions).unwrap();
+        a.step(&actions).unwrap();
+    }
+    let saved = a.state();
+    // postcard writes each f64 in 8 bytes: one copy of the route is this many.
+    let route_bytes = WAYPOINTS * std::mem::size_of::<[f64; 2]>();
+    assert!(
+        saved.len() > route_bytes && saved.len() < 2 * route_bytes,
+        "{} B for {n} envs on a route of {route_bytes} B",
+        saved.len()
+    );
+    let mut b = batch(long_route(WAYPOINTS), n);
+    let list = |v: &VecEnv, i: usize| v.episode(i).route().waypoints().as_ptr();
+    let own = list(&b, 0);
+    b.set_state(&saved).unwrap();
+    for i in 0..n {
+        assert_eq!(
+            list(&b, i),
+            own,
+            "env {i}'s route is not the env's own list"
+        );
+        assert_eq!(b.episode(i).route().waypoints().len(), WAYPOINTS);
+    }
+    assert_eq!(b.bytes_per_env(), a.bytes_per_env());
+    assert_eq!(b.state(), saved);
+    // ... and b continues as a does.
+    let mut other = actions.clone();
+    for _ in 0..20 {
+        a.reference_actions(&mut actions).unwrap();
+        b.reference_actions(&mut other).unwrap();
+        assert_eq!(actions, other);
+        a.step(&actions).unwrap();
+        b.step(&other).unwrap();
+    }
+    assert_eq!(a.state(), b.state());
+}

@@ -10,7 +10,9 @@ use colav_env::episode::agents::agent_observation_dim;
 use colav_env::episode::Episode;
 use colav_env::episode_rng;
 use colav_env::scenario::Scenario;
-use colav_vec_env::{AutoresetMode, MultiAgentVecEnv, ScenarioSource, VecEnv, VecEnvError};
+use colav_vec_env::{
+    AutoresetMode, BatchEnv, MultiAgentVecEnv, ScenarioSource, VecEnv, VecEnvError,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -257,4 +259,41 @@ fn the_guidance_level_is_refused() {
     .err()
     .unwrap();
     assert!(e.to_string().starts_with("action_level"), "{e}");
+}
+
+#[test]
+fn either_batch_behind_batch_env_is_the_batch_itself() {
+    // The trait object drives the same batch: its results are the batch's own, and it
+    // gives the concrete batch back (and not the other one).
+    let mut multi = make(3, 1, AutoresetMode::NextStep, ActionLevel::Vessel);
+    let mut single = VecEnv::new(
+        cfg(ActionLevel::Vessel),
+        ScenarioSource::Sampler(short_sampler()),
+        3,
+        1,
+        AutoresetMode::NextStep,
+    )
+    .unwrap();
+    for (b, agents) in [
+        (&mut multi as &mut dyn BatchEnv, 2),
+        (&mut single as &mut dyn BatchEnv, 1),
+    ] {
+        b.reset(Some(4), None, None).unwrap();
+        let mut actions = vec![0f32; b.num_envs() * b.action_dim()];
+        for _ in 0..30 {
+            b.reference_actions(&mut actions).unwrap();
+            b.step(&actions).unwrap();
+        }
+        assert_eq!(b.rewards().len(), 3 * agents);
+        assert_eq!(b.seed(2), 6);
+        assert_eq!(
+            b.as_any_mut().is::<MultiAgentVecEnv>(),
+            agents == 2,
+            "{agents} agents"
+        );
+        assert_eq!(b.as_any_mut().is::<VecEnv>(), agents == 1);
+    }
+    // The same joint actions, the same episodes (the multi-agent contract), through either.
+    assert_eq!(multi.episode(1).time(), single.episode(1).time());
+    assert_eq!(multi.stats(), single.stats());
 }

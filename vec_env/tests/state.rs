@@ -4,7 +4,7 @@
 
 use colav_env::config::EnvConfig;
 use colav_env::scenario::ScenarioSpec;
-use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError};
+use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError, STATE_FORMAT};
 
 mod common;
 use common::short_sampler;
@@ -120,11 +120,16 @@ fn foreign_damaged_and_mismatched_states_are_refused_and_change_nothing() {
             "cut {cut}: {e}"
         );
     }
-    // Another format version.
-    let mut other = saved.clone();
-    other[14] = 2; // the format: after the 14 magic bytes, a varint
-    let e = refused(&mut v, &other);
-    assert!(e.contains("format"), "{e}");
+    // Another format version: the older one (1: routes written per env), and one to come.
+    assert_eq!(saved[14], STATE_FORMAT as u8); // the format: after the 14 magic bytes, a varint
+    for format in [1u8, 3] {
+        let mut other = saved.clone();
+        other[14] = format;
+        let e = refused(&mut v, &other);
+        let names = format!("the state has format {format} (written by colavgym ");
+        assert!(e.contains(&names), "{e}");
+        assert!(e.contains(&format!("reads format {STATE_FORMAT}")), "{e}");
+    }
 
     // Other set-ups: number of envs, autoreset mode, config, scenario source.
     let mut five = sampled(5, 1, AutoresetMode::NextStep);
