@@ -95,12 +95,12 @@ fn array_rows<'py, T: numpy::Element + Copy>(
 }
 
 /// The base class of the native envs (`colavgym._native._NativeBatch`): the env behind a
-/// lock and the observation bounds and names.
+/// lock, the observation bounds and names, and the class's [`Kind`].
 ///
 /// One env may be shared between Python threads: its calls are serialised by the lock
 /// (a second thread waits, with the GIL released, until the first thread's call
 /// returns) instead of failing with pyo3's "Already borrowed". What never changes after
-/// construction (bounds, names) is read without the lock.
+/// construction (bounds, names, shapes) is read without the lock.
 #[pyclass(module = "colavgym._native", name = "_NativeBatch", subclass, frozen)]
 pub struct NativeBatch {
     core: Mutex<Core>,

@@ -123,7 +123,7 @@ pub(crate) struct Buffers {
 
 impl Buffers {
     /// Zeroed buffers for `n` envs of view `V`.
-    pub(crate) fn new<V: View>(cfg: &EnvConfig, n: usize) -> Self {
+    fn new<V: View>(cfg: &EnvConfig, n: usize) -> Self {
         let l = Layout::of::<V>(cfg);
         Self {
             obs: vec![0.0; n * l.obs],
@@ -155,7 +155,7 @@ impl Buffers {
 
     /// Observes the envs selected by `mask` (all when `None`) afresh: observations
     /// written; rewards, flags and returns cleared.
-    pub(crate) fn observe_rows<V: View>(&mut self, envs: &Envs, mask: Option<&[bool]>) {
+    fn observe_rows<V: View>(&mut self, envs: &Envs, mask: Option<&[bool]>) {
         let cfg = &envs.shared.cfg;
         let mut rows = self.rows(Layout::of::<V>(cfg));
         for (i, slot) in envs.slots.iter().enumerate() {
