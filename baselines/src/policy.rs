@@ -114,7 +114,7 @@ impl CaaNsbPolicy {
         self.time_in_ca
     }
 
-    /// True once an encounter was met where Assumption 5.1 fails (E6: not avoidable by CAA).
+    /// True once an encounter was met where Assumption 5.1 fails (erratum E6: not avoidable by CAA).
     pub fn saw_unavoidable(&self) -> bool {
         self.unavoidable
     }
@@ -220,6 +220,7 @@ impl CaaNsbPolicy {
     /// into `out` (length `action_dim`; components in [−1, 1]).
     pub fn act(&mut self, cfg: &EnvConfig, ep: &Episode, out: &mut [f32]) {
         let cmd = self.decide(cfg, ep);
+        let cmd = sweep_guard(&self.params, cfg, ep, cmd);
         let view = ep.guidance_view();
         let u_d = ep.desired_speed();
         match cfg.action_level {
@@ -270,5 +271,34 @@ impl CaaNsbPolicy {
 fn write(out: &mut [f32], i: usize, v: f64) {
     if let Some(o) = out.get_mut(i) {
         *o = if v.is_finite() { v as f32 } else { 0.0 };
+    }
+}
+
+/// The reference policy's respect for the towed sweep: while a cable is towed, the
+/// commanded course leads the barycenter's course by at most `tow_course_lead` (the turn
+/// still goes at the hulls' full heading rate, but the formation frame turns with the
+/// formation instead of ahead of it), and above `tow_slow_tension` of the working load
+/// the speed drops to `tow_slow_factor`·U_d ([`CaaParams`]). Without a cable the command
+/// is unchanged (the thesis' setting).
+fn sweep_guard(
+    p: &CaaParams,
+    cfg: &EnvConfig,
+    ep: &Episode,
+    cmd: GuidanceCommand,
+) -> GuidanceCommand {
+    let Some(cable) = ep.cable() else {
+        return cmd;
+    };
+    let chi = ep.barycenter_course();
+    let lead = wrap_angle(cmd.course - chi).clamp(-p.tow_course_lead, p.tow_course_lead);
+    let tension = cable.end_tension[0].max(cable.end_tension[1]);
+    let speed = if tension > p.tow_slow_tension * cfg.cable.working_load {
+        cmd.speed.min(p.tow_slow_factor * ep.desired_speed())
+    } else {
+        cmd.speed
+    };
+    GuidanceCommand {
+        course: wrap_angle(chi + lead),
+        speed,
     }
 }

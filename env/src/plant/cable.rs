@@ -38,7 +38,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
-use crate::geometry::{cross, rotate, Vec2};
+use crate::geometry::{cross, Vec2};
 use crate::limits::MAX_CABLE_NODES;
 
 /// Density of sea water ρ [kg/m³].
@@ -53,16 +53,17 @@ type Mat2 = nalgebra::Matrix2<f64>;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CableParams {
-    /// Unstretched length L [m]; default 60 (the hulls are 40 m apart in formation).
+    /// Unstretched length L \[m\]; default 80: twice the formation's 40 m, so the hulls can
+    /// spread to the 50 m edge of the distance band with the cable still well sagged.
     pub length: f64,
     /// Number of nodes N, 3..=64 (both tow points included); default 9 (odd, so the
     /// sweep body sits at the middle).
     pub nodes: usize,
-    /// Hydrodynamic diameter d [m] (line and floats); default 0.012.
+    /// Hydrodynamic diameter d \[m\] (line and floats); default 0.012.
     pub diameter: f64,
     /// Mass per unit length μ [kg/m] in air, floats included; default 0.5.
     pub mass_per_length: f64,
-    /// Axial stiffness EA [N]; default 1.0e6 (a 12 mm synthetic rope).
+    /// Axial stiffness EA \[N\]; default 1.0e6 (a 12 mm synthetic rope).
     pub ea: f64,
     /// Internal damping ratio ζ of a segment's axial mode [-]; default 0.8.
     pub damping_ratio: f64,
@@ -74,25 +75,25 @@ pub struct CableParams {
     pub can: f64,
     /// Tangential added-mass coefficient C_at [-]; default 0.0.
     pub cat: f64,
-    /// Mass of the lumped sweep body at the middle node [kg]; default 100 (0: none).
+    /// Mass of the lumped sweep body at the middle node \[kg\]; default 100 (0: none).
     pub body_mass: f64,
-    /// Drag area C_d·A of the sweep body [m²]; default 0.05 (0: none).
+    /// Drag area C_d·A of the sweep body \[m²\]; default 0.05 (0: none).
     pub body_drag_area: f64,
-    /// Tow point on each hull's centre line, x in the body frame [m] (negative: astern of
+    /// Tow point on each hull's centre line, x in the body frame \[m\] (negative: astern of
     /// the CG); default −1.0: a towing hook just aft of the pivot point, as on tugs. Far
     /// astern (−4 m, the transom) the lever arm turns the tow's lateral pull into a yaw
     /// moment the jets' ±27° nozzles cannot hold in a sharp avoidance turn.
     pub tow_point: f64,
-    /// Working load limit [N]: tension above it counts as over the limit; default 10 000.
+    /// Working load limit \[N\]: tension above it counts as over the limit; default 10 000.
     pub working_load: f64,
-    /// Tension below which an end counts as slack [N]; default 50.
+    /// Tension below which an end counts as slack \[N\]; default 50.
     pub slack_tension: f64,
 }
 
 impl Default for CableParams {
     fn default() -> Self {
         Self {
-            length: 60.0,
+            length: 80.0,
             nodes: 9,
             diameter: 0.012,
             mass_per_length: 0.5,
@@ -111,10 +112,10 @@ impl Default for CableParams {
     }
 }
 
-/// A tension [N] past which the line would have parted many times over: the step is
+/// A tension \[N\] past which the line would have parted many times over: the step is
 /// numerically unsound (the episode ends through the `numerical` outcome).
 pub const SOUND_TENSION: f64 = 1.0e7;
-/// How long [s] [`CableState::settled`] tows the cable before an episode starts: long
+/// How long \[s\] [`CableState::settled`] tows the cable before an episode starts: long
 /// enough for the transient of a cable laid still in the water to die out.
 pub const SETTLE_TIME: f64 = 60.0;
 /// A node speed [m/s] no towed line reaches: past it the step is unsound.
@@ -148,7 +149,7 @@ impl CableParams {
         Ok(())
     }
 
-    /// Unstretched segment length l = L/(N−1) [m].
+    /// Unstretched segment length l = L/(N−1) \[m\].
     #[inline]
     pub fn segment_length(&self) -> f64 {
         self.length / (self.nodes - 1) as f64
@@ -167,29 +168,33 @@ impl CableParams {
         (self.nodes - 1) / 2
     }
 
-    /// The tow point of a hull at `position` [m] with heading `psi` \[rad\], and its
-    /// velocity over ground for the hull's NED velocity `velocity` [m/s] and yaw rate `r`
-    /// [rad/s] (rigid-body kinematics, (3.2)).
+    /// The tow point of a hull at `position` \[m\] whose heading ψ has sine and cosine
+    /// `sin_cos`, and its velocity over ground for the hull's body velocities `u`, `v`
+    /// [m/s] and yaw rate `r` [rad/s] (rigid-body kinematics, (3.2)): one sin/cos of the
+    /// heading serves the tow point and [`CableParams::hull_load`].
     #[inline]
     pub fn tow_point_motion(
         &self,
         position: &Vec2,
-        psi: f64,
-        velocity: &Vec2,
+        sin_cos: (f64, f64),
+        u: f64,
+        v: f64,
         r: f64,
     ) -> (Vec2, Vec2) {
-        let arm = rotate(psi, &Vec2::new(self.tow_point, 0.0));
+        let (s, c) = sin_cos;
+        let arm = Vec2::new(c * self.tow_point, s * self.tow_point);
+        let velocity = Vec2::new(u * c - v * s, u * s + v * c);
         // ω × arm with ω = r about the downward z axis: (−r·arm_y, r·arm_x) in NED.
         (position + arm, velocity + Vec2::new(-r * arm.y, r * arm.x))
     }
 
-    /// The generalised force [surge N, sway N, yaw N·m] on a hull with heading `psi`
-    /// \[rad\] of the NED force `force` [N] at its tow point: the force in the body
-    /// frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the centre
-    /// line).
+    /// The generalised force [surge N, sway N, yaw N·m] on a hull whose heading has sine
+    /// and cosine `sin_cos` of the NED force `force` \[N\] at its tow point: the force in
+    /// the body frame and the yaw moment x_t·F_y of the lever arm (the tow point is on the
+    /// centre line).
     #[inline]
-    pub fn hull_load(&self, psi: f64, force: &Vec2) -> [f64; 3] {
-        let (s, c) = crate::math::sin_cos(psi);
+    pub fn hull_load(&self, sin_cos: (f64, f64), force: &Vec2) -> [f64; 3] {
+        let (s, c) = sin_cos;
         let fu = c * force.x + s * force.y;
         let fv = -s * force.x + c * force.y;
         [fu, fv, self.tow_point * fv]
@@ -244,7 +249,7 @@ mod fixed_array {
 /// One end of the cable as the hull's step left it: the tow point and its velocity.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CableEnd {
-    /// Tow point position [m] (NED).
+    /// Tow point position \[m\] (NED).
     pub position: Vec2,
     /// Tow point velocity over ground [m/s] (NED).
     pub velocity: Vec2,
@@ -254,18 +259,18 @@ pub struct CableEnd {
 /// measured at the ends.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CableState {
-    /// Node positions [m] (NED); the first `nodes` are in use.
+    /// Node positions \[m\] (NED); the first `nodes` are in use.
     #[serde(with = "fixed_array")]
     pub position: [Vec2; MAX_CABLE_NODES],
     /// Node velocities [m/s] (NED).
     #[serde(with = "fixed_array")]
     pub velocity: [Vec2; MAX_CABLE_NODES],
-    /// Force the cable exerts on each hull at its tow point [N] (NED): index 0 on Odin
+    /// Force the cable exerts on each hull at its tow point \[N\] (NED): index 0 on Odin
     /// (node 0), 1 on Frigg (node N−1).
     pub end_force: [Vec2; 2],
-    /// Tension of each end segment [N].
+    /// Tension of each end segment \[N\].
     pub end_tension: [f64; 2],
-    /// Largest segment tension of the last step [N].
+    /// Largest segment tension of the last step \[N\].
     pub max_tension: f64,
 }
 
@@ -331,18 +336,28 @@ impl Segment {
 }
 
 /// Drag on a node of length `lambda` [m] moving at `v` [m/s] through still water with
-/// tangent `t`, and its Jacobian ∂f/∂v (exact for a fixed tangent).
+/// its tangent along `d` (any length; the split needs no square root: with t = d/|d| and
+/// n ⊥ t, |v·t|·(v·t)·t = |v·d|·(v·d)·d/|d|³, and so on), and its Jacobian ∂f/∂v (exact
+/// for a fixed tangent).
 #[inline]
-fn line_drag(p: &CableParams, lambda: f64, t: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+fn line_drag(p: &CableParams, lambda: f64, d: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+    let d2 = d.norm_squared();
+    if d2 == 0.0 {
+        return (Vec2::zeros(), Mat2::zeros());
+    }
     let half = 0.5 * WATER_DENSITY * p.diameter * lambda;
-    let vt_s = v.dot(t);
-    let n = Vec2::new(-t.y, t.x);
-    let vn_s = v.dot(&n);
     let an = half * p.cdn;
     let at = half * std::f64::consts::PI * p.cdt;
-    let f = -(n * (an * vn_s.abs() * vn_s) + t * (at * vt_s.abs() * vt_s));
-    let jac = -((n * n.transpose()) * (2.0 * an * vn_s.abs())
-        + (t * t.transpose()) * (2.0 * at * vt_s.abs()));
+    let n = Vec2::new(-d.y, d.x);
+    // Components along the unnormalised axes: v·d = |d|·v_t, v·n = |d|·v_n.
+    let (vd, vn) = (v.dot(d), v.dot(&n));
+    let inv = 1.0 / d2;
+    let inv_len = inv.sqrt();
+    // f = −a_n|v_n|v_n·n̂ − a_t|v_t|v_t·t̂ with v_n = vn/|d|, n̂ = n/|d|.
+    let f = -(n * (an * vn.abs() * vn) + d * (at * vd.abs() * vd)) * (inv * inv_len);
+    let jac = -((n * n.transpose()) * (2.0 * an * vn.abs())
+        + (d * d.transpose()) * (2.0 * at * vd.abs()))
+        * (inv * inv_len);
     (f, jac)
 }
 
@@ -360,22 +375,17 @@ fn body_drag(p: &CableParams, v: &Vec2) -> (Vec2, Mat2) {
     )
 }
 
-/// Unit tangent at node `i` (along r_{i+1} − r_{i−1}; the end segment at the ends).
+/// Tangent direction at node `i`, not normalised: r_{i+1} − r_{i−1} (the end segment at
+/// the ends).
 #[inline]
 fn tangent(x: &[Vec2], i: usize) -> Vec2 {
     let n = x.len();
-    let d = if i == 0 {
+    if i == 0 {
         x[1] - x[0]
     } else if i == n - 1 {
         x[n - 1] - x[n - 2]
     } else {
         x[i + 1] - x[i - 1]
-    };
-    let len = d.norm();
-    if len > 1e-12 {
-        d / len
-    } else {
-        Vec2::new(1.0, 0.0)
     }
 }
 
@@ -387,7 +397,7 @@ fn inv2(m: &Mat2) -> Mat2 {
 }
 
 impl CableState {
-    /// The cable laid between `a` and `b` [m] on a circular arc of its unstretched length
+    /// The cable laid between `a` and `b` \[m\] on a circular arc of its unstretched length
     /// bulging towards `astern` (a unit vector), every node moving at `velocity` [m/s];
     /// straight if the ends are at least L apart.
     pub fn laid(p: &CableParams, a: &Vec2, b: &Vec2, astern: &Vec2, velocity: &Vec2) -> Self {
@@ -440,7 +450,7 @@ impl CableState {
     }
 
     /// The cable in its steady tow behind ends moving at constant velocity: laid as in
-    /// [`CableState::laid`], then stepped (at `h` [s]) for [`SETTLE_TIME`] with both ends
+    /// [`CableState::laid`], then stepped (at `h` \[s\]) for [`SETTLE_TIME`] with both ends
     /// moving straight on at their velocities, and moved back so that the ends are at `a`
     /// and `b` again (a uniform translation, under which the cable's forces are
     /// invariant). The start of a tow, without the transient of a cable laid still in
@@ -475,7 +485,7 @@ impl CableState {
         &self.position[..p.nodes]
     }
 
-    /// One step of `h` [s] with the ends moved to `a` (Odin's tow point) and `b`
+    /// One step of `h` \[s\] with the ends moved to `a` (Odin's tow point) and `b`
     /// (Frigg's): linearly implicit Euler on the interior nodes (module doc), then the
     /// end forces and tensions of the new state. Allocation-free; finite in, finite out
     /// unless the tensions leave the sound range ([`CableState::is_sound`]).
@@ -499,11 +509,19 @@ impl CableState {
         let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
         let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
         let mut left = Segment::of(p, l, c_int, &x[0], &x[1], &v[0], &v[1]);
+        let mut ah_left = left.c * h + left.k * h2;
+        let mut max_tension = left.tension;
         let mut prev_off = Mat2::zeros();
         for i in 1..n - 1 {
             let right = Segment::of(p, l, c_int, &x[i], &x[i + 1], &v[i], &v[i + 1]);
+            max_tension = max_tension.max(right.tension);
             let t = tangent(x, i);
-            let tt = t * t.transpose();
+            let t2 = t.norm_squared();
+            let tt = if t2 > 0.0 {
+                t * t.transpose() / t2
+            } else {
+                Mat2::zeros()
+            };
             let mut m = Mat2::identity() * (m_line + m_added_n) + tt * (m_added_t - m_added_n);
             let (mut f, mut jd) = line_drag(p, l, &t, &v[i]);
             if i == p.body_node() {
@@ -515,7 +533,6 @@ impl CableState {
             f += right.u * right.tension - left.u * left.tension;
             let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
             let mut r = f * h + kv * h2;
-            let ah_left = left.c * h + left.k * h2;
             let ah_right = right.c * h + right.k * h2;
             if i == 1 {
                 r += ah_left * dv_a;
@@ -534,6 +551,7 @@ impl CableState {
             dp[i] = inv * r;
             prev_off = off;
             left = right;
+            ah_left = ah_right;
         }
         let mut dv_next = Vec2::zeros();
         for i in (1..n - 1).rev() {
@@ -551,36 +569,46 @@ impl CableState {
         self.position[n - 1] = b.position;
         self.velocity[n - 1] = b.velocity;
         self.measure_ends(p);
+        // The interior segments' largest tension is that of the step's start (a step
+        // late, 0.1 s, for the statistics); the end segments' is the new state's.
+        self.max_tension = self.max_tension.max(max_tension);
     }
 
-    /// Segment tensions, end forces and the largest tension of the current state.
+    /// End forces and end tensions of the current state, and the largest tension as the
+    /// larger end tension ([`CableState::step`] adds the interior segments').
     fn measure_ends(&mut self, p: &CableParams) {
         let n = p.nodes;
         let l = p.segment_length();
-        let c_int = p.segment_damping();
         let (x, v) = (&self.position[..n], &self.velocity[..n]);
-        let tension = |s: usize| -> (Vec2, f64) {
-            let d = x[s + 1] - x[s];
+        let (t0, t1) = (self.segment_tension(p, 0), self.segment_tension(p, n - 2));
+        let (d0, d1) = (x[1] - x[0], x[n - 1] - x[n - 2]);
+        let unit = |d: Vec2| {
             let len = d.norm();
-            if len.is_nan() || len <= l {
-                return (Vec2::zeros(), 0.0);
+            if len > 0.0 {
+                d / len
+            } else {
+                Vec2::zeros()
             }
-            let u = d / len;
-            let rate = u.dot(&(v[s + 1] - v[s])) / l;
-            (u, (p.ea * (len / l - 1.0) + c_int * rate).max(0.0))
         };
-        let (u0, t0) = tension(0);
-        let (u1, t1) = tension(n - 2);
-        let mut max = t0.max(t1);
-        for s in 1..n - 2 {
-            max = max.max(tension(s).1);
-        }
-        let (fa, _) = line_drag(p, 0.5 * l, &tangent(x, 0), &v[0]);
-        let (fb, _) = line_drag(p, 0.5 * l, &tangent(x, n - 1), &v[n - 1]);
+        let (fa, _) = line_drag(p, 0.5 * l, &d0, &v[0]);
+        let (fb, _) = line_drag(p, 0.5 * l, &d1, &v[n - 1]);
         // Node 0 is pulled towards node 1; node N−1 towards node N−2.
-        self.end_force = [u0 * t0 + fa, -u1 * t1 + fb];
+        self.end_force = [unit(d0) * t0 + fa, -unit(d1) * t1 + fb];
         self.end_tension = [t0, t1];
-        self.max_tension = max;
+        self.max_tension = t0.max(t1);
+    }
+
+    /// Tension of segment `s` (between nodes s and s + 1) in the current state \[N\].
+    pub fn segment_tension(&self, p: &CableParams, s: usize) -> f64 {
+        let l = p.segment_length();
+        let (x, v) = (&self.position, &self.velocity);
+        let d = x[s + 1] - x[s];
+        let len = d.norm();
+        if len.is_nan() || len <= l {
+            return 0.0;
+        }
+        let rate = (d / len).dot(&(v[s + 1] - v[s])) / l;
+        (p.ea * (len / l - 1.0) + p.segment_damping() * rate).max(0.0)
     }
 
     /// Whether every node and tension is finite and inside the sound range
@@ -599,12 +627,12 @@ impl CableState {
             })
     }
 
-    /// Total length of the polyline [m].
+    /// Total length of the polyline \[m\].
     pub fn stretched_length(&self, p: &CableParams) -> f64 {
         self.nodes(p).windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
 
-    /// Elastic energy ½·(EA/l)·Σ(max(len − l, 0))² [J] stored in the segments.
+    /// Elastic energy ½·(EA/l)·Σ(max(len − l, 0))² \[J\] stored in the segments.
     pub fn elastic_energy(&self, p: &CableParams) -> f64 {
         let l = p.segment_length();
         self.nodes(p)
@@ -616,7 +644,7 @@ impl CableState {
             .sum()
     }
 
-    /// Kinetic energy of the interior nodes [J], added mass included.
+    /// Kinetic energy of the interior nodes \[J\], added mass included.
     pub fn kinetic_energy(&self, p: &CableParams) -> f64 {
         let n = p.nodes;
         let l = p.segment_length();
@@ -625,7 +653,7 @@ impl CableState {
         (1..n - 1)
             .map(|i| {
                 let t = tangent(x, i);
-                let tt = t * t.transpose();
+                let tt = t * t.transpose() / t.norm_squared();
                 let mut m = Mat2::identity() * (p.mass_per_length * l)
                     + ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * l);
                 if i == p.body_node() {
@@ -636,7 +664,7 @@ impl CableState {
             .sum()
     }
 
-    /// The cable's span across `direction` (a unit vector: the barycenter's course) [m]:
+    /// The cable's span across `direction` (a unit vector: the barycenter's course) \[m\]:
     /// the width it sweeps.
     pub fn swept_width(&self, p: &CableParams, direction: &Vec2) -> f64 {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -648,7 +676,7 @@ impl CableState {
         hi - lo
     }
 
-    /// Distance [m] from `q` to the nearest cable segment (the polyline).
+    /// Distance \[m\] from `q` to the nearest cable segment (the polyline).
     pub fn distance_to(&self, p: &CableParams, q: &Vec2) -> f64 {
         self.nodes(p)
             .windows(2)
@@ -660,6 +688,7 @@ impl CableState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::rotate;
     use std::f64::consts::PI;
 
     fn still(p: &Vec2) -> CableEnd {
@@ -914,11 +943,11 @@ mod tests {
         let p = CableParams::default();
         // Heading east (π/2), force pulling north: in the body frame that is to port
         // (negative sway); the tow point is astern, so the moment is x_t·F_v > 0.
-        let [fu, fv, n] = p.hull_load(PI / 2.0, &Vec2::new(100.0, 0.0));
+        let [fu, fv, n] = p.hull_load(crate::math::sin_cos(PI / 2.0), &Vec2::new(100.0, 0.0));
         assert!(fu.abs() < 1e-12 && (fv + 100.0).abs() < 1e-12);
         assert!((n - p.tow_point * fv).abs() < 1e-12 && n > 0.0);
         // The tow point of a hull turning at r moves at r × arm on top of the hull.
-        let (pos, vel) = p.tow_point_motion(&Vec2::zeros(), 0.0, &Vec2::new(5.0, 0.0), 0.1);
+        let (pos, vel) = p.tow_point_motion(&Vec2::zeros(), (0.0, 1.0), 5.0, 0.0, 0.1);
         assert!((pos - Vec2::new(p.tow_point, 0.0)).norm() < 1e-12);
         assert!((vel - Vec2::new(5.0, 0.1 * p.tow_point)).norm() < 1e-12);
     }
