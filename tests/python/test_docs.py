@@ -331,10 +331,11 @@ def test_every_section_and_erratum_has_a_stable_anchor() -> None:
     assert len(ids) == len(re.findall(r"^## E\d+ ", errata, re.MULTILINE))
 
 
-def test_layering_no_module_cycle_in_env_and_baselines() -> None:
-    """The in-crate layering rule of docs/design/architecture.md."""
+def test_layering_no_module_cycle_in_any_crate() -> None:
+    """The in-crate layering rule of docs/design/architecture.md, in all four crates."""
+    crates = ["env", "baselines", "vec_env", "python_pkg"]
     res = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "module_cycles.py"), "env", "baselines"],
+        [sys.executable, str(ROOT / "tools" / "module_cycles.py"), *crates],
         cwd=ROOT,
         capture_output=True,
         text=True,
