@@ -84,7 +84,7 @@ bench: install
 FUZZ_LOG ?= target/fuzz-proptest.log
 fuzz: install
 	@set -o pipefail; mkdir -p $(dir $(FUZZ_LOG)); start=$$(date +%s); \
-	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --release -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
 		| tee $(FUZZ_LOG) | grep -E "^error|test result|minimal failing|panicked" \
 		|| { rc=$$?; echo "make fuzz: proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
 	mid=$$(date +%s); echo "proptest: 2 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
