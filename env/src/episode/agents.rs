@@ -40,6 +40,7 @@
 
 use super::monitor::{Collision, Measured};
 use super::observation::{markdown_rows, obs_group, obs_groups, ObsEntry, ObsField, Writer};
+use super::reward;
 use super::{Episode, StepOutcome, MAX_OBSTACLES, MAX_VESSELS};
 use crate::config::{ActionLevel, EnvConfig};
 use crate::error::{ConfigError, Result};
@@ -430,24 +431,11 @@ impl Episode {
         let mut out = [0.0; MAX_VESSELS];
         for (i, r) in out.iter_mut().enumerate().take(self.num_vessels) {
             let y = self.lane_errors(cfg, i, &c).y;
-            let mut x = w.progress * m.along_velocity / self.u_d;
-            x -= w.cross_track * (y.abs() / w.cross_track_scale).min(1.0);
-            if let Some(form) = m.formation {
-                x -= 0.5 * w.formation * (form / w.formation_scale).min(1.0);
-            }
             let mut proximity = 0.0;
             for row in &m.surface[..m.num_obstacles] {
-                proximity += (1.0 - row[i].max(0.0) / w.proximity_range).max(0.0).powi(2);
+                proximity += reward::proximity_term(w, row[i]);
             }
-            x -= w.proximity * proximity;
-            if m.sweep_violation {
-                x -= 0.5 * w.sweep_limit;
-            }
-            x -= 0.5 * w.tension * m.tension_excess.min(1.0);
-            if m.port_turn {
-                x -= w.colregs;
-            }
-            *r = x;
+            *r = reward::terms(w, self.u_d, m, y, proximity, 0.5);
         }
         out
     }

@@ -15,22 +15,47 @@ use crate::config::RewardWeights;
 /// desired speed U_d [m/s].
 #[inline]
 pub(super) fn physics_step(w: &RewardWeights, u_d: f64, m: &Measured) -> f64 {
-    let mut reward = w.progress * m.along_velocity / u_d;
-    reward -= w.cross_track * (m.cross_track.abs() / w.cross_track_scale).min(1.0);
-    if let Some(form) = m.formation {
-        reward -= w.formation * (form / w.formation_scale).min(1.0);
-    }
     let mut proximity = 0.0;
     for row in &m.surface[..m.num_obstacles] {
         for &d in &row[..m.num_vessels] {
-            proximity += (1.0 - d.max(0.0) / w.proximity_range).max(0.0).powi(2);
+            proximity += proximity_term(w, d);
         }
+    }
+    terms(w, u_d, m, m.cross_track, proximity, 1.0)
+}
+
+/// One hull's proximity term max(0, 1 − d/proximity_range)² for the surface distance `d`
+/// [m] (0 beyond the range, 1 on contact).
+#[inline]
+pub(super) fn proximity_term(w: &RewardWeights, d: f64) -> f64 {
+    (1.0 - d.max(0.0) / w.proximity_range).max(0.0).powi(2)
+}
+
+/// The terms of the module formula, written once for the single agent and each of the
+/// two agents ([`super::agents`]): `cross` is the cross-track error [m] the agent answers
+/// for (the barycenter's, or its own lane's), `proximity` the sum of the proximity terms
+/// of its hulls, and `share` its share of the pair's formation, sweep and tension terms
+/// (1 for the single agent, ½ for each of two). Progress and port turns are the
+/// barycenter's, whole for every agent.
+#[inline]
+pub(super) fn terms(
+    w: &RewardWeights,
+    u_d: f64,
+    m: &Measured,
+    cross: f64,
+    proximity: f64,
+    share: f64,
+) -> f64 {
+    let mut reward = w.progress * m.along_velocity / u_d;
+    reward -= w.cross_track * (cross.abs() / w.cross_track_scale).min(1.0);
+    if let Some(form) = m.formation {
+        reward -= share * w.formation * (form / w.formation_scale).min(1.0);
     }
     reward -= w.proximity * proximity;
     if m.sweep_violation {
-        reward -= w.sweep_limit;
+        reward -= share * w.sweep_limit;
     }
-    reward -= w.tension * m.tension_excess.min(1.0);
+    reward -= share * w.tension * m.tension_excess.min(1.0);
     if m.port_turn {
         reward -= w.colregs;
     }
