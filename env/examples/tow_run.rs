@@ -35,7 +35,7 @@ fn main() {
     while !ep.is_done() {
         ep.step(&cfg, &[0.0, 0.0]);
         k += 1;
-        if k % 20 == 0 || k <= 3 {
+        if k % 20 == 0 {
             let u = ep.usvs();
             let d = (u[0].state.position() - u[1].state.position()).norm();
             let (t0, t1, w) = match ep.cable() {

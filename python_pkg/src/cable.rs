@@ -7,11 +7,11 @@
 
 use colav_env::geometry::Vec2;
 use colav_env::plant::cable::{CableEnd, CableParams, CableState};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{table, type_name};
+use crate::convert::table;
 use crate::errors::{guard, Error, Result};
 
 /// Most rows of an end track (steps + 1).
@@ -24,19 +24,8 @@ pub const MAX_DT: f64 = 10.0;
 
 /// An end track: a float64 array of shape `(T, 4)` (x, y, vx, vy per row), all finite.
 fn track(obj: &Bound<'_, PyAny>, what: &str) -> Result<(usize, Vec<f64>)> {
-    let arr = obj.cast::<PyArrayDyn<f64>>().map_err(|_| {
-        let dtype = obj
-            .getattr("dtype")
-            .map(|d| format!(" of dtype {d}"))
-            .unwrap_or_default();
-        Error::invalid(format!(
-            "{what} must be a float64 numpy array of shape (T, 4) (x, y, vx, vy per step), \
-             got a {}{dtype}",
-            type_name(obj)
-        ))
-    })?;
-    let ro = arr.readonly();
-    let shape = ro.shape().to_vec();
+    let (shape, data) =
+        crate::plant::f64_array(obj, what, "of shape (T, 4) (x, y, vx, vy per step)")?;
     let rows = match shape[..] {
         [t, 4] if (1..=MAX_STEPS).contains(&t) => t,
         _ => {
@@ -46,7 +35,6 @@ fn track(obj: &Bound<'_, PyAny>, what: &str) -> Result<(usize, Vec<f64>)> {
             )))
         }
     };
-    let data: Vec<f64> = ro.as_array().iter().copied().collect();
     if let Some(i) = data.iter().position(|x| !x.is_finite()) {
         const COLUMNS: [&str; 4] = ["x", "y", "vx", "vy"];
         return Err(Error::invalid(format!(

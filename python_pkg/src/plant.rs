@@ -90,7 +90,7 @@ fn write_row(u: &Usv, out: &mut [f64]) {
 }
 
 /// A float64 numpy array as (shape, row-major data), or an error naming `what`.
-fn f64_array(
+pub(crate) fn f64_array(
     obj: &Bound<'_, PyAny>,
     what: &str,
     expected: &str,

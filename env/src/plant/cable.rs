@@ -718,6 +718,16 @@ mod tests {
         }
     }
 
+    /// `steps` steps of 0.1 s with both ends moving straight on at `v` from `a0`, `b0`;
+    /// every state sound.
+    fn tow(p: &CableParams, st: &mut CableState, a0: &Vec2, b0: &Vec2, v: &Vec2, steps: usize) {
+        for k in 1..=steps {
+            let t = k as f64 * 0.1;
+            st.step(p, &moving(&(a0 + v * t), v), &moving(&(b0 + v * t), v), 0.1);
+            assert!(st.is_sound(p));
+        }
+    }
+
     fn moving(p: &Vec2, v: &Vec2) -> CableEnd {
         CableEnd {
             position: *p,
@@ -847,15 +857,7 @@ mod tests {
         let v = Vec2::new(5.0, 0.0);
         let (a0, b0) = (Vec2::new(0.0, 0.0), Vec2::new(-p.length * 1.001, 0.0));
         let mut st = CableState::laid(&p, &a0, &b0, &Vec2::new(0.0, 1.0), &v);
-        for k in 1..=3000 {
-            let t = k as f64 * 0.1;
-            st.step(
-                &p,
-                &moving(&(a0 + v * t), &v),
-                &moving(&(b0 + v * t), &v),
-                0.1,
-            );
-        }
+        tow(&p, &mut st, &a0, &b0, &v, 3000);
         let total = st.end_force[0] + st.end_force[1];
         let line = 0.5 * WATER_DENSITY * PI * p.diameter * p.cdt * 25.0 * p.length;
         let body = 0.5 * WATER_DENSITY * p.body_drag_area * 25.0;
@@ -879,16 +881,7 @@ mod tests {
         let v = Vec2::new(5.0, 0.0);
         let (a0, b0) = (Vec2::new(0.0, -20.0), Vec2::new(0.0, 20.0));
         let mut st = CableState::laid(&p, &a0, &b0, &Vec2::new(-1.0, 0.0), &v);
-        for k in 1..=3000 {
-            let t = k as f64 * 0.1;
-            st.step(
-                &p,
-                &moving(&(a0 + v * t), &v),
-                &moving(&(b0 + v * t), &v),
-                0.1,
-            );
-            assert!(st.is_sound(&p));
-        }
+        tow(&p, &mut st, &a0, &b0, &v, 3000);
         let x = st.nodes(&p);
         let l = p.segment_length();
         let mut drag = Vec2::zeros();

@@ -57,16 +57,7 @@ impl Usv {
     /// A USV in `state` with its jets trimmed for a straight course at the current surge
     /// (thrust = drag, nozzle centred) and a settled autopilot.
     pub fn trimmed(p: &UsvParams, state: VesselState) -> Self {
-        let t = 0.5 * p.vessel.steady_surge_force(state.u).max(0.0);
-        let rpm = p
-            .waterjet
-            .rpm_for_thrust(t, state.u)
-            .clamp(p.waterjet.rpm_min, p.waterjet.rpm_max);
-        Self {
-            state,
-            jets: WaterjetState { rpm, nozzle: 0.0 },
-            autopilot: AutopilotState::settled(&state),
-        }
+        Self::trimmed_loaded(p, state, 0.0)
     }
 
     /// [`Usv::trimmed`] with the jets also carrying an external surge load `load_u` \[N\]
@@ -78,8 +69,9 @@ impl Usv {
             .rpm_for_thrust(t, state.u)
             .clamp(p.waterjet.rpm_min, p.waterjet.rpm_max);
         Self {
+            state,
             jets: WaterjetState { rpm, nozzle: 0.0 },
-            ..Self::trimmed(p, state)
+            autopilot: AutopilotState::settled(&state),
         }
     }
 
