@@ -21,7 +21,7 @@ impl Episode {
         let sc = self.heading_sin_cos();
         let [a, b] = self.tow_ends(cfg, &sc);
         let astern = -unit(self.usvs[0].state.psi);
-        self.cable = CableState::settled(&cfg.cable, &a, &b, &astern, cfg.dt);
+        self.cable = CableState::settled(&cfg.cable, &a, &b, &astern);
         self.update_loads(cfg, &sc);
         // Trim each hull's jets for its drag plus the tow's surge load.
         for (usv, load) in self.usvs.iter_mut().zip(&self.loads) {

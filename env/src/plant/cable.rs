@@ -118,6 +118,13 @@ pub const SOUND_TENSION: f64 = 1.0e7;
 /// How long \[s\] [`CableState::settled`] tows the cable before an episode starts: long
 /// enough for the transient of a cable laid still in the water to die out.
 pub const SETTLE_TIME: f64 = 60.0;
+/// The step \[s\] [`CableState::settled`] tows with: 60 steps instead of the env's 600.
+/// The steady tow is a fixed point of the backward Euler step whatever its length (the
+/// nodes move with the ends and the forces balance), so a longer step reaches the same
+/// shape, only with less of the transient resolved: at 1 s it lies within 1e-13 m of the
+/// 0.1 s settle at 3–5 m/s and within 5e-5 m at 1 m/s, where the 0.1 s settle itself
+/// still moves by 2e-5 m between 60 s and 120 s (`the_coarse_settle_reaches_the_fine_one`).
+pub const SETTLE_STEP: f64 = 1.0;
 /// A node speed [m/s] no towed line reaches: past it the step is unsound.
 pub const SOUND_NODE_SPEED: f64 = 100.0;
 
@@ -494,12 +501,17 @@ impl CableState {
     }
 
     /// The cable in its steady tow behind ends moving at constant velocity: laid as in
-    /// [`CableState::laid`], then stepped (at `h` \[s\]) for [`SETTLE_TIME`] with both ends
+    /// [`CableState::laid`], then stepped (at [`SETTLE_STEP`]) for [`SETTLE_TIME`] with both ends
     /// moving straight on at their velocities, and moved back so that the ends are at `a`
     /// and `b` again (a uniform translation, under which the cable's forces are
     /// invariant). The start of a tow, without the transient of a cable laid still in
     /// the water.
-    pub fn settled(p: &CableParams, a: &CableEnd, b: &CableEnd, astern: &Vec2, h: f64) -> Self {
+    pub fn settled(p: &CableParams, a: &CableEnd, b: &CableEnd, astern: &Vec2) -> Self {
+        Self::settled_with(p, a, b, astern, SETTLE_STEP)
+    }
+
+    /// [`CableState::settled`] with steps of `h` \[s\].
+    fn settled_with(p: &CableParams, a: &CableEnd, b: &CableEnd, astern: &Vec2, h: f64) -> Self {
         let mut st = Self::laid(p, &a.position, &b.position, astern, &a.velocity);
         let steps = (SETTLE_TIME / h).ceil() as usize;
         for k in 1..=steps {
@@ -732,6 +744,38 @@ mod tests {
         CableEnd {
             position: *p,
             velocity: *v,
+        }
+    }
+
+    /// The settle's long step reaches the steady tow of the env's own step: the fixed
+    /// point does not depend on the step (formation 30–60 m apart, 1–5 m/s).
+    #[test]
+    fn the_coarse_settle_reaches_the_fine_one() {
+        let p = CableParams::default();
+        for (sep, speed, tol) in [
+            (40.0, 5.0, 1e-9),
+            (30.0, 5.0, 1e-9),
+            (50.0, 3.0, 1e-9),
+            (60.0, 1.0, 2e-4),
+        ] {
+            let v = Vec2::new(speed, 0.0);
+            let a = moving(&Vec2::new(0.0, -0.5 * sep), &v);
+            let b = moving(&Vec2::new(0.0, 0.5 * sep), &v);
+            let astern = Vec2::new(-1.0, 0.0);
+            let coarse = CableState::settled(&p, &a, &b, &astern);
+            let fine = CableState::settled_with(&p, &a, &b, &astern, 0.1);
+            for i in 0..p.nodes {
+                let (dx, dv) = (
+                    (coarse.position[i] - fine.position[i]).norm(),
+                    (coarse.velocity[i] - fine.velocity[i]).norm(),
+                );
+                assert!(
+                    dx < tol && dv < tol,
+                    "{sep} m, {speed} m/s, node {i}: {dx:e} m, {dv:e} m/s"
+                );
+            }
+            let rel = (coarse.end_tension[0] - fine.end_tension[0]).abs() / fine.end_tension[0];
+            assert!(rel < 1e-5, "{sep} m, {speed} m/s: end tension {rel:e}");
         }
     }
 
