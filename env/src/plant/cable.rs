@@ -293,10 +293,90 @@ impl Default for CableState {
     }
 }
 
+/// The line's coefficients, from its parameters once per step, so that the node loop
+/// divides as little as it must (one division and one square root per segment and per
+/// node, one division per eliminated block).
+#[derive(Clone, Copy)]
+struct Line {
+    /// Inverse unstretched segment length 1/l \[1/m\].
+    inv_l: f64,
+    /// EA \[N\] and EA/l [N/m].
+    ea: f64,
+    ea_l: f64,
+    /// Internal damping c [N·s] and c/l [N·s/m].
+    c_int: f64,
+    c_l: f64,
+    /// Normal and tangential drag factors ½ρ·d·l·C_dn and ½ρ·d·l·π·C_dt [kg/m] of a
+    /// segment's length of line.
+    drag_n: f64,
+    drag_t: f64,
+    /// Normal and tangential added mass ρ·(π/4)d²·l·C_an, ·C_at \[kg\] of a segment's
+    /// length of line.
+    added_n: f64,
+    added_t: f64,
+    /// Line mass μ·l \[kg\] of a node.
+    m_line: f64,
+    /// The sweep body's node, if there is a body.
+    body: Option<usize>,
+    /// Body mass \[kg\] and drag factor ½ρ·C_dA [kg/m].
+    body_mass: f64,
+    body_k: f64,
+}
+
+impl Line {
+    #[inline]
+    fn of(p: &CableParams) -> Self {
+        let l = p.segment_length();
+        let c_int = p.segment_damping();
+        let half = 0.5 * WATER_DENSITY * p.diameter * l;
+        let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter * l;
+        let has_body = p.body_mass > 0.0 || p.body_drag_area > 0.0;
+        Self {
+            inv_l: 1.0 / l,
+            ea: p.ea,
+            ea_l: p.ea / l,
+            c_int,
+            c_l: c_int / l,
+            drag_n: half * p.cdn,
+            drag_t: half * std::f64::consts::PI * p.cdt,
+            added_n: rho_a * p.can,
+            added_t: rho_a * p.cat,
+            m_line: p.mass_per_length * l,
+            body: has_body.then(|| p.body_node()),
+            body_mass: p.body_mass,
+            body_k: 0.5 * WATER_DENSITY * p.body_drag_area,
+        }
+    }
+}
+
+/// The axial state of a taut segment along `d` = r_b − r_a \[m\] with relative velocity
+/// `dv` = v_b − v_a [m/s]: unit vector, 1/length \[1/m\], elastic tension EA·ε \[N\] and
+/// tension T = EA·ε + c·ε̇ ≥ 0 \[N\]; `None` when slack (or degenerate), where T = 0.
+#[inline]
+fn taut(line: &Line, d: &Vec2, dv: &Vec2) -> Option<(Vec2, f64, f64, f64)> {
+    let d2 = d.norm_squared();
+    // Also false for a NaN length: a degenerate segment carries nothing.
+    if !(d2 > 1e-18) {
+        return None;
+    }
+    let len = d2.sqrt();
+    let inv_len = 1.0 / len;
+    let strain = len * line.inv_l - 1.0;
+    if strain <= 0.0 {
+        return None;
+    }
+    let u = d * inv_len;
+    let strain_rate = u.dot(dv) * line.inv_l;
+    let elastic = line.ea * strain;
+    // A rope cannot push, even while it contracts faster than its damping allows.
+    let tension = (elastic + line.c_int * strain_rate).max(0.0);
+    Some((u, inv_len, elastic, tension))
+}
+
 /// One segment's tension, its unit vector and its Jacobians, from the state.
 #[derive(Clone, Copy)]
 struct Segment {
-    /// Unit vector from the segment's first node to its second.
+    /// Unit vector from the segment's first node to its second (zero when slack).
     u: Vec2,
     /// Tension [N] (≥ 0).
     tension: f64,
@@ -308,70 +388,57 @@ struct Segment {
 
 impl Segment {
     #[inline]
-    fn of(p: &CableParams, l: f64, c_int: f64, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
-        let d = rb - ra;
-        let len = d.norm();
-        let zero = Mat2::zeros();
-        if len.is_nan() || len <= 1e-9 {
+    fn of(line: &Line, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
+        let Some((u, inv_len, elastic, tension)) = taut(line, &(rb - ra), &(vb - va)) else {
             return Self {
                 u: Vec2::zeros(),
                 tension: 0.0,
-                k: zero,
-                c: zero,
+                k: Mat2::zeros(),
+                c: Mat2::zeros(),
             };
-        }
-        let u = d / len;
-        let strain = len / l - 1.0;
-        if strain <= 0.0 {
-            return Self {
-                u,
-                tension: 0.0,
-                k: zero,
-                c: zero,
-            };
-        }
-        let strain_rate = u.dot(&(vb - va)) / l;
-        let elastic = p.ea * strain;
-        // A rope cannot push, even while it contracts faster than its damping allows.
-        let tension = (elastic + c_int * strain_rate).max(0.0);
+        };
         let uu = u * u.transpose();
         // Axial stiffness EA/l along u, geometric stiffness T/len across it.
-        let k = uu * (p.ea / l) + (Mat2::identity() - uu) * (elastic / len);
-        let c = uu * (c_int / l);
+        let k = uu * line.ea_l + (Mat2::identity() - uu) * (elastic * inv_len);
+        let c = uu * line.c_l;
         Self { u, tension, k, c }
     }
 }
 
-/// Drag on a node of length `lambda` [m] moving at `v` [m/s] through still water with
-/// its tangent along `d` (any length; the split needs no square root: with t = d/|d| and
-/// n ⊥ t, |v·t|·(v·t)·t = |v·d|·(v·d)·d/|d|³, and so on), and its Jacobian ∂f/∂v (exact
-/// for a fixed tangent).
+/// Drag on a length `scale`·l of line moving at `v` [m/s] through still water with its
+/// tangent along `d` (any length), its Jacobian ∂f/∂v (exact for a fixed tangent), and the
+/// added mass of that length about the tangent \[kg\]. The split needs no normalised axes:
+/// with t = d/|d| and n ⊥ t, |v·t|·(v·t)·t = |v·d|·(v·d)·d/|d|³, ttᵀ = ddᵀ/|d|², and
+/// I − ttᵀ = nnᵀ/|d|² for n = (−d_y, d_x).
 #[inline]
-fn line_drag(p: &CableParams, lambda: f64, d: &Vec2, v: &Vec2) -> (Vec2, Mat2) {
+fn line_load(line: &Line, scale: f64, d: &Vec2, v: &Vec2) -> (Vec2, Mat2, Mat2) {
     let d2 = d.norm_squared();
     if d2 == 0.0 {
-        return (Vec2::zeros(), Mat2::zeros());
+        // No tangent: no drag, and the added mass taken as normal in every direction.
+        return (
+            Vec2::zeros(),
+            Mat2::zeros(),
+            Mat2::identity() * (line.added_n * scale),
+        );
     }
-    let half = 0.5 * WATER_DENSITY * p.diameter * lambda;
-    let an = half * p.cdn;
-    let at = half * std::f64::consts::PI * p.cdt;
+    let (an, at) = (line.drag_n * scale, line.drag_t * scale);
     let n = Vec2::new(-d.y, d.x);
     // Components along the unnormalised axes: v·d = |d|·v_t, v·n = |d|·v_n.
     let (vd, vn) = (v.dot(d), v.dot(&n));
     let inv = 1.0 / d2;
-    let inv_len = inv.sqrt();
+    let w = inv * inv.sqrt();
+    let (nn, dd) = (n * n.transpose(), d * d.transpose());
     // f = −a_n|v_n|v_n·n̂ − a_t|v_t|v_t·t̂ with v_n = vn/|d|, n̂ = n/|d|.
-    let f = -(n * (an * vn.abs() * vn) + d * (at * vd.abs() * vd)) * (inv * inv_len);
-    let jac = -((n * n.transpose()) * (2.0 * an * vn.abs())
-        + (d * d.transpose()) * (2.0 * at * vd.abs()))
-        * (inv * inv_len);
-    (f, jac)
+    let f = -(n * (an * vn.abs() * vn) + d * (at * vd.abs() * vd)) * w;
+    let jac = -(nn * (2.0 * an * vn.abs()) + dd * (2.0 * at * vd.abs())) * w;
+    let added = nn * (inv * line.added_n * scale) + dd * (inv * line.added_t * scale);
+    (f, jac, added)
 }
 
 /// Quadratic drag −½ρ·C_dA·|v|·v on the sweep body and its Jacobian.
 #[inline]
-fn body_drag(p: &CableParams, v: &Vec2) -> (Vec2, Mat2) {
-    let k = 0.5 * WATER_DENSITY * p.body_drag_area;
+fn body_drag(line: &Line, v: &Vec2) -> (Vec2, Mat2) {
+    let k = line.body_k;
     let s = v.norm();
     if s == 0.0 || k == 0.0 {
         return (Vec2::zeros(), Mat2::zeros());
@@ -396,55 +463,29 @@ fn tangent(x: &[Vec2], i: usize) -> Vec2 {
     }
 }
 
-/// Whether node `i` carries the sweep body (a configured body at the middle node).
-#[inline]
-fn is_body(p: &CableParams, i: usize) -> bool {
-    i == p.body_node() && (p.body_mass > 0.0 || p.body_drag_area > 0.0)
-}
-
-/// Added mass ρ·(π/4)d²·λ·(C_an·nnᵀ + C_at·ttᵀ) [kg] of a length `lambda` [m] of line
-/// along `d` (any length).
-#[inline]
-fn added_mass(p: &CableParams, lambda: f64, d: &Vec2) -> Mat2 {
-    let rho_a = WATER_DENSITY * std::f64::consts::FRAC_PI_4 * p.diameter * p.diameter;
-    let d2 = d.norm_squared();
-    let tt = if d2 > 0.0 {
-        d * d.transpose() / d2
-    } else {
-        Mat2::zeros()
-    };
-    ((Mat2::identity() - tt) * p.can + tt * p.cat) * (rho_a * lambda)
-}
-
 /// Mass matrix [kg], drag [N] and drag Jacobian [N·s/m] of interior node `i`. A plain
 /// node takes its line length l about its tangent r_{i+1} − r_{i−1}; the body node, where
 /// the line kinks, takes each half-segment about its own segment (as MoorDyn's point
 /// joining two lines does), plus the body's mass and drag.
 #[inline]
-fn node_load(p: &CableParams, x: &[Vec2], v: &[Vec2], i: usize) -> (Mat2, Vec2, Mat2) {
-    let l = p.segment_length();
-    let m_line = Mat2::identity() * (p.mass_per_length * l);
-    if !is_body(p, i) {
-        let t = tangent(x, i);
-        let (f, jd) = line_drag(p, l, &t, &v[i]);
-        return (m_line + added_mass(p, l, &t), f, jd);
+fn node_load(line: &Line, x: &[Vec2], v: &[Vec2], i: usize) -> (Mat2, Vec2, Mat2) {
+    let m_line = Mat2::identity() * line.m_line;
+    if line.body != Some(i) {
+        let (f, jd, added) = line_load(line, 1.0, &tangent(x, i), &v[i]);
+        return (m_line + added, f, jd);
     }
-    let (d0, d1) = (x[i] - x[i - 1], x[i + 1] - x[i]);
-    let (f0, j0) = line_drag(p, 0.5 * l, &d0, &v[i]);
-    let (f1, j1) = line_drag(p, 0.5 * l, &d1, &v[i]);
-    let (fb, jb) = body_drag(p, &v[i]);
-    let m = m_line
-        + added_mass(p, 0.5 * l, &d0)
-        + added_mass(p, 0.5 * l, &d1)
-        + Mat2::identity() * p.body_mass;
+    let (f0, j0, a0) = line_load(line, 0.5, &(x[i] - x[i - 1]), &v[i]);
+    let (f1, j1, a1) = line_load(line, 0.5, &(x[i + 1] - x[i]), &v[i]);
+    let (fb, jb) = body_drag(line, &v[i]);
+    let m = m_line + a0 + a1 + Mat2::identity() * line.body_mass;
     (m, f0 + f1 + fb, j0 + j1 + jb)
 }
 
 /// Inverse of a 2×2 matrix (the blocks here are positive definite).
 #[inline]
 fn inv2(m: &Mat2) -> Mat2 {
-    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-    Mat2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det
+    let inv_det = 1.0 / (m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)]);
+    Mat2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) * inv_det
 }
 
 impl CableState {
@@ -547,8 +588,7 @@ impl CableState {
     /// unless the tensions leave the sound range ([`CableState::is_sound`]).
     pub fn step(&mut self, p: &CableParams, a: &CableEnd, b: &CableEnd, h: f64) {
         let n = p.nodes;
-        let l = p.segment_length();
-        let c_int = p.segment_damping();
+        let line = Line::of(p);
         let h2 = h * h;
         // Ends: prescribed; their change of velocity enters the interior rows.
         let dv_a = a.velocity - self.velocity[0];
@@ -560,14 +600,14 @@ impl CableState {
         // through −(h·C + h²·K) of segment i; only the eliminated `cp`, `dp` are kept.
         let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
         let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
-        let mut left = Segment::of(p, l, c_int, &x[0], &x[1], &v[0], &v[1]);
+        let mut left = Segment::of(&line, &x[0], &x[1], &v[0], &v[1]);
         let mut ah_left = left.c * h + left.k * h2;
         let mut max_tension = left.tension;
         let mut prev_off = Mat2::zeros();
         for i in 1..n - 1 {
-            let right = Segment::of(p, l, c_int, &x[i], &x[i + 1], &v[i], &v[i + 1]);
+            let right = Segment::of(&line, &x[i], &x[i + 1], &v[i], &v[i + 1]);
             max_tension = max_tension.max(right.tension);
-            let (m, mut f, jd) = node_load(p, x, v, i);
+            let (m, mut f, jd) = node_load(&line, x, v, i);
             f += right.u * right.tension - left.u * left.tension;
             let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
             let mut r = f * h + kv * h2;
@@ -618,37 +658,24 @@ impl CableState {
     /// larger end tension ([`CableState::step`] adds the interior segments').
     fn measure_ends(&mut self, p: &CableParams) {
         let n = p.nodes;
-        let l = p.segment_length();
+        let line = Line::of(p);
         let (x, v) = (&self.position[..n], &self.velocity[..n]);
-        let (t0, t1) = (self.segment_tension(p, 0), self.segment_tension(p, n - 2));
-        let (d0, d1) = (x[1] - x[0], x[n - 1] - x[n - 2]);
-        let unit = |d: Vec2| {
-            let len = d.norm();
-            if len > 0.0 {
-                d / len
-            } else {
-                Vec2::zeros()
-            }
+        let end = |a: usize, b: usize| {
+            taut(&line, &(x[b] - x[a]), &(v[b] - v[a])).map_or((Vec2::zeros(), 0.0), |t| (t.0, t.3))
         };
-        let (fa, _) = line_drag(p, 0.5 * l, &d0, &v[0]);
-        let (fb, _) = line_drag(p, 0.5 * l, &d1, &v[n - 1]);
+        let ((u0, t0), (u1, t1)) = (end(0, 1), end(n - 2, n - 1));
+        let (fa, _, _) = line_load(&line, 0.5, &(x[1] - x[0]), &v[0]);
+        let (fb, _, _) = line_load(&line, 0.5, &(x[n - 1] - x[n - 2]), &v[n - 1]);
         // Node 0 is pulled towards node 1; node N−1 towards node N−2.
-        self.end_force = [unit(d0) * t0 + fa, -unit(d1) * t1 + fb];
+        self.end_force = [u0 * t0 + fa, -u1 * t1 + fb];
         self.end_tension = [t0, t1];
         self.max_tension = t0.max(t1);
     }
 
     /// Tension of segment `s` (between nodes s and s + 1) in the current state \[N\].
     pub fn segment_tension(&self, p: &CableParams, s: usize) -> f64 {
-        let l = p.segment_length();
         let (x, v) = (&self.position, &self.velocity);
-        let d = x[s + 1] - x[s];
-        let len = d.norm();
-        if len.is_nan() || len <= l {
-            return 0.0;
-        }
-        let rate = (d / len).dot(&(v[s + 1] - v[s])) / l;
-        (p.ea * (len / l - 1.0) + p.segment_damping() * rate).max(0.0)
+        taut(&Line::of(p), &(x[s + 1] - x[s]), &(v[s + 1] - v[s])).map_or(0.0, |t| t.3)
     }
 
     /// Whether every node and tension is finite and inside the sound range
@@ -687,10 +714,11 @@ impl CableState {
     /// Kinetic energy of the interior nodes \[J\], added mass included.
     pub fn kinetic_energy(&self, p: &CableParams) -> f64 {
         let n = p.nodes;
+        let line = Line::of(p);
         let (x, v) = (&self.position[..n], &self.velocity[..n]);
         (1..n - 1)
             .map(|i| {
-                let (m, _, _) = node_load(p, x, v, i);
+                let (m, _, _) = node_load(&line, x, v, i);
                 0.5 * v[i].dot(&(m * v[i]))
             })
             .sum()
@@ -927,13 +955,13 @@ mod tests {
         let mut st = CableState::laid(&p, &a0, &b0, &Vec2::new(-1.0, 0.0), &v);
         tow(&p, &mut st, &a0, &b0, &v, 3000);
         let x = st.nodes(&p);
-        let l = p.segment_length();
+        let line = Line::of(&p);
         let mut drag = Vec2::zeros();
         for i in 0..p.nodes {
             if i == 0 || i == p.nodes - 1 {
-                drag += line_drag(&p, 0.5 * l, &tangent(x, i), &st.velocity[i]).0;
+                drag += line_load(&line, 0.5, &tangent(x, i), &st.velocity[i]).0;
             } else {
-                drag += node_load(&p, x, &st.velocity[..p.nodes], i).1;
+                drag += node_load(&line, x, &st.velocity[..p.nodes], i).1;
             }
         }
         let total = st.end_force[0] + st.end_force[1];
