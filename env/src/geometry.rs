@@ -60,7 +60,13 @@ pub fn rotate(a: f64, v: &Vec2) -> Vec2 {
 /// Rotates a NED vector into the frame at angle `a` \[rad\]: `R(a)ᵀ·v` (6.23).
 #[inline]
 pub fn rotate_into(a: f64, v: &Vec2) -> Vec2 {
-    let (s, c) = math::sin_cos(a);
+    rotate_into_at(math::sin_cos(a), v)
+}
+
+/// [`rotate_into`] with the angle's sine and cosine `sin_cos` already evaluated.
+#[inline]
+pub fn rotate_into_at(sin_cos: (f64, f64), v: &Vec2) -> Vec2 {
+    let (s, c) = sin_cos;
     Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
 }
 

@@ -3,6 +3,7 @@ infos included) across autoresets, determinism, per-env seeds, reset masks."""
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import colavgym
@@ -247,3 +248,22 @@ def test_scenario_policy_table_tunes_the_reference_policy(tmp_path) -> None:
         pytest.fail(f"{path}: the baseline never avoided")
 
     assert entry_time(untuned) < entry_time(tuned)
+
+
+def test_the_vector_envs_default_to_one_thread_per_core() -> None:
+    from colavgym.multiagent import NativeMultiAgentVecEnv
+
+    cores = len(os.sched_getaffinity(0))
+    expected = max(1, min(cores, colavgym._native.MAX_NUM_THREADS))
+    env = gym.make_vec("colavgym/Formation-v0", num_envs=2, **SHORT)
+    assert env.unwrapped.num_threads == expected
+    assert NativeMultiAgentVecEnv(2)._native.num_threads == expected
+    # An explicit count is kept, and 0 means one per core as in the CLI.
+    assert (
+        gym.make_vec("colavgym/Formation-v0", num_envs=2, num_threads=1).num_threads
+        == 1
+    )
+    assert (
+        gym.make_vec("colavgym/Formation-v0", num_envs=2, num_threads=0).num_threads
+        == expected
+    )

@@ -27,11 +27,18 @@ fn main() {
     let mut ends = 0usize;
     for _ in 0..steps {
         if reference {
-            v.reference_actions(&mut actions).expect("buffer of the right length");
+            v.reference_actions(&mut actions)
+                .expect("buffer of the right length");
         }
-        v.step(&actions).expect("finite actions of the right length");
+        v.step(&actions)
+            .expect("finite actions of the right length");
         checksum += v.rewards().iter().map(|&r| f64::from(r)).sum::<f64>();
-        ends += v.terminated().iter().chain(v.truncated()).filter(|&&d| d).count();
+        ends += v
+            .terminated()
+            .iter()
+            .chain(v.truncated())
+            .filter(|&&d| d)
+            .count();
     }
     println!("{envs} envs × {steps} steps: reward checksum {checksum:.17e}, {ends} episode ends");
 }

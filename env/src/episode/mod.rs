@@ -125,6 +125,10 @@ pub struct Episode {
     /// NED velocity of each vessel [m/s], refreshed with the view (one sin_cos per vessel
     /// and step instead of one per use).
     velocities: [Vec2; MAX_VESSELS],
+    /// Sine and cosine of each vessel's heading ψ in the current state: evaluated once
+    /// after each hull step ([`Episode::refresh_headings`]) and read by the cable's tow
+    /// points, the velocities and the next hull step.
+    headings: [(f64, f64); MAX_VESSELS],
     prev_course: f64,
     formation_gamma: f64,
     /// The towed cable (in use with `sweep = "cable"` and two vessels).
@@ -169,6 +173,7 @@ impl Episode {
                 chi_los: 0.0,
             },
             velocities: [Vec2::zeros(); MAX_VESSELS],
+            headings: [(0.0, 1.0); MAX_VESSELS],
             prev_course: 0.0,
             formation_gamma: 0.0,
             cable: CableState::default(),
@@ -212,6 +217,7 @@ impl Episode {
             };
             *usv = Usv::trimmed(&cfg.usv, state);
         }
+        self.refresh_headings();
         self.lay_cable(cfg);
         self.obstacles = *scenario.obstacles();
         for o in self.obstacles.states_mut() {
@@ -318,15 +324,18 @@ impl Episode {
         if self.obstacles.num_reactive() > 0 {
             self.step_targets(cfg, &p_b, dt);
         }
+        let hulls = self.usvs.iter_mut().zip(&cmds).zip(&self.headings);
         if self.towing {
-            for ((usv, cmd), load) in self.usvs.iter_mut().zip(&cmds).zip(&self.loads) {
-                usv.step_loaded(&cfg.usv, cmd, Some(load), dt);
+            for (((usv, cmd), &sc), load) in hulls.zip(&self.loads) {
+                usv.step_at(&cfg.usv, cmd, Some(load), dt, sc);
             }
+            self.refresh_headings();
             self.step_cable(cfg, dt);
         } else {
-            for (usv, cmd) in self.usvs.iter_mut().zip(&cmds).take(self.num_vessels) {
-                usv.step(&cfg.usv, cmd, dt);
+            for ((usv, cmd), &sc) in hulls.take(self.num_vessels) {
+                usv.step_at(&cfg.usv, cmd, None, dt, sc);
             }
+            self.refresh_headings();
         }
         for o in self.obstacles.states_mut() {
             o.step(&cfg.obstacle, &mut self.rng, dt);
@@ -364,10 +373,22 @@ impl Episode {
         }
     }
 
-    /// Recomputes the path point, errors and LOS course of the current state.
+    /// Evaluates the sine and cosine of each vessel's heading (after a hull step or reset).
+    fn refresh_headings(&mut self) {
+        for (sc, usv) in self.headings.iter_mut().zip(&self.usvs) {
+            *sc = crate::math::sin_cos(usv.state.psi);
+        }
+    }
+
+    /// The velocities, path point, errors and LOS course of the current state.
     fn refresh_view(&mut self, cfg: &EnvConfig) {
-        for (v, usv) in self.velocities.iter_mut().zip(&self.usvs) {
-            *v = usv.state.velocity_ned();
+        for ((v, usv), &sc) in self
+            .velocities
+            .iter_mut()
+            .zip(&self.usvs)
+            .zip(&self.headings)
+        {
+            *v = usv.state.velocity_ned_at(sc);
         }
         let p_b = self.barycenter();
         let point = self.path.point(self.theta);

@@ -5,7 +5,6 @@
 use super::Episode;
 use crate::config::{EnvConfig, SweepModel};
 use crate::geometry::{unit, Vec2};
-use crate::math;
 use crate::plant::cable::{CableEnd, CableState};
 
 impl Episode {
@@ -18,7 +17,7 @@ impl Episode {
             self.cable = CableState::default();
             return;
         }
-        let sc = self.heading_sin_cos();
+        let sc = self.headings;
         let [a, b] = self.tow_ends(cfg, &sc);
         let astern = -unit(self.usvs[0].state.psi);
         self.cable = CableState::settled(&cfg.cable, &a, &b, &astern);
@@ -27,15 +26,6 @@ impl Episode {
         for (usv, load) in self.usvs.iter_mut().zip(&self.loads) {
             *usv = crate::plant::Usv::trimmed_loaded(&cfg.usv, usv.state, load[0]);
         }
-    }
-
-    /// Sine and cosine of each vessel's heading (one evaluation per vessel and step,
-    /// shared by the tow points and the loads).
-    fn heading_sin_cos(&self) -> [(f64, f64); 2] {
-        [
-            math::sin_cos(self.usvs[0].state.psi),
-            math::sin_cos(self.usvs[1].state.psi),
-        ]
     }
 
     /// The tow point and its velocity of each vessel in its current state.
@@ -53,7 +43,7 @@ impl Episode {
     /// One cable step with its ends at the hulls' new tow points, then the loads for the
     /// next hull step.
     pub(super) fn step_cable(&mut self, cfg: &EnvConfig, dt: f64) {
-        let sc = self.heading_sin_cos();
+        let sc = self.headings;
         let [a, b] = self.tow_ends(cfg, &sc);
         self.cable.step(&cfg.cable, &a, &b, dt);
         self.update_loads(cfg, &sc);

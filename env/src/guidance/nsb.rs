@@ -34,7 +34,7 @@ use crate::math;
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Matrix4x2, RowVector4, SMatrix, Vector4};
 
 use crate::error::{check_positive, check_range, ConfigError, Result};
-use crate::geometry::{angle_between, rotate, rotate_into, unit, Vec2};
+use crate::geometry::{angle_between, rotate, rotate_into, rotate_into_at, unit, Vec2};
 
 /// Below this inter-vessel distance \[m\] the vessels count as coincident: the direction
 /// `(p₁−p₂)/‖p₁−p₂‖` of (6.15) is then dominated by rounding (or underflows to 0/0), so
@@ -279,7 +279,13 @@ pub fn jacobian_f_pinv() -> Matrix4x2<f64> {
 /// Rotated formation gain `Λ_f = R(γ_p)Λ_f^p` [1/s] (6.18): maps a path-frame error to a
 /// NED velocity, so along- and cross-track errors are penalised by their own gains.
 pub fn formation_gain(params: &NsbParams, gamma_p: f64) -> Matrix2<f64> {
-    let (s, c) = math::sin_cos(gamma_p);
+    formation_gain_at(params, math::sin_cos(gamma_p))
+}
+
+/// [`formation_gain`] with the sine and cosine of γ_p already evaluated.
+#[inline]
+fn formation_gain_at(params: &NsbParams, sin_cos: (f64, f64)) -> Matrix2<f64> {
+    let (s, c) = sin_cos;
     let [la, lc] = params.lambda_f_p;
     Matrix2::new(c * la, -s * lc, s * la, c * lc)
 }
@@ -287,8 +293,10 @@ pub fn formation_gain(params: &NsbParams, gamma_p: f64) -> Matrix2<f64> {
 /// Formation task velocity `v_f = J_f† R(γ_p)Λ_f^p σ̃_f^p` [m/s] (6.19), with
 /// `σ̇_f,d = 0` since the desired offset is constant in the path frame.
 pub fn formation_velocity(params: &NsbParams, p1: &Vec2, p2: &Vec2, gamma_p: f64) -> Vector4<f64> {
-    let err = formation_error_p(params, p1, p2, gamma_p);
-    jacobian_f_pinv() * (formation_gain(params, gamma_p) * err)
+    // One sin_cos of γ_p for the error (6.17) and the gain (6.18).
+    let sc = math::sin_cos(gamma_p);
+    let err = params.sigma_fd_p - rotate_into_at(sc, &formation_task(p1, p2));
+    jacobian_f_pinv() * (formation_gain_at(params, sc) * err)
 }
 
 // ---------------------------------------------------------------------------------------

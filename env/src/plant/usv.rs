@@ -98,6 +98,20 @@ impl Usv {
         load: Option<&[f64; 3]>,
         dt: f64,
     ) {
+        self.step_at(p, cmd, load, dt, crate::math::sin_cos(self.state.psi));
+    }
+
+    /// [`Usv::step_loaded`] with the sine and cosine `sin_cos` of the current heading ψ
+    /// already evaluated (the episode keeps them from the end of the last step).
+    #[inline]
+    pub fn step_at(
+        &mut self,
+        p: &UsvParams,
+        cmd: &UsvCommand,
+        load: Option<&[f64; 3]>,
+        dt: f64,
+        sin_cos: (f64, f64),
+    ) {
         let demand = match *cmd {
             UsvCommand::Autopilot { surge, heading } => autopilot_step(
                 p,
@@ -117,7 +131,7 @@ impl Usv {
             tau.v += f[1];
             tau.r += f[2];
         }
-        p.vessel.step(&mut self.state, &tau, dt);
+        p.vessel.step_at(&mut self.state, &tau, dt, sin_cos);
     }
 }
 

@@ -103,7 +103,14 @@ impl VesselState {
     /// Velocity over ground in NED [m/s], (3.8a)–(3.8b).
     #[inline]
     pub fn velocity_ned(&self) -> Vec2 {
-        let (s, c) = math::sin_cos(self.psi);
+        self.velocity_ned_at(math::sin_cos(self.psi))
+    }
+
+    /// [`VesselState::velocity_ned`] with the heading's sine and cosine `sin_cos` already
+    /// evaluated (the same bits, one `sin_cos` fewer).
+    #[inline]
+    pub fn velocity_ned_at(&self, sin_cos: (f64, f64)) -> Vec2 {
+        let (s, c) = sin_cos;
         Vec2::new(self.u * c - self.v * s, self.u * s + self.v * c)
     }
 
@@ -233,13 +240,20 @@ impl VesselParams {
     /// the forces at ν\[n\], then η with the new ν[n+1] and the old heading ψ\[n\]. `dt` \[s\].
     #[inline]
     pub fn step(&self, s: &mut VesselState, tau: &Tau, dt: f64) {
+        self.step_at(s, tau, dt, math::sin_cos(s.psi));
+    }
+
+    /// [`VesselParams::step`] with the sine and cosine `sin_cos` of the heading ψ\[n\]
+    /// already evaluated.
+    #[inline]
+    pub fn step_at(&self, s: &mut VesselState, tau: &Tau, dt: f64, sin_cos: (f64, f64)) {
         let du = self.f_u(s.u, s.v, s.r) + tau.u / self.m;
         let dv = self.f_v(s.u, s.v, s.r) + tau.v / self.m;
         let dr = self.f_r(s.v, s.r) + tau.r / self.iz;
         s.u += dt * du;
         s.v += dt * dv;
         s.r += dt * dr;
-        let (sin, cos) = math::sin_cos(s.psi);
+        let (sin, cos) = sin_cos;
         s.x += dt * (s.u * cos - s.v * sin);
         s.y += dt * (s.u * sin + s.v * cos);
         s.psi = crate::geometry::wrap_angle(s.psi + dt * s.r);

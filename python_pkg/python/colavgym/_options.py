@@ -25,6 +25,27 @@ from gymnasium import logger as gym_logger
 from colavgym import _native
 from colavgym._native import ColavError, ConfigError, InvalidInputError
 
+
+def native_threads(num_threads: int | None) -> int:
+    """The thread count the native batches step on for ``num_threads``: ``None`` or 0
+    (the default of the vector envs and the CLI) is one per core this process may run
+    on (its CPU affinity, else ``os.cpu_count()``), at most ``MAX_NUM_THREADS``; any other
+    value is returned as given, for the native batch to check. To leave a core to torch
+    beside a busy env, pass ``num_threads=native_threads(None) - 1`` and
+    ``torch.set_num_threads(1)``."""
+    if num_threads is None or (
+        not isinstance(num_threads, bool)
+        and isinstance(num_threads, int)
+        and num_threads == 0
+    ):
+        try:
+            cores = len(os.sched_getaffinity(0))
+        except (AttributeError, OSError):
+            cores = os.cpu_count() or 1
+        return max(1, min(cores, _native.MAX_NUM_THREADS))
+    return num_threads
+
+
 #: A scenario file, or a list of them.
 ScenarioFiles = str | os.PathLike[str] | Sequence[str | os.PathLike[str]]
 

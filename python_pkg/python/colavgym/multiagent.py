@@ -89,8 +89,8 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
     Keyword arguments: those of ``gymnasium.make("colavgym/Formation-v0", ...)``
     (``action_level`` "vessel" by default, or "actuator"; ``scenario``, ``suite``,
     ``observed_obstacles``, ``reward`` and any ``EnvConfig`` field), plus
-    ``num_threads`` and ``autoreset_mode`` ("next_step", "same_step", "disabled") as in
-    the native vector env.
+    ``num_threads`` (default ``None``: one per core) and ``autoreset_mode``
+    ("next_step", "same_step", "disabled") as in the native vector env.
 
     Shapes (N = ``num_envs``, D = ``agent_observation_dim``, agent axis in
     :data:`AGENTS` order): observations ``(N, 2, D)`` float32, actions ``(N, 2, 2)``,
@@ -109,11 +109,12 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         self,
         num_envs: int,
         *,
-        num_threads: int = 1,
+        num_threads: int | None = None,
         autoreset_mode: str = "next_step",
         **kwargs: Any,
     ) -> None:
-        self._native, _ = _open(num_envs, num_threads, autoreset_mode, kwargs)
+        threads = _options.native_threads(num_threads)
+        self._native, _ = _open(num_envs, threads, autoreset_mode, kwargs)
         self._closed = False
         self.num_envs: int = self._native.num_envs
         #: One agent's observation space, ``Box`` of shape ``(D,)`` (both agents').

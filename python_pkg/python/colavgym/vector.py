@@ -60,7 +60,9 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
 
     Takes the keyword arguments of the single env (see :class:`colavgym.env.FormationEnv`)
     plus ``num_envs`` (1 to ``colavgym._native.MAX_NUM_ENVS`` = 2**20), ``num_threads``
-    (default 1; at most ``MAX_NUM_THREADS`` = 256), ``autoreset_mode`` (default
+    (default ``None``: one per core, as the CLI; at most ``MAX_NUM_THREADS`` = 256; to
+    leave a core to a learner beside the env, pass ``os.cpu_count() - 1`` and set
+    ``torch.set_num_threads(1)``), ``autoreset_mode`` (default
     ``AutoresetMode.NEXT_STEP``) and ``render_indices`` (the envs :meth:`render` draws,
     default ``(0,)``); a value out of range is an InvalidInputError raised before
     anything is allocated.
@@ -82,12 +84,13 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
         self,
         num_envs: int = 1,
         *,
-        num_threads: int = 1,
+        num_threads: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_indices: Sequence[int] = (0,),
         **kwargs: Any,
     ) -> None:
         mode = _autoreset_mode(autoreset_mode, self.env_id)
+        num_threads = _options.native_threads(num_threads)
         for name, value in (("num_envs", num_envs), ("num_threads", num_threads)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise _native.InvalidInputError(

@@ -19,6 +19,9 @@ pub enum Leg {
         origin: Vec2,
         /// Path angle γ_p \[rad\], wrapped.
         gamma: f64,
+        /// The unit vector e(γ_p) [-], evaluated once when the leg is made (every path
+        /// point of the leg reads it).
+        direction: Vec2,
         /// θ at which the leg starts [m of θ].
         theta0: f64,
     },
@@ -50,9 +53,11 @@ impl Leg {
     /// Eq. (6.52) (unit speed in θ), (6.56) and (6.57).
     #[inline]
     pub fn straight(origin: Vec2, gamma: f64, theta0: f64) -> Self {
+        let gamma = wrap_angle(gamma);
         Leg::Straight {
             origin,
-            gamma: wrap_angle(gamma),
+            gamma,
+            direction: unit(gamma),
             theta0,
         }
     }
@@ -99,9 +104,10 @@ impl Leg {
             Leg::Straight {
                 origin,
                 gamma,
+                direction,
                 theta0,
             } => PathPoint {
-                p: origin + unit(gamma) * (theta - theta0),
+                p: origin + direction * (theta - theta0),
                 gamma,
                 kappa: 0.0,
             },
@@ -146,6 +152,7 @@ impl Leg {
             } if theta >= theta_exit => Leg::Straight {
                 origin: self.point(theta_exit).p,
                 gamma: gamma_new,
+                direction: unit(gamma_new),
                 theta0: theta_exit,
             },
             leg => leg,

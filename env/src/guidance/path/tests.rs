@@ -118,6 +118,7 @@ fn retarget_by_90_degrees_turns_continuously_and_exits_at_the_target() {
         origin,
         gamma,
         theta0,
+        ..
     } = path.leg()
     else {
         panic!("the turn did not end")
