@@ -355,8 +355,8 @@ impl Line {
 #[inline]
 fn taut(line: &Line, d: &Vec2, dv: &Vec2) -> Option<(Vec2, f64, f64, f64)> {
     let d2 = d.norm_squared();
-    // Also false for a NaN length: a degenerate segment carries nothing.
-    if !(d2 > 1e-18) {
+    // A degenerate segment (or a NaN length) carries nothing.
+    if d2.is_nan() || d2 <= 1e-18 {
         return None;
     }
     let len = d2.sqrt();
