@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce docs clean wheel test-wheel
+.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce docs clean wheel test-wheel hostile soak
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 # moordyn (MoorDyn-C) is a test dependency: tests/python/test_cable_moordyn.py checks the
@@ -34,7 +34,7 @@ test-rust:
 	$(CARGO) test --profile fast-test -p colavgym
 
 test-python: install
-	$(PY) -m pytest -W error tests/python -q
+	$(PY) -m pytest -W error tests/python -q -m "not slow"
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
@@ -73,6 +73,16 @@ bench: install
 	$(CARGO) bench -p colav-env -p colav-baselines
 	$(PY) -m pytest -W error benchmarks -q -s -p no:cacheprovider
 	$(CARGO) run --release -p colav-vec-env --bin throughput
+	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
+
+# The hostile regression suite (issue 26's cases over the CLI and the Python layer): every
+# case of tests/python/test_hostile.py, the slow ones too (real processes, signals sent
+# from outside, each with a timeout); it prints "hostile suite: N cases, 0 panics,
+# 0 aborts, 0 hangs". `make soak` runs it and the Rust soak binary of `make bench`.
+hostile: install
+	$(PY) -m pytest -W error tests/python/test_hostile.py -q -p no:cacheprovider -s
+
+soak: hostile
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
 
 # Long fuzzing: proptest and hypothesis with thousands of cases each (FUZZ_CASES);

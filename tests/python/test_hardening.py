@@ -112,7 +112,7 @@ def test_reproduce_rejects_two_scenarios_of_one_name(
     assert code == 2, err
     _one_line_error(err, "reproduce")
     assert "01.toml" in err and "00.toml" in err and "'twin'" in err
-    assert list(out.iterdir()) == []
+    assert not out.exists()  # nor an empty folder: made only when written into
 
 
 # ------------------------------------------------- 2. num_envs / num_threads caps
@@ -164,7 +164,7 @@ def test_run_streams_rows_to_a_temporary_file_in_the_target_directory(
         "--out", str(out),
     )  # fmt: skip
     assert code == 1 and "stop here" in err, err
-    assert list(out_dir.iterdir()) == []
+    assert not out_dir.exists()  # the folder the run made, removed again
 
 
 # ------------------------------------------------- 4. output paths, seeds, I/O
@@ -217,7 +217,7 @@ def test_a_full_disk_leaves_no_csv_and_exits_2(
     assert code == 2 and stdout == ""
     _one_line_error(err, "run")
     assert "No space left on device" in err
-    assert list(out.parent.iterdir()) == []
+    assert not out.parent.exists()  # the folder the run made, removed again
 
 
 @pytest.fixture

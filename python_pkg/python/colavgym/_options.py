@@ -12,6 +12,7 @@ and what is accepted.
 from __future__ import annotations
 
 import contextlib
+import difflib
 import functools
 import os
 import threading
@@ -60,15 +61,20 @@ def config_fields(num_vessels: int) -> tuple[str, ...]:
 
 
 def native_arguments(
-    num_vessels: int, options: EnvOptions, config: Mapping[str, Any], owner: str
+    num_vessels: int,
+    options: EnvOptions,
+    config: Mapping[str, Any],
+    owner: str,
+    arguments: Sequence[str] = (),
 ) -> dict[str, Any]:
     """The ``NativeVecEnv`` keyword arguments for an env of ``num_vessels`` vessels.
 
     ``config`` holds the remaining keyword arguments, each an ``EnvConfig`` field (nested
-    dicts allowed); ``owner`` names the env in errors. Precedence: defaults, then a
-    scenario file's ``[config]``, then these arguments.
+    dicts allowed); ``owner`` names the env in errors, ``arguments`` the env's own
+    keywords besides these (listed, and suggested, by the unknown-keyword TypeError).
+    Precedence: defaults, then a scenario file's ``[config]``, then these arguments.
     """
-    overrides = _config_overrides(num_vessels, config, owner)
+    overrides = _config_overrides(num_vessels, config, owner, arguments)
     overrides.update(_option_overrides(num_vessels, options, owner))
     out: dict[str, Any] = {"num_vessels": num_vessels, "config": overrides}
     if options.scenario is not None and options.suite is not None:
@@ -85,19 +91,25 @@ def native_arguments(
 
 
 def _config_overrides(
-    num_vessels: int, config: Mapping[str, Any], owner: str
+    num_vessels: int,
+    config: Mapping[str, Any],
+    owner: str,
+    arguments: Sequence[str] = (),
 ) -> dict[str, Any]:
     """The ``EnvConfig`` fields given by name (``None`` values dropped)."""
     known = config_fields(num_vessels)
     overrides: dict[str, Any] = {}
     for key, value in config.items():
         if key not in known:
+            accepted = (*arguments, *ENV_ARGUMENTS)
+            close = difflib.get_close_matches(str(key), (*accepted, *known), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
             # TypeError, worded as Python's own: libraries probe constructors this way
             # (TorchRL retries without `frameskip` on "unexpected keyword argument").
             raise TypeError(
                 f"{owner}: __init__() got an unexpected keyword argument {key!r} "
-                f"(accepted: {', '.join(ENV_ARGUMENTS)}, or an EnvConfig field: "
-                f"{', '.join(known)})"
+                f"(accepted: {', '.join(accepted)}, or an EnvConfig field: "
+                f"{', '.join(known)}){hint}"
             )
         if key == "num_vessels":
             raise ConfigError(
@@ -403,14 +415,18 @@ class NativeBacked(NativeViews):
         num_threads: int,
         autoreset_mode: str,
         kwargs: Mapping[str, Any],
+        arguments: Sequence[str] = (),
     ) -> None:
         """Checks the keyword arguments ``kwargs`` (names of :class:`EnvOptions`, the
         rest ``EnvConfig`` fields) and opens the native env of ``num_envs`` envs; sets
-        the render options."""
+        the render options. ``arguments``: the env's own keywords, for the message of an
+        unknown one."""
         options, config, render = split_options(
             kwargs, self.env_id, self.metadata["render_modes"]
         )
-        args = native_arguments(self.num_vessels, options, config, self.env_id)
+        args = native_arguments(
+            self.num_vessels, options, config, self.env_id, arguments
+        )
         self._native = _native.NativeVecEnv(
             num_envs, num_threads=num_threads, autoreset_mode=autoreset_mode, **args
         )

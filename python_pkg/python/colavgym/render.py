@@ -48,8 +48,28 @@ MODE_COLOURS = ((40, 180, 70), (255, 140, 0), (230, 40, 40))
 
 #: Default width of the view [m] (the smaller image side).
 DEFAULT_SPAN = 800.0
-#: Grid spacing [m].
+#: Grid spacing [m], the finest: coarser (×2, ×5, ×10, …) when the view would hold more
+#: than :data:`GRID_MAX_LINES` lines along its longer side (:func:`grid_step`).
 GRID_STEP = 100.0
+#: Most grid lines per axis of a frame.
+GRID_MAX_LINES = 64
+
+
+def grid_step(
+    extent: float, finest: float = GRID_STEP, most: int = GRID_MAX_LINES
+) -> float:
+    """The grid spacing [m] for a view ``extent`` metres long: ``finest`` × 1, 2, 5, 10,
+    20, … , the first that gives at most ``most`` lines (so that a frame's grid costs
+    at most ``most`` lines per axis, whatever ``render_span`` and ``render_size``)."""
+    if not math.isfinite(extent) or extent <= 0:
+        return finest
+    decade = 1.0
+    while True:
+        for m in (1.0, 2.0, 5.0):
+            step = finest * m * decade
+            if extent / step <= most:
+                return step
+        decade *= 10.0
 
 
 class _Canvas:
@@ -90,20 +110,20 @@ class _Canvas:
             ).astype(np.uint8)
 
     def grid(self, step: float) -> None:
+        """Grid lines every ``step`` metres (north and east), all of one axis drawn at
+        once: the lines of the view are at most :data:`GRID_MAX_LINES` per axis."""
         half_n = self.h / 2 * self.m_per_px
         half_e = self.w / 2 * self.m_per_px
-        for k in np.arange(
+        ks = np.arange(
             np.ceil((self.cx - half_n) / step), (self.cx + half_n) / step + 1
-        ):
-            row = round(float(self.px(k * step, self.cy)[0]))
-            if 0 <= row < self.h:
-                self.img[row, :] = GRID
-        for k in np.arange(
+        )
+        rows = np.rint(self.px(ks * step, self.cy)[0]).astype(np.intp)
+        self.img[rows[(rows >= 0) & (rows < self.h)], :] = GRID
+        ks = np.arange(
             np.ceil((self.cy - half_e) / step), (self.cy + half_e) / step + 1
-        ):
-            col = round(float(self.px(self.cx, k * step)[1]))
-            if 0 <= col < self.w:
-                self.img[:, col] = GRID
+        )
+        cols = np.rint(self.px(self.cx, ks * step)[1]).astype(np.intp)
+        self.img[:, cols[(cols >= 0) & (cols < self.w)]] = GRID
 
     def line(
         self, a: np.ndarray, b: np.ndarray, colour: Any, thickness: int = 1
@@ -314,7 +334,7 @@ def render_frame(
     p_b = np.asarray(state["barycenter"], dtype=float)
     cv = _Canvas(int(width), int(height), p_b, span)
     px_per_m = 1.0 / cv.m_per_px
-    cv.grid(GRID_STEP)
+    cv.grid(grid_step(max(cv.w, cv.h) * cv.m_per_px))
 
     mode = int(state["mode"])
     r_sys = float(state["system_radius"])

@@ -16,6 +16,7 @@ final observations) with their ``_final_info`` and ``_final_obs`` masks — exac
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -104,6 +105,7 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
             num_threads=int(num_threads),
             autoreset_mode=_MODE_NAMES[mode],
             kwargs=kwargs,
+            arguments=VECTOR_ARGUMENTS,
         )
         self.num_envs = self._native.num_envs
         self.autoreset_mode = mode
@@ -297,6 +299,16 @@ def _metrics(
         out[name] = vals[k]
         out[f"_{name}"] = mask.copy()
     return out
+
+
+#: The vector env's keywords besides the single env's (``num_envs``, ``num_threads``,
+#: ``autoreset_mode``, ``render_indices``: its constructor's), listed and suggested for a
+#: typo by the unknown-keyword TypeError.
+VECTOR_ARGUMENTS = tuple(
+    name
+    for name, p in inspect.signature(ColavVectorEnv.__init__).parameters.items()
+    if name != "self" and p.kind is not inspect.Parameter.VAR_KEYWORD
+)
 
 
 class FormationVectorEnv(ColavVectorEnv):

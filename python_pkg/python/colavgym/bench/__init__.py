@@ -104,6 +104,15 @@ Ray (``--ray [ADDRESS]``): the encounters run as blocks of Ray tasks, on a local
 instance or the cluster at ``ADDRESS``, with the same ``episodes.csv`` as the local run;
 a block whose worker dies is run again (:mod:`~colavgym.bench.cluster`).
 
+Bounds and signals: a bench holds at most :data:`~colavgym.bench.session.MAX_BENCH_CELLS`
+statistics cells (episodes and sensitivity re-runs × policies × columns, 8 bytes each);
+more is refused before anything runs, with the figure. A native call sees Ctrl-C only
+when it returns, so the bench keeps its calls short: the avoidability checks run one
+encounter per thread per call, and a step of all slots is held to
+:data:`~colavgym.bench.runner.MAX_STEP_WORK` physics steps (fewer slots for a long
+``decision_interval``: the same episodes). SIGTERM is answered as Ctrl-C: exit code
+143 (130), ``interrupted; nothing written``, the staging folder removed.
+
 Exit codes: 0 done, 1 a policy failed while running or the run could not finish (a Ray
 block whose workers kept dying), 2 bad input (policy spec, suite, counts, output folder,
 a Ray address that does not answer).
@@ -130,7 +139,7 @@ from colavgym.bench.runner import (
     PolicyRun,
 )
 from colavgym.bench.sensitivity import SENSITIVITY_EPISODES, SENSITIVITY_SCALES
-from colavgym.bench.session import BenchResult, run
+from colavgym.bench.session import MAX_BENCH_CELLS, BenchResult, run
 from colavgym.bench.suites import COLREGS_KINDS, SUITES, Suite, resolve_suite
 from colavgym.stats import Z95, mcnemar_p, wilson
 
@@ -139,6 +148,7 @@ __all__ = [
     "AVOIDABILITY_COLUMNS",
     "AVOIDABILITY_MAX",
     "COLREGS_KINDS",
+    "MAX_BENCH_CELLS",
     "OUTPUT_FILES",
     "SENSITIVITY_EPISODES",
     "SENSITIVITY_SCALES",

@@ -12,11 +12,12 @@ from pathlib import Path
 
 from colavgym import _native
 from colavgym._argparse import namespace
+from colavgym._interrupt import command_scope, exit_code, printable
 from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.output import OUTPUT_FILES, check_out
 from colavgym.bench.runner import AVOIDABILITY_MAX
 from colavgym.bench.sensitivity import SENSITIVITY_EPISODES
-from colavgym.bench.session import BenchResult, run
+from colavgym.bench.session import MAX_BENCH_CELLS, BenchResult, run
 from colavgym.vector import VECTOR_ENVS
 
 #: One line of ``colavgym --help``.
@@ -48,7 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         type=int,
         default=None,
         metavar="N",
-        help="encounters per policy (default 1000; one per file for file suites)",
+        help="encounters per policy (default 1000; one per file for file suites); "
+        f"at most {MAX_BENCH_CELLS:.0e} statistics cells are held (episodes and "
+        "sensitivity re-runs × policies × columns), more is refused before anything runs",
     )
     parser.add_argument(
         "--num-envs",
@@ -139,7 +142,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
 
 
 def _log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
+    # Names from scenario files or policy specs: their control characters escaped.
+    print(printable(message, keep="\n"), file=sys.stderr, flush=True)
 
 
 def _plots_wanted(args: argparse.Namespace) -> bool:
@@ -190,7 +194,8 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     nothing = f"nothing written to {str(out)!r}"
     t0 = time.perf_counter()
     try:
-        result = _run(args, out)
+        with command_scope():
+            result = _run(args, out)
     except (BenchError, _native.InvalidInputError) as e:
         _log(f"colavgym bench: error: {e}")
         return 2
@@ -201,9 +206,10 @@ def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
         # A full disk or a folder that stopped being writable: one line, no traceback.
         _log(f"colavgym bench: error: {e}; {nothing}")
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
+        # Ctrl-C or SIGTERM (128 + its number: 130, 143); the staging folder is gone.
         _log(f"colavgym bench: interrupted; {nothing}")
-        return 130
+        return exit_code(e)
     print(result.table(), flush=True)
     files = ", ".join(n for n in OUTPUT_FILES if (out / n).exists())
     parts = [

@@ -7,11 +7,14 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+
+import numpy as np
 
 from colavgym import _native
 from colavgym import stats as st
+from colavgym._interrupt import make_dirs, register_file
 from colavgym.bench.errors import BenchError
 from colavgym.bench.figures import clearance
 from colavgym.bench.runner import AVOIDABILITY_COLUMNS, PolicyRun
@@ -32,32 +35,48 @@ def cell(x: float) -> str:
     return repr(int(x)) if float(x).is_integer() and abs(x) < 2**53 else f"{x:.9g}"
 
 
+#: Episodes formatted at a time by :func:`write_csv` (its memory: one block of strings).
+CSV_BLOCK = 4096
+
+
 def write_csv(
     path: Path, runs: Sequence[PolicyRun], suite: Suite, seed: int, num_vessels: int
 ) -> None:
     """One row per episode per policy: the identity columns, the statistics columns
     (:func:`colavgym.stats.cells`: ``sampled_kind`` by name, empty for scenario files;
     ``beyond_caa`` empty for a policy that never asked for the reference policy), the
-    derived ones."""
-    rows = []
+    derived ones. Streamed: formatted :data:`CSV_BLOCK` episodes at a time."""
+    st.write_csv(
+        path,
+        [*IDENTITY_COLUMNS, *st.NAMES, *DERIVED_COLUMNS],
+        _csv_rows(runs, suite, seed, num_vessels),
+    )
+
+
+def _csv_rows(
+    runs: Sequence[PolicyRun], suite: Suite, seed: int, num_vessels: int
+) -> Iterator[list[str]]:
     for run in runs:
         blank = () if run.reference_used else ("beyond_caa",)
-        stat_cells = st.cells(run.stats, cell, blank=blank)
         clear = clearance(run.stats, num_vessels)
         sit = run.stats["situation"].astype(int)
-        for j, stat_row in enumerate(stat_cells):
-            checked = run.avoidability.get(j)
-            rows.append(
-                [run.name, str(j), str(seed + j), suite.scenario(j)]
-                + [_native.SITUATIONS[sit[j]], *stat_row, cell(clear[j])]
-                + [
-                    ""
-                    if checked is None or checked[c] is None
-                    else cell(float(checked[c]))
-                    for c in AVOIDABILITY_COLUMNS
-                ]
-            )
-    st.write_csv(path, [*IDENTITY_COLUMNS, *st.NAMES, *DERIVED_COLUMNS], rows)
+        for lo in range(0, len(sit), CSV_BLOCK):
+            block = {
+                n: np.asarray(v)[lo : lo + CSV_BLOCK] for n, v in run.stats.items()
+            }
+            for k, stat_row in enumerate(st.cells(block, cell, blank=blank)):
+                j = lo + k
+                checked = run.avoidability.get(j)
+                yield (
+                    [run.name, str(j), str(seed + j), suite.scenario(j)]
+                    + [_native.SITUATIONS[sit[j]], *stat_row, cell(clear[j])]
+                    + [
+                        ""
+                        if checked is None or checked[c] is None
+                        else cell(float(checked[c]))
+                        for c in AVOIDABILITY_COLUMNS
+                    ]
+                )
 
 
 def check_out(out: Path) -> None:
@@ -82,7 +101,7 @@ def staging_dir(out: Path) -> Path:
     (inside, not beside: ``--out .`` must not write to ``..``)."""
     check_out(out)
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        make_dirs(out)  # removed again, if empty, when the bench fails
         return Path(tempfile.mkdtemp(prefix=".incomplete-", dir=out))
     except OSError as e:
         raise BenchError(f"--out {str(out)!r}: cannot write there ({e})") from None
@@ -96,4 +115,5 @@ def publish(staging: Path, out: Path) -> None:
         (out / name).unlink(missing_ok=True)
     for name in sorted(os.listdir(staging), key=lambda n: n == "summary.json"):
         os.replace(staging / name, out / name)
+        register_file(out / name)
     staging.rmdir()

@@ -11,6 +11,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from colavgym import _native
 from colavgym import stats as st
 from colavgym.bench.errors import BenchError, PolicyFailure
 from colavgym.bench.suites import Suite
@@ -201,7 +202,7 @@ def run_block(
         if ids.size == 0:
             continue
         steps += _run_group(
-            env_factory(min(num_envs, ids.size), file),
+            _interruptible_env(env_factory, min(num_envs, ids.size), file),
             policy,
             current,
             ids,
@@ -211,6 +212,27 @@ def run_block(
             progress,
         )
     return rows, steps
+
+
+#: Most physics steps of all slots together in one native step call (slots × the
+#: physics steps of an agent step, ``decision_interval / dt``): a native call sees
+#: Ctrl-C only when it returns, so a bench with a long ``decision_interval`` runs on
+#: fewer slots (which gives the same episodes, whatever the slots) to answer it within
+#: a second. About 0.3 s a call on two cores; the defaults (10 physics steps an agent
+#: step) are capped only beyond 52 428 slots.
+MAX_STEP_WORK = 2**19
+
+
+def _interruptible_env(factory: EnvFactory, m: int, file: str | None) -> ColavVectorEnv:
+    """A vector env of ``m`` slots on ``file``, or of fewer when one of its steps would
+    exceed :data:`MAX_STEP_WORK`."""
+    env = factory(m, file)
+    substeps = max(int(_native.config_substeps(env.config)), 1)
+    fit = max(MAX_STEP_WORK // substeps, 1)
+    if fit >= m:
+        return env
+    env.close()
+    return factory(fit, file)
 
 
 def _run_group(
@@ -303,10 +325,15 @@ def check_avoidability(
         if not ids.size:
             continue
         env = factory(1, file)
+        # One encounter per thread per native call (about 1 CPU s each), so that
+        # Ctrl-C, seen between calls, is answered within about a second.
+        chunk = max(env.num_threads, 1)
         try:
-            found = env._native.avoidability([seed + int(j) for j in ids])
+            for lo in range(0, ids.size, chunk):
+                part = ids[lo : lo + chunk]
+                found = env._native.avoidability([seed + int(j) for j in part])
+                results.update(zip((int(j) for j in part), found, strict=True))
         finally:
             env.close()
-        results.update(zip((int(j) for j in ids), found, strict=True))
     for r in runs:
         r.avoidability = {int(j): results[int(j)] for j in chosen[r.name]}

@@ -139,6 +139,13 @@ def _env_class(
     return env_id, cls
 
 
+#: Most statistics cells a bench holds: (episodes + the sensitivity re-runs) × policies
+#: × statistics columns, 8 bytes each (160 MB at the limit); more is refused before
+#: anything runs, naming the figure. With the default sensitivity, 2 policies and the
+#: statistics' 40-odd columns that is some 200 000 episodes.
+MAX_BENCH_CELLS = 2 * 10**7
+
+
 def _check_counts(
     episodes: int,
     num_envs: int,
@@ -147,11 +154,23 @@ def _check_counts(
     num_threads: int,
     seed: int,
     action_level: str,
+    policies: int = 1,
 ) -> None:
     _positive("--episodes", episodes)
     _positive("--num-envs", num_envs)
     if sensitivity_episodes is not None:
         _positive("--sensitivity-episodes", sensitivity_episodes, zero=True)
+    reruns = (len(SENSITIVITY_SCALES) - 1) * min(episodes, sensitivity_episodes or 0)
+    cells = (episodes + reruns) * policies * len(st.NAMES)
+    if cells > MAX_BENCH_CELLS:
+        raise BenchError(
+            f"--episodes {episodes}: {episodes + reruns} episodes (with the sensitivity "
+            f"re-runs) × {policies} policies × {len(st.NAMES)} statistics columns = "
+            f"{cells:.4g} cells, more than a bench holds (at most MAX_BENCH_CELLS = "
+            f"{MAX_BENCH_CELLS:.4g}, i.e. {MAX_BENCH_CELLS // (policies * len(st.NAMES))}"
+            " episodes in all for this many policies; expected fewer episodes, or "
+            "several benches with consecutive --seed)"
+        )
     _positive("--avoidability-max", avoidability_max, zero=True)
     if num_threads < 0:
         raise BenchError(
@@ -208,6 +227,7 @@ def run(
         num_threads,
         seed,
         action_level,
+        len(labels),
     )
     sens_k = min(episodes, sensitivity_episodes or 0)
     env_id, cls = _env_class(env_id, s, suite)

@@ -46,7 +46,15 @@ usage error (exit code 2) for every command.
 Outputs: every file is written to a temporary file in its target directory and renamed
 into place only when complete, so an interrupted run, a policy failure or a full disk
 never leaves a file that looks finished. ``run`` streams its rows to that file agent
-step by agent step (bounded memory; ``--plot`` keeps the rows for the figure). The output
+step by agent step (bounded memory; ``--plot`` keeps at most ``PLOT_ROWS`` = 20 000
+evenly spaced rows and the last for the figure) and refuses, before it starts, a
+scenario of more than ``MAX_RUN_ROWS`` = 10**6 rows (``duration / dt``).
+``bench`` refuses more than ``MAX_BENCH_CELLS`` statistics cells (episodes × policies ×
+columns held; :mod:`colavgym.bench`). SIGTERM is answered as Ctrl-C: exit code 143
+(130 for Ctrl-C), ``interrupted; nothing written``, the temporary files and the
+outputs already written removed; a folder made for ``--out`` is removed again when the
+command fails before writing into it. Names and messages are printed with their
+control characters escaped (as ``repr`` escapes them). The output
 paths are checked before the long work starts (the directory can be written, ``--out``
 is not a directory); any I/O error is one line ``colavgym CMD: error: ...`` with exit
 code 2. ``reproduce`` names its files after the scenarios' ``name``: a name that is not
@@ -88,6 +96,8 @@ from colavgym.cli._reproduce import (
     reproduce,
 )
 from colavgym.cli._run import (
+    MAX_RUN_ROWS,
+    PLOT_ROWS,
     add_run_arguments,
     add_scenarios_arguments,
     cmd_run,
@@ -98,6 +108,8 @@ from colavgym.cli._run import (
 )
 
 __all__ = [
+    "MAX_RUN_ROWS",
+    "PLOT_ROWS",
     "SAFE_STEM",
     "SEED_LIMIT",
     "CliError",

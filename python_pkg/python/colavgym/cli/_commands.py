@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from colavgym import _native
+from colavgym._interrupt import command_scope, exit_code, printable
 from colavgym.bench import cli as bench_cli
 from colavgym.cli import throughput
 from colavgym.cli._output import CliError, _os_error, info
@@ -76,19 +77,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the process exit code."""
+    """Entry point; returns the process exit code.
+
+    SIGTERM is answered as SIGINT (Ctrl-C): the command stops, its temporary files and
+    the outputs it already wrote are removed, and it exits with 128 + the signal's
+    number (130, 143) after one line ``colavgym CMD: interrupted; nothing written``.
+    Error lines have their control characters escaped (:func:`printable`)."""
     args = build_parser().parse_args(argv)
+
+    def error(e: BaseException | str) -> None:
+        info(f"colavgym {args.command}: error: {printable(str(e), keep=chr(10))}")
+
     try:
-        return int(commands()[args.command].main(args) or 0)
+        with command_scope():
+            return int(commands()[args.command].main(args) or 0)
     except CliError as e:
-        info(f"colavgym {args.command}: error: {e}")
+        error(e)
         return e.code
     except _native.InvalidInputError as e:
         # A bad value (e.g. --num-threads beyond MAX_NUM_THREADS): bad input, exit 2.
-        info(f"colavgym {args.command}: error: {e}")
+        error(e)
         return 2
     except _native.ColavError as e:
-        info(f"colavgym {args.command}: error: {e}")
+        error(e)
         return 1
     except BrokenPipeError:
         # stdout closed early (`colavgym run ... | head`): not an error of ours.
@@ -96,8 +107,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except OSError as e:
         # A directory as --out, a read-only folder, a full disk: one line, not a trace.
-        info(f"colavgym {args.command}: error: {_os_error(e)}")
+        error(_os_error(e))
         return 2
-    except KeyboardInterrupt:
-        info(f"colavgym {args.command}: interrupted")
-        return 130
+    except KeyboardInterrupt as e:
+        info(f"colavgym {args.command}: interrupted; nothing written")
+        return exit_code(e)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from colavgym._interrupt import make_dirs, nearest_existing, register_file
 from colavgym.cli.plots import Trajectory
 
 #: Largest seed + 1: seeds are unsigned 64-bit integers.
@@ -53,10 +54,36 @@ def check_seed(seed: int, option: str = "--seed") -> int:
     return seed
 
 
+def _probe(where: Path, path: str | os.PathLike[str], option: str) -> None:
+    """A probe file made and removed in ``where``; a CliError (exit code 2) naming
+    ``option`` when that fails."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".colavgym.", suffix=".probe", dir=where)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise CliError(
+            f"{option} {str(path)!r}: cannot write there ({_os_error(e)})", code=2
+        ) from None
+
+
+def _existing_base(path: Path, option: str) -> Path:
+    """The nearest existing folder at or above ``path`` (where its missing folders
+    would be made), or a CliError when that is not a folder."""
+    base = nearest_existing(path)
+    if not base.is_dir():
+        raise CliError(
+            f"{option} {str(path)!r}: {str(base)!r} is not a directory", code=2
+        )
+    return base
+
+
 def check_output(path: str | os.PathLike[str], option: str) -> Path:
-    """Checks, before the long work, that the file ``path`` can be written: not a
-    directory, its directory creatable and writable (a probe file is made and removed).
-    Raises CliError (exit code 2) naming ``option``."""
+    """Checks, before the long work and without creating anything, that the file
+    ``path`` can be written: not a directory, its directory writable or creatable in
+    the nearest existing folder above it (a probe file is made and removed there; the
+    folders are made only when the file is written). Raises CliError (exit code 2)
+    naming ``option``."""
     p = Path(path)
     if p.is_dir():
         raise CliError(
@@ -68,34 +95,17 @@ def check_output(path: str | os.PathLike[str], option: str) -> Path:
             f"{option} {str(path)!r} is not a regular file (expected a file path)",
             code=2,
         )
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(
-            prefix=f".{p.name}.", suffix=".probe", dir=p.parent
-        )
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as e:
-        raise CliError(
-            f"{option} {str(path)!r}: cannot write there ({_os_error(e)})", code=2
-        ) from None
+    _probe(_existing_base(p.parent, option), path, option)
     return p
 
 
 def check_output_dir(path: str | os.PathLike[str], option: str = "--out") -> Path:
-    """Like :func:`check_output` for a folder ``path`` (created when missing)."""
+    """Like :func:`check_output` for a folder ``path`` (made when the first file is
+    written into it, so that a failure before leaves no empty folder)."""
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise CliError(f"{option} {str(path)!r} exists and is not a directory", code=2)
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".colavgym.", suffix=".probe", dir=p)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as e:
-        raise CliError(
-            f"{option} {str(path)!r}: cannot write there ({_os_error(e)})", code=2
-        ) from None
+    _probe(_existing_base(p, option), path, option)
     return p
 
 
@@ -111,7 +121,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     extension still work), renamed to ``path`` when the block ends without an error and
     removed when it raises. The final name only ever appears complete."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
+    make_dirs(target.parent)
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent
     )
@@ -121,6 +131,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     try:
         yield Path(tmp)
         os.replace(tmp, target)
+        register_file(target)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

@@ -23,6 +23,7 @@ from colavgym.cli._output import (
     write_csv,
     write_text,
 )
+from colavgym.cli._run import check_rows, open_run
 from colavgym.cli.plots import Trajectory
 
 #: What ``reproduce`` accepts as a scenario ``name`` (it becomes a file stem).
@@ -81,6 +82,8 @@ def reproduce(out: str | os.PathLike[str], scenarios: str | None = None) -> list
     from colavgym.cli.plots import plot_trajectory
 
     out_dir = check_output_dir(out)
+    if scenarios is not None:
+        _check_lengths(scenarios)
     t0 = time.perf_counter()
     try:
         doc, results = _native.reproduction(scenarios)
@@ -113,6 +116,19 @@ def reproduce(out: str | os.PathLike[str], scenarios: str | None = None) -> list
         figures.append(fig)
         info(f"  {r['name']}: {r['min_distance']:.1f} m → {fig}")
     return figures
+
+
+def _check_lengths(scenarios: str | os.PathLike[str]) -> None:
+    """Every scenario file of the folder ``scenarios`` within ``run``'s bound on rows
+    (:data:`~colavgym.cli._run.MAX_RUN_ROWS`: the reproduction keeps each run's rows in
+    memory), checked before any runs; a file that does not load is left to the
+    reproduction's own error."""
+    for f in sorted(Path(scenarios).glob("*.toml")):
+        try:
+            native = open_run(f)
+        except CliError:
+            continue
+        check_rows(native, "--scenarios")
 
 
 def check_names(results: Sequence[dict[str, Any]]) -> None:

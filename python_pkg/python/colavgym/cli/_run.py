@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from colavgym import _native
+from colavgym._interrupt import printable
 from colavgym.cli._output import (
     CliError,
     _need_matplotlib,
@@ -34,7 +35,9 @@ def add_run_arguments(run: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``colavgym run``."""
     run.description = (
         "Run one scenario file to its end; write one CSV row per physics step and print "
-        "the episode metrics as one JSON line."
+        "the episode metrics as one JSON line. Limits: a scenario of more than "
+        f"{MAX_RUN_ROWS} rows (duration / dt) is refused before it runs; --plot draws "
+        f"at most {PLOT_ROWS} of the rows (evenly spaced, and the last)."
     )
     run.add_argument(
         "--scenario",
@@ -76,6 +79,70 @@ def add_scenarios_arguments(sc: argparse.ArgumentParser) -> argparse.ArgumentPar
         "--show", metavar="NAME", help="print the TOML of the built-in scenario NAME"
     )
     return sc
+
+
+#: Most rows ``run`` writes (one per physics step, ``duration / dt`` of them): a scenario
+#: that could run longer is refused before it starts. 10**6 rows are 27.8 h of simulated
+#: time at the default ``dt`` = 0.1 s and at most about 400 MB of CSV (and of memory for
+#: :func:`run_scenario`, 8 bytes a cell).
+MAX_RUN_ROWS = 10**6
+#: Most rows ``--plot`` keeps for its figure: beyond, every second kept row is dropped
+#: (and the stride doubled), so a long run's figure costs bounded memory; the last row is
+#: always drawn.
+PLOT_ROWS = 20_000
+
+
+def check_rows(native: Any, what: str = "--scenario") -> int:
+    """The most rows a run of ``native`` (a NativeRun) writes, ``duration / dt`` + 1;
+    a CliError (code 2) naming the limit when that exceeds :data:`MAX_RUN_ROWS`."""
+    dt, duration = float(native.dt), float(native.duration)
+    rows = math.ceil(duration / dt) + 1 if dt > 0 else math.inf
+    if rows > MAX_RUN_ROWS:
+        raise CliError(
+            f"{what} {printable(str(native.file))!r}: duration = {duration:g} s at "
+            f"dt = {dt:g} s is {rows:.4g} rows, more than a run writes (at most "
+            f"MAX_RUN_ROWS = {MAX_RUN_ROWS} rows, {MAX_RUN_ROWS * dt:g} s at this dt; "
+            "expected a shorter duration or a larger dt)",
+            code=2,
+        )
+    return int(rows)
+
+
+class Decimated:
+    """The rows kept for the figure: every ``stride``-th physics step, at most
+    :data:`PLOT_ROWS` of them (the stride doubles when full), and always the last row."""
+
+    def __init__(self, most: int = PLOT_ROWS) -> None:
+        self.most, self.stride, self.seen = most, 1, 0
+        self.kept: list[np.ndarray] = []
+        self.count = 0
+        self.last: np.ndarray | None = None
+
+    def add(self, rows: np.ndarray) -> None:
+        """Takes one agent step's rows."""
+        if len(rows) == 0:
+            return
+        idx = np.arange(self.seen, self.seen + len(rows))
+        self.seen += len(rows)
+        self.last = rows[-1:].copy()
+        take = rows[idx % self.stride == 0]
+        if len(take):
+            self.kept.append(take.copy())
+            self.count += len(take)
+        while self.count > self.most:
+            whole = np.concatenate(self.kept)
+            # The kept rows are steps 0, s, 2s, ...: keep 0, 2s, 4s, ...
+            self.kept = [whole[::2]]
+            self.count = len(self.kept[0])
+            self.stride *= 2
+
+    def chunks(self) -> list[np.ndarray]:
+        """The kept rows, the last row appended if the stride skipped it."""
+        if self.last is None:
+            return []
+        if (self.seen - 1) % self.stride == 0:
+            return self.kept
+        return [*self.kept, self.last]
 
 
 def run_scenario(
@@ -128,6 +195,7 @@ def _run(
     are kept here); returns the NativeRun and the metrics."""
     if native is None:
         native = open_run(scenario, action_level=action_level, seed=seed, config=config)
+    check_rows(native)
     reference: list[np.ndarray] = []
     try:
         act = load_policy(
@@ -200,12 +268,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     native = open_run(
         args.scenario, action_level=args.action_level, seed=args.seed, config=config
     )
+    check_rows(native)
     # Before the run: a bad --out or --plot fails now, not after the whole episode.
     check_output(args.out, "--out")
     if args.plot:
         check_output(args.plot, "--plot")
     t0 = time.perf_counter()
-    kept: list[np.ndarray] = []
+    kept = Decimated()
     count = 0
     # Rows go to disk agent step by agent step (memory stays bounded); the file gets its
     # name only when the run and the write are complete.
@@ -217,7 +286,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             count += len(rows)
             _write_rows(f, rows)
             if args.plot:
-                kept.append(rows)
+                kept.add(rows)
 
         native, metrics = _run(
             args.scenario,
@@ -229,14 +298,14 @@ def cmd_run(args: argparse.Namespace) -> int:
             native=native,
         )
     info(
-        f"colavgym run: {native.name}: {count} physics steps with policy "
+        f"colavgym run: {printable(native.name)}: {count} physics steps with policy "
         f"{args.policy} in {time.perf_counter() - t0:.2f} s"
     )
     info(f"wrote {args.out}")
     if args.plot:
         from colavgym.cli.plots import plot_trajectory
 
-        traj = _trajectory(native, kept)
+        traj = _trajectory(native, kept.chunks())
         with atomic_path(args.plot) as tmp:
             plot_trajectory(traj, tmp, title=_plot_title(traj, metrics))
         info(f"wrote {args.plot}")

@@ -1,5 +1,5 @@
 """Figures of the command line, drawn like the thesis' (chapter 8): matplotlib, imported
-only when a figure is drawn (``pip install matplotlib``; ``make install`` has it).
+only when a figure is drawn (``pip install 'colavgym[plot]'``; ``make install`` has it).
 
 - :func:`plot_trajectory`: one run — the tracks of the vessels, the barycenter and the
   obstacles in the NED plane with time marks (the towed cable, coloured by tension, or the sweep between the vessels drawn at
@@ -57,6 +57,10 @@ def obstacle_color(j: int) -> str:
 MODE_SHADES = {1: ("#2ca02c", "collision avoidance"), 2: ("#d62728", "critical")}
 
 
+#: The package extra that brings matplotlib (``python_pkg/pyproject.toml``).
+PLOT_EXTRA = "plot"
+
+
 class MissingMatplotlib(RuntimeError):
     """matplotlib is not installed."""
 
@@ -67,8 +71,8 @@ def require_matplotlib() -> None:
         import matplotlib  # noqa: F401
     except ImportError:
         raise MissingMatplotlib(
-            "figures need matplotlib, which is not installed: run `make install` or "
-            "`pip install matplotlib`"
+            "figures need matplotlib, which is not installed: "
+            f"pip install 'colavgym[{PLOT_EXTRA}]'"
         ) from None
 
 

@@ -61,6 +61,10 @@ from colavgym.vector import VECTOR_ENVS
 HELP = "steps per second of the vector env against the alternatives"
 
 
+#: Longest ``--seconds`` [s] per measurement (each row is measured ``--repeat`` times).
+MAX_SECONDS = 3600.0
+
+
 class ThroughputError(ValueError):
     """Bad input (exit code 2)."""
 
@@ -276,16 +280,21 @@ def _check(
     seconds: float,
 ) -> None:
     """A ThroughputError naming the first argument of :func:`run` out of range."""
-    for what, v in [("--num-envs", n) for n in native_envs] + [
-        ("--sync-envs", sync_envs),
-        ("--numpy-envs", numpy_envs),
-    ]:
+    for n in native_envs:
+        if n < 1:
+            raise ThroughputError(
+                f"--num-envs {n} (expected positive counts of envs, each 1 to "
+                f"{_native.MAX_NUM_ENVS})"
+            )
+    for what, v in (("--sync-envs", sync_envs), ("--numpy-envs", numpy_envs)):
         if v < 0:
             raise ThroughputError(
                 f"{what} {v} (expected a positive count, or 0 to skip)"
             )
-    if seconds <= 0:
-        raise ThroughputError(f"--seconds {seconds} (expected a positive duration)")
+    if not 0 < seconds <= MAX_SECONDS:  # also refuses NaN, which compares false
+        raise ThroughputError(
+            f"--seconds {seconds} (expected a finite duration in (0, {MAX_SECONDS:g}] s)"
+        )
     if num_threads < 0:
         raise ThroughputError(
             f"--num-threads {num_threads} (expected 0 = one per core, or more)"
@@ -475,7 +484,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         nargs="+",
         default=[256, 4096],
         metavar="N",
-        help="native vector env sizes (default 256 4096)",
+        help="native vector env sizes (default 256 4096; each 1 to "
+        f"{_native.MAX_NUM_ENVS})",
     )
     parser.add_argument(
         "--sync-envs",
@@ -498,7 +508,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="native env threads; 0 (default): one per core",
     )
     parser.add_argument(
-        "--seconds", type=float, default=2.0, help="time per measurement (default 2)"
+        "--seconds",
+        type=float,
+        default=2.0,
+        help=f"time per measurement [s] (default 2; at most {MAX_SECONDS:g})",
     )
     parser.add_argument(
         "--repeat",

@@ -1,0 +1,441 @@
+"""The hostile cases of issue 26 on the command line and the Python layer: bounded
+outputs, SIGTERM answered as Ctrl-C, short native calls, ``throughput``'s arguments,
+bounded render work and the small ones (escaped names, no empty ``--out``, keyword
+suggestions, the matplotlib hint).
+
+The cases marked ``slow`` run real processes with a timeout each (``make hostile``,
+part of ``make soak``; not ``make test``): each is classified as passed, a panic, an
+abort or a hang, and the module reports the totals.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import colavgym
+import numpy as np
+import pytest
+import tomllib
+from colavgym import _interrupt, bench, cli, render
+from colavgym.bench import output, runner
+from colavgym.cli import _run, plots
+from conftest import REPO, SINGLE_SCENARIO, THESIS_DIR
+
+IDEAL = THESIS_DIR / "01_ideal_static.toml"
+
+
+def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _scenario(tmp_path: Path, text: str = SINGLE_SCENARIO, **fields: str) -> Path:
+    for key, value in fields.items():
+        head = next(line for line in text.splitlines() if line.startswith(f"{key} ="))
+        text = text.replace(head, f"{key} = {value}")
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return p
+
+
+def _signalling_policy(tmp_path: Path, signum: int, at: int = 3) -> str:
+    """A policy that sends ``signum`` to its own process on its ``at``-th call."""
+    mod = tmp_path / "sig.py"
+    mod.write_text(
+        "import os, time\nimport numpy as np\nn = 0\n"
+        "def act(obs):\n"
+        "    global n\n"
+        "    n += 1\n"
+        f"    if n == {at}:\n"
+        f"        os.kill(os.getpid(), {int(signum)})\n"
+        "        time.sleep(0.5)\n"
+        "    return np.zeros((obs.shape[0], 2), dtype=np.float32)\n"
+    )
+    return f"{mod}:act"
+
+
+# ---------------------------------------------------------------- 3. bounds
+
+
+def test_run_refuses_a_scenario_beyond_its_row_limit_before_it_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scen = _scenario(tmp_path, duration="1e7")
+    out = tmp_path / "new" / "t.csv"
+    code, stdout, err = _cli(capsys, "run", "--scenario", str(scen), "--out", str(out))
+    assert code == 2 and stdout == "", err
+    assert "MAX_RUN_ROWS = 1000000" in err and "duration = 1e+07 s" in err, err
+    assert "Traceback" not in err
+    assert not (tmp_path / "new").exists()
+
+
+def test_run_states_its_limits_in_its_help() -> None:
+    text = cli.build_parser()._subparsers._group_actions[0].choices["run"].format_help()
+    assert str(_run.MAX_RUN_ROWS) in text and str(_run.PLOT_ROWS) in text
+
+
+def test_the_plot_keeps_at_most_plot_rows_evenly_spaced_and_the_last() -> None:
+    kept = _run.Decimated(most=100)
+    for lo in range(0, 10_007, 10):  # agent steps of 10 rows; the last one of 7
+        t = np.arange(lo, min(lo + 10, 10_007), dtype=float)
+        kept.add(np.column_stack([t, -t]))
+    rows = np.concatenate(kept.chunks())
+    assert len(rows) <= 101
+    steps = np.diff(rows[:-1, 0])
+    assert rows[0, 0] == 0 and rows[-1, 0] == 10_006
+    assert (steps == steps[0]).all() and steps[0] == kept.stride
+
+
+@pytest.mark.parametrize("episodes", [10**8, 10**12])
+def test_bench_refuses_more_cells_than_it_holds_before_anything_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], episodes: int
+) -> None:
+    out = tmp_path / "out"
+    argv = ["--policy", "zero", "--episodes", str(episodes), "--out", str(out)]
+    assert bench.main([*argv, "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "MAX_BENCH_CELLS" in err and f"--episodes {episodes}" in err, err
+    assert "Traceback" not in err and "Unable to allocate" not in err
+    assert not out.exists()
+
+
+def test_bench_csv_is_streamed_in_blocks(tmp_path: Path) -> None:
+    """episodes.csv is formatted CSV_BLOCK episodes at a time (a generator), not as one
+    list of every row's strings."""
+    n = output.CSV_BLOCK + 3
+    stats = {name: np.zeros(n) for name in colavgym._native.STAT_NAMES}
+    run = runner.PolicyRun("zero", stats, 1.0, 1)
+    suite = bench.resolve_suite("colregs")
+    rows = output._csv_rows([run], suite, 0, 2)
+    assert not isinstance(rows, list)
+    assert sum(1 for _ in rows) == n
+
+
+# ---------------------------------------------------------------- 4. signals
+
+
+@pytest.mark.parametrize(
+    ("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)]
+)
+def test_a_signal_during_run_exits_128_plus_it_and_leaves_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], signum: int, code: int
+) -> None:
+    out = tmp_path / "traj" / "t.csv"
+    policy = _signalling_policy(tmp_path, signum)
+    rc, stdout, err = _cli(
+        capsys, "run", "--scenario", str(IDEAL), "--policy", policy, "--out", str(out)
+    )
+    assert rc == code and stdout == "", err
+    assert "colavgym run: interrupted; nothing written" in err
+    assert not (tmp_path / "traj").exists()  # neither the hidden .t.csv nor the folder
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
+
+
+def test_sigterm_in_the_bench_output_phase_removes_the_staging_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "out"
+    seen = []
+
+    def term(path: Path, *_args: object) -> None:
+        seen.append(path.parent)
+        path.write_text("partial")
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(0.5)
+
+    monkeypatch.setattr(output, "write_csv", term)
+    argv = ["--policy", "zero", "--episodes", "2", "--num-envs", "2", "--out", str(out)]
+    rc = bench.main(
+        [*argv, "--quiet", "--no-sensitivity", "--no-plots", "--no-avoidability"]
+    )
+    err = capsys.readouterr().err
+    assert rc == 143, err
+    assert "interrupted; nothing written" in err
+    assert seen and seen[0].name.startswith(".incomplete-")
+    assert not out.exists()  # the staging folder and the --out the bench made
+
+
+def test_the_avoidability_check_calls_native_one_encounter_per_thread() -> None:
+    """Ctrl-C is seen between native calls: each avoidability call gets at most one
+    encounter per thread (about 1 CPU s each), not all of them at once."""
+    calls: list[int] = []
+
+    class Native:
+        def __init__(self, inner: object) -> None:
+            self.inner = inner
+
+        def __getattr__(self, name: str) -> object:
+            return getattr(self.inner, name)
+
+        def avoidability(self, seeds: list[int]) -> list[dict[str, object]]:
+            calls.append(len(seeds))
+            return [{"avoidable": 1, "best_clearance": 1.0} for _ in seeds]
+
+    suite = bench.resolve_suite("colregs")
+    maker = runner.EnvMaker("colavgym/Formation-v0", suite, 2)
+
+    def factory(m: int, file: str | None) -> colavgym.vector.ColavVectorEnv:
+        env = maker(m, file)
+        env._native = Native(env._native)
+        return env
+
+    collided = np.zeros(9)
+    collided[[0, 2, 3, 5, 8]] = 1
+    run = runner.PolicyRun("baseline", {"collision": collided}, 1.0, 1)
+    runner.check_avoidability([run], factory, suite, 0, 200)
+    assert calls == [2, 2, 1]
+    assert sorted(run.avoidability) == [0, 2, 3, 5, 8]
+
+
+def test_a_long_decision_interval_runs_on_fewer_slots() -> None:
+    suite = bench.resolve_suite("colregs")
+    maker = runner.EnvMaker(
+        "colavgym/Formation-v0", suite, 1, {"decision_interval": 1000.0}
+    )
+    env = runner._interruptible_env(maker, 1000, None)
+    sub = colavgym._native.config_substeps(env.config)
+    assert env.num_envs * sub <= runner.MAX_STEP_WORK < 1000 * sub
+    env.close()
+    plain = runner._interruptible_env(
+        runner.EnvMaker(maker.env_id, suite, 1), 300, None
+    )
+    assert plain.num_envs == 300  # the defaults: unchanged
+    plain.close()
+
+
+# ------------------------------------------------------------- 5. throughput
+
+
+@pytest.mark.parametrize(
+    ("argv", "culprit"),
+    [
+        (["--seconds", "nan"], "--seconds nan"),
+        (["--seconds", "inf"], "--seconds inf"),
+        (["--seconds", "-1"], "--seconds -1"),
+        (["--num-envs", "0"], "--num-envs 0"),
+        (["--num-envs", "256", "-3"], "--num-envs -3"),
+    ],
+)
+def test_throughput_refuses_bad_arguments_in_one_line(
+    capsys: pytest.CaptureFixture[str], argv: list[str], culprit: str
+) -> None:
+    code, stdout, err = _cli(capsys, "throughput", *argv)
+    assert code == 2 and stdout == "", err
+    assert culprit in err and "expected" in err and "Traceback" not in err
+    assert err.count("\n") == 1
+
+
+# ------------------------------------------------------------------ 6. render
+
+
+def test_render_draws_at_most_grid_max_lines_per_axis() -> None:
+    env = colavgym.FormationEnv()
+    env.reset(seed=1)
+    state = env.episode_state()
+    img = render.render_frame(state, 16, 4096, span=1e6, overlay=False)
+    grid_rows = (img[3:-3, 3:-3] == render.GRID).all(axis=(1, 2))
+    assert 0 < grid_rows.sum() <= render.GRID_MAX_LINES
+    assert render.grid_step(800.0) == render.GRID_STEP  # the default view: 100 m
+    # 2.56e8 m (4096 px at 62 500 m/px): 5e6 m gives 51 lines, 2e6 m would give 128.
+    assert render.grid_step(2.56e8) == 5e6
+
+
+# ---------------------------------------------------------------- 7. small items
+
+
+def test_control_characters_of_a_scenario_name_are_printed_escaped(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scen = _scenario(tmp_path, name='"evil\\u001b[2J\\u0007"', duration="5.0")
+    code, _, err = _cli(
+        capsys, "run", "--scenario", str(scen), "--out", str(tmp_path / "t.csv")
+    )
+    assert code == 0, err
+    assert "\x1b" not in err and "\x07" not in err
+    assert "evil\\x1b[2J\\x07" in err
+    assert _interrupt.printable("a\u202eb\nc", keep="\n") == "a\\u202eb\nc"
+
+
+def test_a_failing_run_leaves_no_out_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mod = tmp_path / "nan.py"
+    mod.write_text(
+        "import numpy as np\ndef act(obs):\n    return np.full((1, 2), np.nan)\n"
+    )
+    out = tmp_path / "a" / "b" / "t.csv"
+    code, _, err = _cli(
+        capsys, "run", "--scenario", str(IDEAL), "--policy", f"{mod}:act",
+        "--out", str(out),
+    )  # fmt: skip
+    assert code == 1, err
+    assert not (tmp_path / "a").exists()
+
+
+def test_a_vector_env_keyword_typo_gets_a_suggestion() -> None:
+    with pytest.raises(TypeError) as e:
+        colavgym.vector.FormationVectorEnv(2, num_thread=2)
+    msg = str(e.value)
+    assert "did you mean 'num_threads'?" in msg
+    for name in ("num_envs", "num_threads", "autoreset_mode", "render_indices"):
+        assert name in msg
+
+
+def test_the_missing_matplotlib_hint_names_the_package_extra(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(plots.MissingMatplotlib) as e:
+        plots.require_matplotlib()
+    assert "pip install 'colavgym[plot]'" in str(e.value)
+    assert "make install" not in str(e.value)
+    extras = tomllib.loads((REPO / "python_pkg" / "pyproject.toml").read_text())
+    deps = extras["project"]["optional-dependencies"][plots.PLOT_EXTRA]
+    assert any(d.startswith("matplotlib") for d in deps)
+
+
+# ------------------------------------------------- the hostile suite (processes)
+
+#: Outcome counts of the slow cases, reported at the end of the module.
+TALLY = {"cases": 0, "panics": 0, "aborts": 0, "hangs": 0}
+#: Seconds each case may take before it counts as a hang.
+CASE_TIMEOUT = 120.0
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report(request: pytest.FixtureRequest) -> Iterator[None]:
+    yield
+    if TALLY["cases"]:
+        reporter = request.config.pluginmanager.get_plugin("terminalreporter")
+        line = (
+            f"hostile suite: {TALLY['cases']} cases, {TALLY['panics']} panics, "
+            f"{TALLY['aborts']} aborts, {TALLY['hangs']} hangs"
+        )
+        if reporter is not None:
+            reporter.write_line(line)
+
+
+def _process(argv: list[str], cwd: Path, term_after: str | None = None,
+             signum: int = signal.SIGTERM) -> tuple[int, str, float]:  # fmt: skip
+    """Runs ``colavgym argv`` (in a fresh interpreter) with a timeout, optionally sending
+    ``signum`` once ``term_after`` shows on stderr; returns (exit code, stderr, seconds
+    from the signal to the exit), counting panics, aborts and hangs."""
+    TALLY["cases"] += 1
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "colavgym.cli", *argv],
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    err, answered = "", 0.0
+    try:
+        if term_after is not None:
+            assert proc.stderr is not None
+            deadline = time.monotonic() + CASE_TIMEOUT
+            while term_after not in err and time.monotonic() < deadline:
+                line = proc.stderr.readline()
+                if not line:
+                    break
+                err += line
+            t0 = time.monotonic()
+            proc.send_signal(signum)
+            rest = proc.communicate(timeout=CASE_TIMEOUT)[1]
+            answered = time.monotonic() - t0
+            err += rest
+        else:
+            err = proc.communicate(timeout=CASE_TIMEOUT)[1]
+    except subprocess.TimeoutExpired:
+        TALLY["hangs"] += 1
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"hang: colavgym {' '.join(argv)} ran over {CASE_TIMEOUT} s")
+    if "panicked" in err or "PanicException" in err:
+        TALLY["panics"] += 1
+    if proc.returncode < 0 or proc.returncode == 134:
+        TALLY["aborts"] += 1
+    return proc.returncode, err, answered
+
+
+def _long_scenario(tmp_path: Path) -> Path:
+    return _scenario(tmp_path, duration="90000.0")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_hostile_a_signal_from_outside_during_run(tmp_path: Path, signum: int) -> None:
+    scen = _long_scenario(tmp_path)
+    out = tmp_path / "t.csv"
+    argv = ["run", "--scenario", str(scen), "--policy", "zero", "--out", str(out)]
+    # No progress line during a run: signal once the hidden file is there.
+    proc_args = [*argv]
+    TALLY["cases"] += 1
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "colavgym.cli", *proc_args],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + CASE_TIMEOUT
+    while not any(p.name.startswith(".t.csv.") for p in tmp_path.iterdir()):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    time.sleep(0.5)
+    t0 = time.monotonic()
+    proc.send_signal(signum)
+    try:
+        err = proc.communicate(timeout=CASE_TIMEOUT)[1]
+    except subprocess.TimeoutExpired:
+        TALLY["hangs"] += 1
+        proc.kill()
+        raise
+    answered = time.monotonic() - t0
+    assert proc.returncode == 128 + signum, err
+    assert "interrupted; nothing written" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+    assert answered < 5.0, answered  # a hang bound; the measured figure is printed
+    print(f"run: signal {signum} answered in {answered:.2f} s")
+
+
+@pytest.mark.slow
+def test_hostile_sigterm_during_bench_avoidability(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    argv = ["bench", "--policy", "random", "--episodes", "64", "--num-envs", "64",
+            "--no-sensitivity", "--no-plots", "--out", str(out)]  # fmt: skip
+    code, err, answered = _process(argv, tmp_path, term_after="64/64 episodes")
+    assert code == 143, err
+    assert "interrupted; nothing written" in err and not out.exists()
+    assert answered < 5.0, answered
+    print(f"bench: SIGTERM in the avoidability phase answered in {answered:.2f} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["bench", "--policy", "zero", "--episodes", str(10**12), "--out", "o"],
+        ["bench", "--policy", "zero", "--episodes", str(10**8), "--out", "o"],
+        ["throughput", "--seconds", "nan"],
+        ["throughput", "--seconds", "inf"],
+        ["throughput", "--num-envs", "0"],
+        ["run", "--scenario", "LONG", "--out", "o/t.csv"],
+        ["run", "--scenario", "LONG", "--out", "o/t.csv", "--plot", "o/t.png"],
+    ],
+)
+def test_hostile_bad_input_is_one_line_and_exit_2(
+    tmp_path: Path, argv: list[str]
+) -> None:
+    scen = _scenario(tmp_path, duration="1e7")
+    argv = [str(scen) if a == "LONG" else a for a in argv]
+    code, err, _ = _process(argv, tmp_path)
+    assert code == 2, err
+    assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    assert not (tmp_path / "o").exists()
