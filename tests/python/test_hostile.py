@@ -15,7 +15,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import colavgym
@@ -104,6 +104,15 @@ def test_bench_refuses_more_cells_than_it_holds_before_anything_runs(
     assert "MAX_BENCH_CELLS" in err and f"--episodes {episodes}" in err, err
     assert "Traceback" not in err and "Unable to allocate" not in err
     assert not out.exists()
+
+
+def test_bench_refuses_a_thread_count_beyond_the_limit_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["--policy", "zero", "--episodes", "2", "--num-threads", str(2**70)]
+    assert bench.main([*argv, "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "MAX_NUM_THREADS" in err and "OverflowError" not in err, err
 
 
 def test_bench_csv_is_streamed_in_blocks(tmp_path: Path) -> None:
@@ -221,6 +230,9 @@ def test_a_long_decision_interval_runs_on_fewer_slots() -> None:
         (["--seconds", "-1"], "--seconds -1"),
         (["--num-envs", "0"], "--num-envs 0"),
         (["--num-envs", "256", "-3"], "--num-envs -3"),
+        (["--num-envs", str(2**70)], f"--num-envs {2**70}"),
+        (["--numpy-envs", str(2**70)], f"--numpy-envs {2**70}"),
+        (["--num-threads", str(2**70)], f"--num-threads {2**70}"),
     ],
 )
 def test_throughput_refuses_bad_arguments_in_one_line(
@@ -322,41 +334,45 @@ def _report(request: pytest.FixtureRequest) -> Iterator[None]:
             reporter.write_line(line)
 
 
-def _process(argv: list[str], cwd: Path, term_after: str | None = None,
-             signum: int = signal.SIGTERM) -> tuple[int, str, float]:  # fmt: skip
-    """Runs ``colavgym argv`` (in a fresh interpreter) with a timeout, optionally sending
-    ``signum`` once ``term_after`` shows on stderr; returns (exit code, stderr, seconds
-    from the signal to the exit), counting panics, aborts and hangs."""
+def _process(
+    argv: list[str],
+    cwd: Path,
+    ready: Callable[[str], bool] | None = None,
+    signum: int = signal.SIGTERM,
+) -> tuple[int, str, float]:
+    """Runs ``colavgym argv`` in a fresh interpreter with a timeout; with ``ready``,
+    sends ``signum`` once ``ready(stderr so far)`` holds. Returns (exit code, stderr,
+    seconds from the signal to the exit), counting panics, aborts and hangs."""
     TALLY["cases"] += 1
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "colavgym.cli", *argv],
-        cwd=cwd,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    err, answered = "", 0.0
+    log = cwd / ".stderr.txt"
+    with open(log, "w") as err_file:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "colavgym.cli", *argv],
+            cwd=cwd,
+            stdout=subprocess.DEVNULL,
+            stderr=err_file,
+        )
+    answered = 0.0
     try:
-        if term_after is not None:
-            assert proc.stderr is not None
+        if ready is not None:
             deadline = time.monotonic() + CASE_TIMEOUT
-            while term_after not in err and time.monotonic() < deadline:
-                line = proc.stderr.readline()
-                if not line:
-                    break
-                err += line
+            while not ready(log.read_text()) and proc.poll() is None:
+                if time.monotonic() > deadline:
+                    raise subprocess.TimeoutExpired(argv, CASE_TIMEOUT)
+                time.sleep(0.05)
             t0 = time.monotonic()
             proc.send_signal(signum)
-            rest = proc.communicate(timeout=CASE_TIMEOUT)[1]
+            proc.wait(timeout=CASE_TIMEOUT)
             answered = time.monotonic() - t0
-            err += rest
         else:
-            err = proc.communicate(timeout=CASE_TIMEOUT)[1]
+            proc.wait(timeout=CASE_TIMEOUT)
     except subprocess.TimeoutExpired:
         TALLY["hangs"] += 1
         proc.kill()
-        proc.communicate()
+        proc.wait()
         pytest.fail(f"hang: colavgym {' '.join(argv)} ran over {CASE_TIMEOUT} s")
+    err = log.read_text()
+    log.unlink()
     if "panicked" in err or "PanicException" in err:
         TALLY["panics"] += 1
     if proc.returncode < 0 or proc.returncode == 134:
@@ -364,41 +380,21 @@ def _process(argv: list[str], cwd: Path, term_after: str | None = None,
     return proc.returncode, err, answered
 
 
-def _long_scenario(tmp_path: Path) -> Path:
-    return _scenario(tmp_path, duration="90000.0")
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_hostile_a_signal_from_outside_during_run(tmp_path: Path, signum: int) -> None:
-    scen = _long_scenario(tmp_path)
-    out = tmp_path / "t.csv"
-    argv = ["run", "--scenario", str(scen), "--policy", "zero", "--out", str(out)]
-    # No progress line during a run: signal once the hidden file is there.
-    proc_args = [*argv]
-    TALLY["cases"] += 1
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "colavgym.cli", *proc_args],
-        cwd=tmp_path,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + CASE_TIMEOUT
-    while not any(p.name.startswith(".t.csv.") for p in tmp_path.iterdir()):
-        assert time.monotonic() < deadline and proc.poll() is None
-        time.sleep(0.05)
-    time.sleep(0.5)
-    t0 = time.monotonic()
-    proc.send_signal(signum)
-    try:
-        err = proc.communicate(timeout=CASE_TIMEOUT)[1]
-    except subprocess.TimeoutExpired:
-        TALLY["hangs"] += 1
-        proc.kill()
-        raise
-    answered = time.monotonic() - t0
-    assert proc.returncode == 128 + signum, err
+    # A 90 000 s run (900 001 rows) along a 1000 km path, the obstacle far off it.
+    text = SINGLE_SCENARIO.replace("[1000.0, 0.0]", "[1000000.0, 0.0]")
+    scen = _scenario(tmp_path, text.replace("[400.0, 10.0]", "[400.0, 9000.0]"))
+    scen = _scenario(tmp_path, scen.read_text(), duration="90000.0")
+    argv = ["run", "--scenario", str(scen), "--policy", "zero", "--out", "t.csv"]
+
+    def streaming(_err: str) -> bool:  # the hidden file is there and growing
+        tmp = [p for p in tmp_path.iterdir() if p.name.startswith(".t.csv.")]
+        return bool(tmp) and tmp[0].stat().st_size > 100_000
+
+    code, err, answered = _process(argv, tmp_path, streaming, signum)
+    assert code == 128 + signum, err
     assert "interrupted; nothing written" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
     assert answered < 5.0, answered  # a hang bound; the measured figure is printed
@@ -410,7 +406,7 @@ def test_hostile_sigterm_during_bench_avoidability(tmp_path: Path) -> None:
     out = tmp_path / "out"
     argv = ["bench", "--policy", "random", "--episodes", "64", "--num-envs", "64",
             "--no-sensitivity", "--no-plots", "--out", str(out)]  # fmt: skip
-    code, err, answered = _process(argv, tmp_path, term_after="64/64 episodes")
+    code, err, answered = _process(argv, tmp_path, lambda e: "64/64 episodes" in e)
     assert code == 143, err
     assert "interrupted; nothing written" in err and not out.exists()
     assert answered < 5.0, answered

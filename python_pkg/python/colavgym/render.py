@@ -15,13 +15,18 @@ the right:
 - the extended vision cone (5.11) of every obstacle that triggered the reference
   policy's current encounter (orange wedge from the barycenter);
 - a frame whose colour is the policy's mode: green path following, orange collision
-  avoidance, red critical; a faint 100 m grid;
+  avoidance, red critical; a faint grid of 100 m (coarser, 200 m, 500 m, 1 km, …, for
+  a wide view: at most :data:`GRID_MAX_LINES` lines per axis, :func:`grid_step`);
 - with ``overlay`` (the default), a text line at the top: the episode time [s], the
   policy's mode and the current closest barycenter–obstacle centre distance [m]
   (:func:`overlay_text`), in a 3×5 pixel font scaled to the frame.
 
-Every primitive is a vectorised mask over its bounding box, so a 400×400 frame costs
-about a millisecond.
+Every primitive is a vectorised mask over its bounding box clipped to the frame, and
+the grid at most :data:`GRID_MAX_LINES` lines per axis, so a frame's work is bounded by
+its pixels times the primitives (the obstacles are at most ``MAX_OBSTACLES``), whatever
+``render_span``. Measured on two shared cores: a 400×400 frame 17–20 ms, 4096×4096
+about 0.5–0.9 s; ``render_span=1e6, render_size=(16, 4096)`` 14–31 ms (it was
+65–108 s, a Python loop over 2.6 million grid lines).
 """
 
 from __future__ import annotations

@@ -172,9 +172,10 @@ def _check_counts(
             "several benches with consecutive --seed)"
         )
     _positive("--avoidability-max", avoidability_max, zero=True)
-    if num_threads < 0:
+    if not 0 <= num_threads <= _native.MAX_NUM_THREADS:
         raise BenchError(
-            f"--num-threads {num_threads} (expected 0 = one per core, or more)"
+            f"--num-threads {num_threads} (expected 0 = one per core, or 1 to "
+            f"MAX_NUM_THREADS = {_native.MAX_NUM_THREADS})"
         )
     if not 0 <= seed <= 2**64 - 1 - episodes:
         raise BenchError(f"--seed {seed} (expected 0 <= seed <= 2**64 - 1 - episodes)")

@@ -65,6 +65,10 @@ HELP = "steps per second of the vector env against the alternatives"
 MAX_SECONDS = 3600.0
 
 
+#: Most envs of the SyncVectorEnv row (each a Python env of its own).
+MAX_SYNC_ENVS = 4096
+
+
 class ThroughputError(ValueError):
     """Bad input (exit code 2)."""
 
@@ -281,23 +285,27 @@ def _check(
 ) -> None:
     """A ThroughputError naming the first argument of :func:`run` out of range."""
     for n in native_envs:
-        if n < 1:
+        if not 1 <= n <= _native.MAX_NUM_ENVS:
             raise ThroughputError(
                 f"--num-envs {n} (expected positive counts of envs, each 1 to "
-                f"{_native.MAX_NUM_ENVS})"
+                f"MAX_NUM_ENVS = {_native.MAX_NUM_ENVS})"
             )
-    for what, v in (("--sync-envs", sync_envs), ("--numpy-envs", numpy_envs)):
-        if v < 0:
+    for what, v, most in (
+        ("--sync-envs", sync_envs, MAX_SYNC_ENVS),
+        ("--numpy-envs", numpy_envs, _native.MAX_NUM_ENVS),
+    ):
+        if not 0 <= v <= most:
             raise ThroughputError(
-                f"{what} {v} (expected a positive count, or 0 to skip)"
+                f"{what} {v} (expected a positive count of at most {most}, or 0 to skip)"
             )
     if not 0 < seconds <= MAX_SECONDS:  # also refuses NaN, which compares false
         raise ThroughputError(
             f"--seconds {seconds} (expected a finite duration in (0, {MAX_SECONDS:g}] s)"
         )
-    if num_threads < 0:
+    if not 0 <= num_threads <= _native.MAX_NUM_THREADS:
         raise ThroughputError(
-            f"--num-threads {num_threads} (expected 0 = one per core, or more)"
+            f"--num-threads {num_threads} (expected 0 = one per core, or 1 to "
+            f"MAX_NUM_THREADS = {_native.MAX_NUM_THREADS})"
         )
     if env_id not in VECTOR_ENVS:
         raise ThroughputError(
@@ -492,7 +500,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         type=int,
         default=256,
         metavar="N",
-        help="SyncVectorEnv size (default 256; 0 skips)",
+        help=f"SyncVectorEnv size (default 256; 0 skips; at most {MAX_SYNC_ENVS})",
     )
     parser.add_argument(
         "--numpy-envs",
