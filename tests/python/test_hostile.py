@@ -76,6 +76,23 @@ def test_run_refuses_a_scenario_beyond_its_row_limit_before_it_starts(
     assert not (tmp_path / "new").exists()
 
 
+def test_reproduce_refuses_a_scenario_beyond_the_row_limit_before_it_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("matplotlib")
+    scenarios = tmp_path / "scenarios"
+    scenarios.mkdir()
+    (scenarios / "long.toml").write_text(
+        IDEAL.read_text().replace("duration = ", "duration = 1e7 #", 1)
+    )
+    out = tmp_path / "out"
+    code, _, err = _cli(
+        capsys, "reproduce", "--out", str(out), "--scenarios", str(scenarios)
+    )
+    assert code == 2 and "MAX_RUN_ROWS" in err and "long.toml" in err, err
+    assert not out.exists()
+
+
 def test_run_states_its_limits_in_its_help() -> None:
     text = cli.build_parser()._subparsers._group_actions[0].choices["run"].format_help()
     assert str(_run.MAX_RUN_ROWS) in text and str(_run.PLOT_ROWS) in text
@@ -411,6 +428,53 @@ def test_hostile_sigterm_during_bench_avoidability(tmp_path: Path) -> None:
     assert "interrupted; nothing written" in err and not out.exists()
     assert answered < 5.0, answered
     print(f"bench: SIGTERM in the avoidability phase answered in {answered:.2f} s")
+
+
+#: Issue 26 items 1 and 2, the binding's part (fixed on another branch): a corrupted
+#: saved state, and the documented maximum num_envs under a 3 GB address-space limit.
+BINDING_CASES = {
+    "corrupted_state": (
+        "import numpy as np, colavgym\n"
+        "e = colavgym.FormationEnv(); e.reset(seed=1)\n"
+        "[e.step(e.reference_action()) for _ in range(5)]\n"
+        "b = bytearray(e.get_state()); b[1937] = 255\n"
+        "try:\n"
+        "    e.set_state(bytes(b))\n"
+        "except colavgym.InvalidInputError:\n"
+        "    raise SystemExit(0)\n"
+        "e.step(np.zeros(2, np.float32))\n"
+    ),
+    "num_envs_2_20_in_3_GB": (
+        "import resource, gymnasium as gym, colavgym\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))\n"
+        "try:\n"
+        "    gym.make_vec('colavgym/Formation-v0', num_envs=2**20)\n"
+        "except (MemoryError, ValueError, colavgym.ColavError):\n"
+        "    pass\n"
+    ),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="issue 26 items 1-2: the native binding's part", strict=False)
+@pytest.mark.parametrize("case", sorted(BINDING_CASES))
+def test_hostile_binding_cases_neither_panic_nor_abort(case: str) -> None:
+    TALLY["cases"] += 1
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-c", BINDING_CASES[case]],
+            capture_output=True,
+            text=True,
+            timeout=CASE_TIMEOUT,
+        )
+    except subprocess.TimeoutExpired:
+        TALLY["hangs"] += 1
+        raise
+    panic = "panicked" in proc.stderr or "PanicException" in proc.stderr
+    abort = proc.returncode < 0 or proc.returncode == 134
+    TALLY["panics"] += panic
+    TALLY["aborts"] += abort
+    assert not panic and not abort and proc.returncode == 0, proc.stderr[-2000:]
 
 
 @pytest.mark.slow

@@ -115,7 +115,7 @@ encounter per thread per call, and a step of all slots is held to
 
 Exit codes: 0 done, 1 a policy failed while running or the run could not finish (a Ray
 block whose workers kept dying), 2 bad input (policy spec, suite, counts, output folder,
-a Ray address that does not answer).
+a Ray address that does not answer, more cells than it holds), 130 Ctrl-C, 143 SIGTERM.
 
 The package, one concern per module: :mod:`~colavgym.bench.suites` (what the encounters
 are), :mod:`~colavgym.bench.runner` (running them, avoidability),

@@ -68,7 +68,7 @@ Modules: :mod:`colavgym.cli._commands` (the parser and :func:`main`),
 
 Exit codes: 0 success, 1 a failure while running (e.g. a policy returning NaN), 2 bad
 input (usage, scenario file, policy spec, seed, output path, an I/O error, a missing
-optional dependency).
+optional dependency, a run beyond a stated limit), 130 Ctrl-C (SIGINT), 143 SIGTERM.
 """
 
 from __future__ import annotations
