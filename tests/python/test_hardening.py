@@ -569,4 +569,5 @@ def test_demo_beyond_the_thread_bound_is_bad_input(
     )  # fmt: skip
     assert code == 2
     _one_line_error(err, "demo")
-    assert "num_threads" in err and "256" in err
+    # The bench's own check (--num-threads) or the native one (num_threads).
+    assert ("num_threads" in err or "--num-threads" in err) and "256" in err

@@ -83,8 +83,9 @@ def add_scenarios_arguments(sc: argparse.ArgumentParser) -> argparse.ArgumentPar
 
 #: Most rows ``run`` writes (one per physics step, ``duration / dt`` of them): a scenario
 #: that could run longer is refused before it starts. 10**6 rows are 27.8 h of simulated
-#: time at the default ``dt`` = 0.1 s and at most about 400 MB of CSV (and of memory for
-#: :func:`run_scenario`, 8 bytes a cell).
+#: time at the default ``dt`` = 0.1 s; the CSV takes about 12 bytes a cell (266 MB for
+#: the 22 columns of a formation with one obstacle, more with a cable's node columns),
+#: :func:`run_scenario`'s memory 8 bytes a cell.
 MAX_RUN_ROWS = 10**6
 #: Most rows ``--plot`` keeps for its figure: beyond, every second kept row is dropped
 #: (and the stride doubled), so a long run's figure costs bounded memory; the last row is
