@@ -79,8 +79,9 @@ bench: install
 # case of tests/python/test_hostile.py, the slow ones too (real processes, signals sent
 # from outside, each with a timeout); it prints "hostile suite: N cases, 0 panics,
 # 0 aborts, 0 hangs". `make soak` runs it and the Rust soak binary of `make bench`.
+# The hostile cases already covered elsewhere run too: test_hardening.py, test_errors.py.
 hostile: install
-	$(PY) -m pytest -W error tests/python/test_hostile.py -q -p no:cacheprovider -s
+	$(PY) -m pytest -W error tests/python/test_hostile.py tests/python/test_hardening.py tests/python/test_errors.py -q -p no:cacheprovider -s
 
 soak: hostile
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
