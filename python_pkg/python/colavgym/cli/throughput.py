@@ -61,6 +61,14 @@ from colavgym.vector import VECTOR_ENVS
 HELP = "steps per second of the vector env against the alternatives"
 
 
+#: Longest ``--seconds`` [s] per measurement (each row is measured ``--repeat`` times).
+MAX_SECONDS = 3600.0
+
+
+#: Most envs of the SyncVectorEnv row (each a Python env of its own).
+MAX_SYNC_ENVS = 4096
+
+
 class ThroughputError(ValueError):
     """Bad input (exit code 2)."""
 
@@ -276,19 +284,28 @@ def _check(
     seconds: float,
 ) -> None:
     """A ThroughputError naming the first argument of :func:`run` out of range."""
-    for what, v in [("--num-envs", n) for n in native_envs] + [
-        ("--sync-envs", sync_envs),
-        ("--numpy-envs", numpy_envs),
-    ]:
-        if v < 0:
+    for n in native_envs:
+        if not 1 <= n <= _native.MAX_NUM_ENVS:
             raise ThroughputError(
-                f"{what} {v} (expected a positive count, or 0 to skip)"
+                f"--num-envs {n} (expected positive counts of envs, each 1 to "
+                f"MAX_NUM_ENVS = {_native.MAX_NUM_ENVS})"
             )
-    if seconds <= 0:
-        raise ThroughputError(f"--seconds {seconds} (expected a positive duration)")
-    if num_threads < 0:
+    for what, v, most in (
+        ("--sync-envs", sync_envs, MAX_SYNC_ENVS),
+        ("--numpy-envs", numpy_envs, _native.MAX_NUM_ENVS),
+    ):
+        if not 0 <= v <= most:
+            raise ThroughputError(
+                f"{what} {v} (expected a positive count of at most {most}, or 0 to skip)"
+            )
+    if not 0 < seconds <= MAX_SECONDS:  # also refuses NaN, which compares false
         raise ThroughputError(
-            f"--num-threads {num_threads} (expected 0 = one per core, or more)"
+            f"--seconds {seconds} (expected a finite duration in (0, {MAX_SECONDS:g}] s)"
+        )
+    if not 0 <= num_threads <= _native.MAX_NUM_THREADS:
+        raise ThroughputError(
+            f"--num-threads {num_threads} (expected 0 = one per core, or 1 to "
+            f"MAX_NUM_THREADS = {_native.MAX_NUM_THREADS})"
         )
     if env_id not in VECTOR_ENVS:
         raise ThroughputError(
@@ -475,14 +492,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         nargs="+",
         default=[256, 4096],
         metavar="N",
-        help="native vector env sizes (default 256 4096)",
+        help="native vector env sizes (default 256 4096; each 1 to "
+        f"{_native.MAX_NUM_ENVS})",
     )
     parser.add_argument(
         "--sync-envs",
         type=int,
         default=256,
         metavar="N",
-        help="SyncVectorEnv size (default 256; 0 skips)",
+        help=f"SyncVectorEnv size (default 256; 0 skips; at most {MAX_SYNC_ENVS})",
     )
     parser.add_argument(
         "--numpy-envs",
@@ -498,7 +516,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="native env threads; 0 (default): one per core",
     )
     parser.add_argument(
-        "--seconds", type=float, default=2.0, help="time per measurement (default 2)"
+        "--seconds",
+        type=float,
+        default=2.0,
+        help=f"time per measurement [s] (default 2; at most {MAX_SECONDS:g})",
     )
     parser.add_argument(
         "--repeat",
