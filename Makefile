@@ -7,7 +7,7 @@ OUT ?= out
 SOAK_SECONDS ?= 120
 FUZZ_CASES ?= 2000
 
-.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce docs clean wheel test-wheel hostile soak
+.PHONY: install build test test-rust test-python test-train lint fmt bench fuzz demo reproduce docs clean wheel test-wheel hostile soak results
 
 # A virtualenv at the repository root with the Python tooling; rebuilt when this file changes.
 # moordyn (MoorDyn-C) is a test dependency: tests/python/test_cable_moordyn.py checks the
@@ -46,12 +46,25 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	$(PY) -m pip install --quiet -r $(VENV)/train-requirements.txt
 	touch $@
 
-# The training integrations with the real libraries: test_sb3.py and the TorchRL test of
+# The training integrations with the real libraries: test_sb3.py, test_trained.py (the
+# shipped PPO policies) and the TorchRL test of
 # test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the README's recipes; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
-	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q
+	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_trained.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q
 	$(PY) -m pytest tests/train -q
+
+# The learned-vs-analytic page (tools/results.py): PPO direct and residual, RESULTS_SEEDS
+# training seeds of RESULTS_STEPS env steps each on the colregs kinds, benched with the
+# reference, zero and random policies on RESULTS_EPISODES encounters of the colregs and
+# traffic suites; writes docs/results.md, docs/results-figures/ and the shipped weights
+# (python_pkg/python/colavgym/weights/), the rest into out/results/. About 40 min on 2
+# shared cores at the defaults; a measurement, not a test (CI does not run it).
+RESULTS_STEPS ?= 100000
+RESULTS_SEEDS ?= 1,2,3
+RESULTS_EPISODES ?= 300
+results: install $(VENV)/.train-installed
+	$(PY) tools/results.py --steps $(RESULTS_STEPS) --seeds $(RESULTS_SEEDS) --episodes $(RESULTS_EPISODES)
 
 # Needs the built extension for the stub check, so it does its own `install` first.
 lint: install

@@ -69,6 +69,7 @@ nav:
       - "Chapter 7: the safety bound": design/chapter7.md
       - Decisions and measurements: design/decisions.md
   - Thesis reproduction: reproduction.md
+  - "Learned vs analytic": results.md
   - Python API:
       - colavgym: api/index.md
       - colavgym.env: api/env.md

@@ -32,8 +32,9 @@ ran at 470–1 500 steps/s with 2 torch threads against 13–15 k steps/s with 1
 Writes into ``--out``: ``model.zip`` (the final SB3 model), ``policy.json`` (how to apply
 it: mode, scale, observe_reference, env id), ``learning_curve.csv`` (one row per finished
 training episode — ``timesteps`` (total env steps when it ended), ``episode``,
-``return``, ``length``, ``collision``, ``success`` — summarised on stdout after every
-rollout, mean of the last 200 episodes, unless the progress bar is on), ``tb/``
+``return``, ``length``, ``collision``, ``success`` — summarised after every rollout,
+mean of the last 200 episodes, in ``progress.log`` and, unless the progress bar is on,
+on stdout), ``tb/``
 (TensorBoard: SB3's ``rollout/`` and ``train/`` scalars and ``eval/``), ``eval/`` and
 ``best/`` (``EvalCallback`` every ``--eval-freq`` steps: ``--eval-episodes`` episodes on
 a separate native vector env with its own seeds, deterministic actions; the best model
@@ -120,11 +121,14 @@ def make_env(
     return env
 
 
-def _curve_callback(path: Path, log_every: int, quiet: bool = False) -> Any:
+def _curve_callback(
+    path: Path, log_every: int, quiet: bool = False, log: Path | None = None
+) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class LearningCurve(BaseCallback):
-        """Writes one CSV row per finished episode; prints a summary per rollout."""
+        """Writes one CSV row per finished episode; a summary per rollout goes to
+        ``log`` (always) and to stdout (unless ``quiet``)."""
 
         def __init__(self) -> None:
             super().__init__()
@@ -137,6 +141,7 @@ def _curve_callback(path: Path, log_every: int, quiet: bool = False) -> Any:
                 ["timesteps", "episode", "return", "length", "collision", "success"]
             )
             self.rollouts = 0
+            self.log = open(log, "w", encoding="utf-8") if log else None  # noqa: SIM115
 
         def _on_step(self) -> bool:
             for info in self.locals["infos"]:
@@ -157,19 +162,27 @@ def _curve_callback(path: Path, log_every: int, quiet: bool = False) -> Any:
         def _on_rollout_end(self) -> None:
             self.rollouts += 1
             self.file.flush()
-            if self.recent and self.rollouts % log_every == 0 and not quiet:
+            if self.recent and self.rollouts % log_every == 0:
                 r = np.array(self.recent)
-                print(
+                line = (
                     f"{self.num_timesteps:>9} steps  {self.episodes:>6} episodes  "
                     f"return {r[:, 0].mean():8.1f}  length {r[:, 1].mean():6.0f}  "
                     f"collision {100 * r[:, 2].mean():5.1f}%  "
                     f"success {100 * r[:, 3].mean():5.1f}%  "
-                    f"({time.perf_counter() - self.t0:6.0f} s)",
-                    flush=True,
+                    f"({time.perf_counter() - self.t0:6.0f} s)"
                 )
+                if not quiet:
+                    print(line, flush=True)
+                if self.log is not None:
+                    print(line, file=self.log, flush=True)
 
         def _on_training_end(self) -> None:
+            self.close()
+
+        def close(self) -> None:
             self.file.close()
+            if self.log is not None:
+                self.log.close()
 
     return LearningCurve()
 
@@ -181,7 +194,12 @@ def _callbacks(args: argparse.Namespace, out: Path) -> list[Any]:
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     callbacks = [
-        _curve_callback(out / "learning_curve.csv", 1, quiet=args.progress_bar)
+        _curve_callback(
+            out / "learning_curve.csv",
+            1,
+            quiet=args.progress_bar,
+            log=out / "progress.log",
+        )
     ]
     # SB3 counts callback frequencies in vector-env steps: num_envs env steps each.
     per_call = args.num_envs
@@ -303,12 +321,15 @@ def train(args: argparse.Namespace) -> int:
                 progress_bar=args.progress_bar,
             )
         finally:
-            # The learning curve's file, also when training stops early.
-            callbacks[0].file.close()
+            # The learning curve's files, also when training stops early.
+            callbacks[0].close()
     model.save(out / "model.zip")
+    # PPO runs whole rollouts (num_envs × n_steps env steps each): the steps run, not
+    # the steps asked for.
+    wall = time.perf_counter() - t0
     print(
-        f"trained {args.steps} steps in {time.perf_counter() - t0:.0f} s "
-        f"({args.steps / (time.perf_counter() - t0):,.0f} steps/s); wrote "
+        f"trained {model.num_timesteps} steps ({args.steps} asked) in {wall:.0f} s "
+        f"({model.num_timesteps / wall:,.0f} steps/s); wrote "
         f"{out / 'model.zip'}, {out / 'policy.json'}, {out / 'learning_curve.csv'}",
         flush=True,
     )
@@ -323,12 +344,11 @@ _loaded: dict[str, Any] = {}
 
 def load(run: str | os.PathLike[str] | None = None) -> Any:
     """The trained policy of the run folder ``run`` (default ``$COLAVGYM_PPO`` or
-    ``out/ppo``) as a bench policy ``fn(obs, reference)``."""
+    ``out/ppo``) as a bench policy (:func:`colavgym.trained.load_model`)."""
     folder = Path(run or os.environ.get("COLAVGYM_PPO") or DEFAULT_RUN)
     key = str(folder.resolve())
     if key not in _loaded:
-        from colavgym.sb3 import ResidualPolicy
-        from stable_baselines3 import PPO
+        from colavgym.trained import load_model
 
         meta_path = folder / "policy.json"
         if not meta_path.is_file():
@@ -337,22 +357,17 @@ def load(run: str | os.PathLike[str] | None = None) -> Any:
                 "model.zip: run examples/train_ppo.py --out DIR, set COLAVGYM_PPO=DIR)"
             )
         meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        model = PPO.load(folder / "model.zip", device="cpu")
-        if meta["mode"] == "residual":
-            _loaded[key] = ResidualPolicy(
-                model, scale=meta["scale"], observe_reference=meta["observe_reference"]
-            )
-        else:
-            _loaded[key] = lambda obs, reference: np.clip(
-                model.predict(obs, deterministic=True)[0], -1.0, 1.0
-            )
+        _loaded[key] = load_model(folder / "model.zip", meta, name=str(folder))
     return _loaded[key]
 
 
 def policy(obs: np.ndarray, reference: np.ndarray) -> np.ndarray:
     """``colavgym bench --policy examples.train_ppo:policy``: batched observations and
     the reference actions → actions of the trained agent."""
-    return load()(obs, reference)
+    from colavgym.policies import takes_reference
+
+    fn = load()
+    return fn(obs, reference) if takes_reference(fn) else fn(obs)
 
 
 def _positive(text: str) -> int:

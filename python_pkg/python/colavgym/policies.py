@@ -1,4 +1,5 @@
-"""Policies of the command line: ``baseline``, ``random`` and ``MODULE:CALLABLE``.
+"""Policies of the command line: ``baseline``, ``random``, ``zero``, the shipped trained
+policies ``ppo-direct`` and ``ppo-residual``, and ``MODULE:CALLABLE``.
 
 The policy protocol
 -------------------
@@ -21,6 +22,9 @@ policy, :class:`colavgym.sb3.ResidualPolicy`). This one protocol holds for both
 - ``random``: uniform actions in [-1, 1] from ``numpy.random.default_rng(seed)``;
 - ``zero``: the nominal action, all zeros (at the guidance level: the path's LOS course
   at the desired speed, no avoidance);
+- ``ppo-direct``, ``ppo-residual``: the SB3 PPO agents shipped with the package
+  (:mod:`colavgym.trained`; trained on ``colavgym/Formation-v0`` at the guidance level;
+  they need ``pip install 'colavgym[train]'``);
 - ``MODULE:CALLABLE``: ``CALLABLE`` (a dotted attribute path, e.g. ``agent.act``) of the
   module ``MODULE``, imported by name (the current directory is searched first, as with
   ``python -m``, for this import only: ``sys.path`` is restored afterwards, so a file of
@@ -47,8 +51,10 @@ from typing import Any
 
 import numpy as np
 
+from colavgym import trained
+
 #: The built-in policy names.
-BUILTIN = ("baseline", "random", "zero")
+BUILTIN = ("baseline", "random", "zero", *trained.TRAINED)
 
 
 class PolicyError(ValueError):
@@ -123,7 +129,7 @@ def load_policy(
     seed: int = 0,
     reference: Callable[[], np.ndarray] | None = None,
 ) -> Policy:
-    """The policy ``spec`` (``baseline``, ``random`` or ``MODULE:CALLABLE``) for actions of
+    """The policy ``spec`` (one of :data:`BUILTIN` or ``MODULE:CALLABLE``) for actions of
     ``action_dim`` components.
 
     ``reference()`` returns the env's reference actions ``(N, A)`` for the current state
@@ -152,6 +158,12 @@ def load_policy(
             ),
             action_dim,
         )
+    if spec in trained.TRAINED:
+        try:
+            fn = trained.load(spec)
+        except trained.TrainedPolicyError as e:
+            raise PolicyError(str(e)) from None
+        return wrap_callable(spec, fn, action_dim, reference)
     return wrap_callable(spec, _import_callable(spec), action_dim, reference)
 
 
@@ -186,8 +198,8 @@ def _import_callable(spec: str) -> Callable[[np.ndarray], Any]:
     module_name, sep, attr = spec.rpartition(":")
     if not sep or not module_name or not attr:
         raise PolicyError(
-            f"policy {spec!r} is not a policy (expected 'baseline', 'random', 'zero' or "
-            "MODULE:CALLABLE, e.g. mypolicy:act)"
+            f"policy {spec!r} is not a policy (expected one of "
+            f"{', '.join(map(repr, BUILTIN))} or MODULE:CALLABLE, e.g. mypolicy:act)"
         )
     module = _import_module(module_name, spec)
     obj: Any = module

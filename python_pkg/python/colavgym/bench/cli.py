@@ -35,7 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         action="append",
         required=True,
         metavar="P",
-        help="baseline, random, zero or MODULE:CALLABLE (batched (N, D) float32 "
+        help="baseline, random, zero, ppo-direct, ppo-residual (shipped PPO agents: "
+        "colavgym.trained) or MODULE:CALLABLE (batched (N, D) float32 "
         "observations -> (N, A) actions); repeat to compare",
     )
     parser.add_argument(

@@ -49,7 +49,8 @@ def add_run_arguments(run: argparse.ArgumentParser) -> argparse.ArgumentParser:
     run.add_argument(
         "--policy",
         default="baseline",
-        help="baseline (the reference policy, default), random, zero, or "
+        help="baseline (the reference policy, default), random, zero, ppo-direct, "
+        "ppo-residual (shipped PPO agents: colavgym.trained), or "
         "MODULE:CALLABLE: a callable taking the (1, D) float32 observation and returning "
         "(1, A) actions (see colavgym.policies for the protocol)",
     )
