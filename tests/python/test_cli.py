@@ -230,7 +230,11 @@ def test_a_malformed_scenario_names_the_field(
         ("no_such_policy_module:act", "no module named 'no_such_policy_module'"),
         ("colavgym.policies:no_such_thing", "no attribute 'no_such_thing'"),
         ("colavgym.policies:BUILTIN", "not callable"),
-        ("greedy", "expected 'baseline', 'random', 'zero' or MODULE:CALLABLE"),
+        (
+            "greedy",
+            "expected one of 'baseline', 'random', 'zero', 'ppo-direct', "
+            "'ppo-residual' or MODULE:CALLABLE",
+        ),
         ("nowhere/at/all.py:act", "no such file"),
     ],
 )

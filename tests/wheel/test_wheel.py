@@ -91,6 +91,8 @@ def test_wheel_is_abi3_manylinux2014_with_complete_metadata(wheel: Path) -> None
         meta_name = next(n for n in names if n.endswith(".dist-info/METADATA"))
         meta = z.read(meta_name).decode()
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names
+    for name in ("ppo-direct", "ppo-residual"):  # --policy ppo-direct without training
+        assert {f"colavgym/weights/{name}.{e}" for e in ("pt", "json")} <= set(names)
     assert "License-Expression: MIT" in meta
     assert "License-File: LICENSE" in meta
     assert "Keywords:" in meta and "colregs" in meta
