@@ -58,11 +58,11 @@ test-train: install $(VENV)/.train-installed
 # training seeds of RESULTS_STEPS env steps each on the colregs kinds, benched with the
 # reference, zero and random policies on RESULTS_EPISODES encounters of the colregs and
 # traffic suites; writes docs/results.md, docs/results-figures/ and the shipped weights
-# (python_pkg/python/colavgym/weights/), the rest into out/results/. About 40 min on 2
+# (python_pkg/python/colavgym/weights/), the rest into out/results/. 17 min on 2
 # shared cores at the defaults; a measurement, not a test (CI does not run it).
-RESULTS_STEPS ?= 100000
+RESULTS_STEPS ?= 200000
 RESULTS_SEEDS ?= 1,2,3
-RESULTS_EPISODES ?= 300
+RESULTS_EPISODES ?= 500
 results: install $(VENV)/.train-installed
 	$(PY) tools/results.py --steps $(RESULTS_STEPS) --seeds $(RESULTS_SEEDS) --episodes $(RESULTS_EPISODES)
 

@@ -52,6 +52,8 @@ SUITES = ("colregs", "traffic")
 BENCH_SEED = 10**7
 #: The reference policies benched beside the trained ones.
 REFERENCES = ("baseline", "zero", "random")
+#: Bins of the learning curves (each a whole number of rollouts).
+CURVE_BINS = 12
 #: Stratified-bootstrap resamples of rliable's intervals.
 BOOTSTRAP_REPS = 2000
 #: The earlier, longer runs (issue 25: 1.31 M env steps, 64 envs, one training seed,
@@ -363,6 +365,8 @@ def plot_learning_curves(
         e = evals.get((v, s))
         if e is not None:
             axes[2].plot(e["steps"] / 1e3, e["return"], marker="o", ms=3, **kw)
+    for ax in axes[:2]:
+        ax.set_ylim(-2, 102)
     axes[0].set_ylabel("collision [% of training episodes]")
     axes[1].set_ylabel("success [% of training episodes]")
     axes[2].set_ylabel("evaluation mean return")
@@ -507,7 +511,12 @@ def write_page(res: Mapping[str, Any], docs: Path, fig_dir: Path) -> Path:
         f"Training episodes binned per {res['bin_steps']:,} env steps (collision and "
         "success shares of the episodes that ended in each bin), and the mean return of "
         f"SB3's EvalCallback ({a['eval_episodes']} episodes on other seeds, "
-        "deterministic) — one line per training seed.",
+        "deterministic) — one line per training seed. The training shares are of the "
+        "episodes that *ended* in a bin, with exploration noise: a collision ends an "
+        "episode early, so collided episodes are over-represented (a policy that "
+        "collides in a third of its encounters can show 90 % here), and a residual "
+        "policy's long episodes make few per bin. The bench tables above are the "
+        "measure; these curves show the trend.",
         "",
         f"![learning curves]({rel}/learning_curves.png)",
         "",
@@ -601,10 +610,10 @@ def ship(variant: str, seed: int, folder: Path, steps: int) -> dict[str, Any]:
 
 def parse(argv: Sequence[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--steps", type=int, default=100_000, help="env steps per run")
+    p.add_argument("--steps", type=int, default=200_000, help="env steps per run")
     p.add_argument("--seeds", default="1,2,3", help="training seeds, comma-separated")
     p.add_argument(
-        "--episodes", type=int, default=300, help="bench encounters per suite"
+        "--episodes", type=int, default=500, help="bench encounters per suite"
     )
     p.add_argument(
         "--num-envs", type=int, default=16, help="training envs (default 16)"
@@ -651,7 +660,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     folders = train_all(args, out / "runs")
     t_train = time.perf_counter() - t0
     steps = {k: steps_run(f) for k, f in folders.items()}
-    bin_steps = args.num_envs * 256 * max(1, args.steps // (args.num_envs * 256 * 25))
+    # About CURVE_BINS bins of whole rollouts (num_envs × n_steps 256 env steps).
+    rollout = args.num_envs * 256
+    bin_steps = rollout * max(1, round(args.steps / (rollout * CURVE_BINS)))
     curves = {k: learning_curve(f, bin_steps) for k, f in folders.items()}
     evals = {k: evaluations(f) for k, f in folders.items()}
     plot_learning_curves(curves, evals, fig_dir / "learning_curves.png")
