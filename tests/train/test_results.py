@@ -30,10 +30,11 @@ def test_results_page_at_a_tiny_budget(tmp_path) -> None:
     assert proc.returncode == 0, proc.stderr[-3000:]
     page = (docs / "results.md").read_text(encoding="utf-8")
     assert "4,096 env steps per run" in page
-    for row in ("baseline", "zero", "random", "ppo-direct (IQM)", "ppo-residual (IQM)"):
-        assert page.count(f"| {row} |") == 2, row  # colregs and traffic
-    for run in ("ppo-direct/seed1", "ppo-residual/seed2"):
-        assert page.count(f"| {run} |") == 2, run
+    colregs = page.split("## colregs suite")[1].split("## traffic suite")[0]
+    traffic = page.split("## traffic suite")[1].split("## Learning curves")[0]
+    rows = ("baseline", "zero", "random", "ppo-direct (IQM)", "ppo-residual (IQM)")
+    for row in (*rows, "ppo-direct/seed1", "ppo-residual/seed2"):
+        assert f"| {row} |" in colregs and f"| {row} |" in traffic, row
     for link in re.findall(r"\]\((results-figures/[^)]+)\)", page):
         assert (docs / link).is_file(), link
     res = json.loads((out / "results.json").read_text(encoding="utf-8"))
