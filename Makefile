@@ -15,7 +15,7 @@ FUZZ_CASES ?= 2000
 $(VENV)/.installed: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib "pettingzoo>=1.24" "moordyn>=2.7,<2.8"
+	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest "pytest-xdist>=3.5" hypothesis matplotlib "pettingzoo>=1.24" "moordyn>=2.7,<2.8"
 	touch $@
 
 # Builds the colavgym package (Rust extension in release mode) into .venv.
@@ -27,14 +27,16 @@ build:
 
 test: test-rust test-python
 
-# The binding crate is not a default member (it needs Python to link); its unit tests
-# run here on their own, without starting an interpreter.
+# The Rust crates' tests. The binding crate is not a default member (it needs Python to
+# link) and has no tests of its own: the Python tests test it through the extension that
+# `make install` built, and the error kinds it maps are the vector env's (tested there).
 test-rust:
 	$(CARGO) test --profile fast-test
-	$(CARGO) test --profile fast-test -p colavgym
 
+# Two pytest-xdist workers: the tests are independent (each writes under its own tmp_path),
+# and the slowest ones are subprocesses of the CLI that would otherwise run one by one.
 test-python: install
-	$(PY) -m pytest -W error tests/python -q
+	$(PY) -m pytest -W error -n 2 tests/python -q
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
@@ -57,7 +59,7 @@ test-train: install $(VENV)/.train-installed
 lint: install
 	python3 tools/module_cycles.py env baselines vec_env python_pkg
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy --workspace --all-targets --all-features -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
@@ -70,7 +72,7 @@ fmt: $(VENV)/.installed
 # Measurements, not tests: criterion, throughput, the soak, and the Python timing checks
 # (benchmarks/), which fail when a measured cost misses its budget.
 bench: install
-	$(CARGO) bench -p colav-env -p colav-baselines
+	$(CARGO) bench -p colav-env -p colav-baselines --features colav-env/bench,colav-baselines/bench
 	$(PY) -m pytest -W error benchmarks -q -s -p no:cacheprovider
 	$(CARGO) run --release -p colav-vec-env --bin throughput
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
@@ -84,7 +86,7 @@ bench: install
 FUZZ_LOG ?= target/fuzz-proptest.log
 fuzz: install
 	@set -o pipefail; mkdir -p $(dir $(FUZZ_LOG)); start=$$(date +%s); \
-	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test integration fuzz:: -- --nocapture 2>&1 \
 		| tee $(FUZZ_LOG) | grep -E "^error|test result|minimal failing|panicked" \
 		|| { rc=$$?; echo "make fuzz: proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
 	mid=$$(date +%s); echo "proptest: 2 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \

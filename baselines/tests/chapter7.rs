@@ -1,7 +1,7 @@
 //! The chapter-7 guarantee (Theorem 1, (7.43): d_ob ≥ d_safe (7.14)) for one USV on a
 //! straight LOS path and one obstacle, tested where its premises hold, and the premises
 //! that other tunings violate. See `docs/design/chapter7.md`; the table there is printed by
-//! `cargo test --release -p colav-baselines --test chapter7 -- --ignored --nocapture`.
+//! `cargo test --release -p colav-baselines --test integration chapter7:: -- --ignored --nocapture`.
 //!
 //! d_ob is measured as in Lemma 7.1, from the *inflated* obstacle circle: ‖p_o − p_b‖ −
 //! R_obs − R_sys. The lemmas' R_o is that inflated radius, and `CaaParams::d_ca` counts

@@ -22,7 +22,7 @@ fn docs_observation_md_is_not_stale() {
     assert!(
         on_disk == doc,
         "docs/observation.md is stale: regenerate it with \
-         `COLAV_BLESS=1 cargo test -p colav-env --test observation`"
+         `COLAV_BLESS=1 cargo test -p colav-env --test integration observation::`"
     );
 }
 

@@ -6,12 +6,9 @@
 use colav_env::config::EnvConfig;
 use colav_env::evaluation::ColregsEvalParams;
 use colav_env::evaluation::{EncounterEvaluator, EvaluatorParams, Situation, Verdict};
-use colav_env::geometry::{unit, wrap_angle, Vec2};
-use colav_env::math;
+use colav_env::geometry::Vec2;
 
-#[path = "common/ship.rs"]
-mod ship;
-use ship::*;
+use crate::common::ship::*;
 
 /// System radius of the 40 m formation [m]: 20 m half-width + 5 m hull.
 const R_SYS: f64 = 25.0;

@@ -4,9 +4,7 @@
 use colav_env::scenario::spec::MAX_SCENARIO_BYTES;
 use colav_env::scenario::ScenarioSpec;
 
-#[path = "common/example.rs"]
-mod example;
-use example::EXAMPLE;
+use crate::common::example::EXAMPLE;
 
 /// A fresh folder under the system temp folder for this test.
 fn scratch(name: &str) -> std::path::PathBuf {

@@ -1,5 +1,6 @@
 //! Small validation gaps: truncation by step count, obstacle behaviour, waypoint arity,
-//! `[config] num_vessels`, obstacles overlapping a vessel at t = 0.
+//! `[config] num_vessels`, obstacles overlapping a vessel and vessels overlapping each other
+//! at t = 0.
 
 use colav_env::config::EnvConfig;
 use colav_env::episode::Episode;
@@ -7,9 +8,7 @@ use colav_env::episode_rng;
 use colav_env::scenario::{ObstacleSpec, Scenario, ScenarioSpec};
 use colav_env::traffic::obstacle::Behaviour;
 
-#[path = "common/example.rs"]
-mod example;
-use example::EXAMPLE;
+use crate::common::example::EXAMPLE;
 
 #[test]
 fn truncation_counts_agent_steps_not_accumulated_time() {
@@ -122,4 +121,34 @@ fn an_obstacle_on_a_vessel_at_the_start_is_an_error_naming_it() {
     assert!(Scenario::new(&bad, &cfg).is_ok());
     bad.obstacles[0].position = [0.0, -20.0];
     assert!(Scenario::new(&bad, &cfg).is_err());
+}
+
+#[test]
+fn two_vessels_overlapping_at_the_start_is_an_error_naming_them() {
+    // Before: a 0-step episode (an inter-vessel collision found on the first step)
+    // instead of the refusal an overlapping obstacle gets.
+    let cfg = EnvConfig::default();
+    let mut spec = ScenarioSpec::default();
+    // The formation slot [0, 20] moved to [0, 4]: the hull centres are 8 m apart, less
+    // than 2 · vessel_radius = 10 m.
+    spec.start.formation_error = [0.0, -16.0];
+    let e = Scenario::new(&spec, &cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("vessels 0 and 1 overlap")
+            && e.contains("8 m apart")
+            && e.contains("2 · vessel_radius = 10 m")
+            && e.contains("start.formation_error"),
+        "{e}"
+    );
+    // Touching (10 m apart) is not overlapping, as in the collision check of a step.
+    spec.start.formation_error = [0.0, -15.0];
+    assert!(Scenario::new(&spec, &cfg).is_ok());
+    // One vessel has nothing to overlap.
+    let one = EnvConfig {
+        num_vessels: 1,
+        ..EnvConfig::default()
+    };
+    spec.num_vessels = 1;
+    spec.start.formation_error = [0.0, -20.0];
+    assert!(Scenario::new(&spec, &one).is_ok());
 }

@@ -9,14 +9,11 @@
 
 use colav_env::evaluation::ColregsEvalParams;
 use colav_env::evaluation::{classify, EncounterEvaluator, EvaluatorParams, Situation};
-use colav_env::geometry::{cross, unit, wrap_angle, Vec2};
-use colav_env::math; // for common/ship.rs
+use colav_env::geometry::{cross, wrap_angle, Vec2};
 use colav_env::traffic::target_ship::{TargetShipParams, TargetShipState};
 use colav_env::traffic::{Compliance, Mode, ReactiveTarget, TrafficParams, VesselView};
 
-#[path = "common/ship.rs"]
-mod ship;
-use ship::*;
+use crate::common::ship::*;
 
 /// System radius of the 40 m formation [m]: the own ship as one vessel to the targets.
 const R_SYS: f64 = 25.0;

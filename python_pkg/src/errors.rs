@@ -22,16 +22,11 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-/// Which class of the hierarchy an error belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// `ColavError`: an internal failure (a panic, a thread pool that would not start).
-    Colav,
-    /// `InvalidInputError`: a value passed at run time (actions, seeds, masks, indices).
-    InvalidInput,
-    /// `ConfigError`: a configuration, scenario or sampler that cannot be used.
-    Config,
-}
+/// Which class of the hierarchy an error belongs to: `Internal` is `ColavError`,
+/// `InvalidInput` `InvalidInputError`, `Config` `ConfigError` (the vector env's kinds,
+/// whose mapping its own tests check; the panic guard is checked from Python,
+/// `tests/python/test_errors.py`).
+pub use colav_vec_env::ErrorKind as Kind;
 
 /// An error on its way to Python: the class and the full message.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -63,7 +58,7 @@ impl Error {
     /// A `ColavError` with `message`.
     pub fn internal(message: impl Into<String>) -> Self {
         Self {
-            kind: Kind::Colav,
+            kind: Kind::Internal,
             message: message.into(),
         }
     }
@@ -77,18 +72,8 @@ impl From<EnvConfigError> for Error {
 
 impl From<VecEnvError> for Error {
     fn from(e: VecEnvError) -> Self {
-        let kind = match &e {
-            VecEnvError::Config(_) => Kind::Config,
-            VecEnvError::ActionLength { .. }
-            | VecEnvError::ActionNotFinite { .. }
-            | VecEnvError::AgentActionNotFinite { .. }
-            | VecEnvError::BatchLength { .. }
-            | VecEnvError::Argument { .. }
-            | VecEnvError::State { .. } => Kind::InvalidInput,
-            VecEnvError::ThreadPool(_) => Kind::Colav,
-        };
         Self {
-            kind,
+            kind: e.kind(),
             message: e.to_string(),
         }
     }
@@ -99,7 +84,7 @@ impl From<Error> for PyErr {
         Python::attach(|py| match classes(py) {
             Ok(c) => {
                 let ty = match e.kind {
-                    Kind::Colav => &c.colav,
+                    Kind::Internal => &c.colav,
                     Kind::InvalidInput => &c.invalid_input,
                     Kind::Config => &c.config,
                 };
@@ -189,44 +174,4 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidInputError", c.invalid_input.bind(py))?;
     m.add("ConfigError", c.config.bind(py))?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn vec_env_errors_map_to_their_class() {
-        let e: Error = VecEnvError::ActionNotFinite {
-            env: 3,
-            component: 1,
-            value: f32::NAN,
-        }
-        .into();
-        assert_eq!(e.kind, Kind::InvalidInput);
-        assert!(e.message.contains("env 3") && e.message.contains("component 1"));
-        let e: Error = VecEnvError::ThreadPool(4).into();
-        assert_eq!(e.kind, Kind::Colav);
-        let e: Error = VecEnvError::Config(EnvConfigError::Invalid {
-            field: "dt".into(),
-            message: "bad".into(),
-            expected: "good".into(),
-        })
-        .into();
-        assert_eq!(e.kind, Kind::Config);
-    }
-
-    #[test]
-    fn a_panic_becomes_an_internal_error() {
-        let prev = std::panic::take_hook();
-        std::panic::set_hook(Box::new(|_| {}));
-        let e = guard("step", || panic!("boom {}", 1)).unwrap_err();
-        std::panic::set_hook(prev);
-        assert_eq!(e.kind, Kind::Colav);
-        assert!(
-            e.message.contains("step") && e.message.contains("boom 1"),
-            "{}",
-            e.message
-        );
-    }
 }

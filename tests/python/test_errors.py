@@ -214,6 +214,23 @@ def test_scenario_errors(tmp_path: Path) -> None:
         gym.make("colavgym/Formation-v0", scenario=[])
 
 
+def test_vessels_overlapping_at_the_start_are_refused(tmp_path: Path) -> None:
+    # Before: a 0-step episode (an inter-vessel collision on the first step) instead of the
+    # refusal an obstacle on a hull gets. The formation error cancels the 20 m slot: both
+    # hulls start on the barycenter.
+    path = tmp_path / "overlap.toml"
+    text = (THESIS_DIR / "03_give_way.toml").read_text()
+    path.write_text(text + "\n[start]\nformation_error = [0.0, -20.0]\n")
+    with pytest.raises(ConfigError, match=r"vessels 0 and 1 overlap at t = 0") as e:
+        gym.make("colavgym/Formation-v0", scenario=path)
+    message = str(e.value)
+    assert "are 0 m apart" in message, message
+    assert "expected at least 2 · vessel_radius = 10 m" in message, message
+    # Hulls 20 m apart (a 10 m slot) are clear of each other: accepted.
+    path.write_text(text + "\n[start]\nformation_error = [0.0, -10.0]\n")
+    gym.make("colavgym/Formation-v0", scenario=path).reset(seed=0)
+
+
 def test_episode_state_index() -> None:
     vec = _vec()
     with pytest.raises(

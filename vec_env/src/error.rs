@@ -83,3 +83,55 @@ pub enum VecEnvError {
 
 /// Result alias of colav-vec-env.
 pub type Result<T> = std::result::Result<T, VecEnvError>;
+
+/// What kind of failure an error is: the class a caller sorts it into (the Python
+/// binding raises `ColavError`, `InvalidInputError` or `ConfigError` by it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// An internal failure (a panic, a thread pool that would not start).
+    Internal,
+    /// A value passed at run time (actions, seeds, masks, indices, arguments, states).
+    InvalidInput,
+    /// A configuration, scenario or sampler that cannot be used.
+    Config,
+}
+
+impl VecEnvError {
+    /// The kind of failure this is.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            VecEnvError::Config(_) => ErrorKind::Config,
+            VecEnvError::ActionLength { .. }
+            | VecEnvError::ActionNotFinite { .. }
+            | VecEnvError::AgentActionNotFinite { .. }
+            | VecEnvError::BatchLength { .. }
+            | VecEnvError::Argument { .. }
+            | VecEnvError::State { .. } => ErrorKind::InvalidInput,
+            VecEnvError::ThreadPool(_) => ErrorKind::Internal,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_error_has_its_kind_and_names_where() {
+        let e = VecEnvError::ActionNotFinite {
+            env: 3,
+            component: 1,
+            value: f32::NAN,
+        };
+        assert_eq!(e.kind(), ErrorKind::InvalidInput);
+        let message = e.to_string();
+        assert!(message.contains("env 3") && message.contains("component 1"));
+        assert_eq!(VecEnvError::ThreadPool(4).kind(), ErrorKind::Internal);
+        let e = VecEnvError::Config(colav_env::ConfigError::Invalid {
+            field: "dt".into(),
+            message: "bad".into(),
+            expected: "good".into(),
+        });
+        assert_eq!(e.kind(), ErrorKind::Config);
+    }
+}

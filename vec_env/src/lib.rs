@@ -49,7 +49,7 @@ pub mod stats;
 
 pub use batch::{Batch, BatchEnv, View};
 pub use envs::{AutoresetMode, SERIAL_BELOW};
-pub use error::{Result, VecEnvError};
+pub use error::{ErrorKind, Result, VecEnvError};
 pub use multi::{MultiAgent, MultiAgentVecEnv};
 pub use single::{SingleAgent, VecEnv};
 pub use source::ScenarioSource;

@@ -29,8 +29,7 @@ use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError, STATS_LE
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-mod common;
-use common::{random_actions, short_sampler};
+use crate::common::{random_actions, short_sampler};
 
 const MODES: [AutoresetMode; 3] = [
     AutoresetMode::NextStep,

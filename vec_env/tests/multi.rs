@@ -16,8 +16,7 @@ use colav_vec_env::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-mod common;
-use common::{random_actions, short_sampler};
+use crate::common::{random_actions, short_sampler};
 
 fn cfg(level: ActionLevel) -> EnvConfig {
     EnvConfig {

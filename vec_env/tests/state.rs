@@ -6,8 +6,7 @@ use colav_env::config::EnvConfig;
 use colav_env::scenario::ScenarioSpec;
 use colav_vec_env::{AutoresetMode, ScenarioSource, VecEnv, VecEnvError, STATE_FORMAT};
 
-mod common;
-use common::short_sampler;
+use crate::common::short_sampler;
 
 fn make(source: ScenarioSource, n: usize, threads: usize, mode: AutoresetMode) -> VecEnv {
     VecEnv::new(EnvConfig::default(), source, n, threads, mode).unwrap()

@@ -376,7 +376,7 @@ pub fn single_agent_markdown() -> String {
         "# Observation\n\n\
          Generated from the field tables of `env/src/episode/observation.rs` (a test \
          fails when this file is stale: regenerate it with \
-         `COLAV_BLESS=1 cargo test -p colav-env --test observation`).\n\n\
+         `COLAV_BLESS=1 cargo test -p colav-env --test integration observation::`).\n\n\
          The observation is `float32`, `{OBS_HEADER} + {OBS_PER_OBSTACLE}K` entries, K = `observed_obstacles`. Each \
          raw value is divided by its scale and clipped to its range (a non-finite value \
          reads 0). The path frame is the frame of the barycenter's path point at θ (angle \

@@ -17,10 +17,10 @@
 
 use std::sync::Arc;
 
+use super::clear_start;
 use super::spec::{ObstacleSpec, ScenarioSpec, StartSpec};
-use crate::config::{EnvConfig, SweepModel};
+use crate::config::EnvConfig;
 use crate::error::{ConfigError, Result};
-use crate::geometry::segment_distance;
 use crate::geometry::{angle_of, rotate, wrap_angle, Vec2};
 use crate::guidance::path::Waypoints;
 use crate::limits::MAX_VESSELS;
@@ -79,8 +79,9 @@ impl Default for Scenario {
 impl Scenario {
     /// `spec` validated under `cfg`: every number of the spec ([`ScenarioSpec::validate`]),
     /// its vessel count against `cfg.num_vessels`, the helm of each reactive target
-    /// ([`ObstacleSpec::target_helm`], at `cfg.dt`), and a clear start (no obstacle
-    /// overlapping a hull or the sweep at t = 0). Errors name the field.
+    /// ([`ObstacleSpec::target_helm`], at `cfg.dt`), and a clear start (the hulls clear of
+    /// each other, no obstacle overlapping a hull or the sweep at t = 0:
+    /// [`clear_start`]). Errors name the field.
     pub fn new(spec: &ScenarioSpec, cfg: &EnvConfig) -> Result<Self> {
         spec.validate()?;
         if spec.num_vessels != cfg.num_vessels {
@@ -152,7 +153,7 @@ impl Scenario {
             );
             self.obstacles.push(state, helm)?;
         }
-        check_clear_start(cfg, self.num_vessels, &self.obstacles, &self.starts)
+        clear_start::check(cfg, self.num_vessels, &self.obstacles, &self.starts)
     }
 
     /// A short name (tables and figures).
@@ -231,65 +232,4 @@ fn start_positions(
         out[1] = p_b - offset;
     }
     (out, gamma0)
-}
-
-/// Refuses a start that is already an obstacle collision (the episode would end before it
-/// began): an obstacle overlapping a hull or the sweep span, by the same tests as the
-/// collision check of every step. (Overlapping hulls are left to that check, an
-/// inter-vessel collision on the first step.) Allocates only on error.
-fn check_clear_start(
-    cfg: &EnvConfig,
-    n: usize,
-    obstacles: &ObstacleSet,
-    starts: &[Vec2; MAX_VESSELS],
-) -> Result<()> {
-    if n == 2 && cfg.sweep == SweepModel::Cable {
-        // The tow points are on the centre lines; at the start both hulls head the same
-        // way, so the tow points are as far apart as the hulls.
-        let d = (starts[0] - starts[1]).norm();
-        if d >= cfg.cable.length {
-            return Err(ConfigError::Inconsistent {
-                fields: "cable.length, start positions".into(),
-                reason: format!(
-                    "the cable ({} m) is shorter than the tow points' distance at t = 0 \
-                     ({d:.1} m); expected cable.length greater than the vessels' start \
-                     distance",
-                    cfg.cable.length
-                ),
-            });
-        }
-    }
-    for (j, o) in obstacles.states().iter().enumerate() {
-        let p_o = o.position();
-        for (i, p) in starts[..n].iter().enumerate() {
-            let d = (p_o - p).norm() - o.radius - cfg.vessel_radius;
-            if d < 0.0 {
-                return Err(ConfigError::Inconsistent {
-                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
-                    reason: format!(
-                        "obstacle {j} overlaps vessel {i} at t = 0 (surface distance {d} m; \
-                         expected obstacle radius + vessel_radius = {} m clear of the hull \
-                         centre at [{}, {}])",
-                        o.radius + cfg.vessel_radius,
-                        p.x,
-                        p.y
-                    ),
-                });
-            }
-        }
-        if n == 2 {
-            let d = segment_distance(&p_o, &starts[0], &starts[1]) - o.radius;
-            if d < 0.0 {
-                return Err(ConfigError::Inconsistent {
-                    fields: format!("obstacles[{j}].position, obstacles[{j}].radius"),
-                    reason: format!(
-                        "obstacle {j} overlaps the sweep between the vessels at t = 0 \
-                         (distance {d} m; expected the obstacle radius {} m clear of it)",
-                        o.radius
-                    ),
-                });
-            }
-        }
-    }
-    Ok(())
 }

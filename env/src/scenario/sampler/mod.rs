@@ -33,9 +33,11 @@
 //!
 //! Every obstacle must start at least `min_start_distance` (default 300 m, the thesis'
 //! collision-avoidance range d_ca of chapter 8) from the barycenter, so the encounter
-//! starts before the avoidance range and no obstacle overlaps a vessel (the formation is
-//! 40 m wide and each hull has radius 5 m: [`FORMATION_CLEARANCE`] = 25 m, and `validate`
-//! requires `min_start_distance > radius_range[1] + 25 m`). Since the start distance is at
+//! starts before the avoidance range and no obstacle overlaps a vessel: by the hull
+//! distance of the clear-start rule ([`crate::scenario::clear_start`]), `validate`
+//! requires `min_start_distance > radius_range[1] + ‖nsb.sigma_fd_p‖ + vessel_radius` for
+//! the default formation (40 m wide, hulls of radius 5 m: 25 m) and `validate_for` for
+//! the config's. Since the start distance is at
 //! least `‖v_rel‖·t_c`, `t_c` is drawn uniformly in
 //! `[max(tcpa_range[0], min_start_distance/‖v_rel‖), tcpa_range[1]]` — the time to CPA is
 //! uniform on the feasible part of its range. A course/speed draw for which that interval
@@ -100,11 +102,6 @@ pub use params::SamplerParams;
 /// Most obstacles a sampled scenario can have [–]: [`crate::limits::MAX_OBSTACLES`]
 /// (8), which a scenario may not exceed.
 pub const MAX_SAMPLED_OBSTACLES: usize = crate::limits::MAX_OBSTACLES;
-
-/// Clearance the formation needs around the barycenter \[m\]: half the formation width
-/// (20 m, vessels at ±20 m) plus a hull radius (5 m). `min_start_distance` must exceed
-/// `radius_range[1]` plus this, so no obstacle starts overlapping a vessel.
-pub const FORMATION_CLEARANCE: f64 = 25.0;
 
 /// Least gap between the surfaces of two obstacles of a `traffic` encounter at the
 /// start \[m\].

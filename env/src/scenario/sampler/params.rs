@@ -7,10 +7,12 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::{EncounterKind, DURATION_FACTOR, FORMATION_CLEARANCE, MAX_SAMPLED_OBSTACLES};
+use super::{EncounterKind, DURATION_FACTOR, MAX_SAMPLED_OBSTACLES};
+use crate::config::EnvConfig;
 use crate::error::{check_positive, check_range, ConfigError, Result};
 use crate::evaluation::Situation;
 use crate::math;
+use crate::scenario::clear_start;
 use crate::thesis::THESIS_D_CA;
 
 /// `‖f·e(δ) − e(0)‖`: the relative speed over U_d of an obstacle at speed fraction `f`
@@ -283,7 +285,7 @@ sampler_params! {
         /// Least start distance barycenter–obstacle centre.
         ///
         /// The default is the thesis' d_ca, [`THESIS_D_CA`] (300 m). Must exceed `radius_range[1]` +
-        /// [`FORMATION_CLEARANCE`].
+        /// the formation's half width ‖`nsb.sigma_fd_p`‖ + `vessel_radius` (25 m by default).
         #[param(unit = "m")]
         pub min_start_distance: f64 = THESIS_D_CA,
     }
@@ -313,30 +315,39 @@ impl SamplerParams {
     }
 
     /// [`Self::validate`], and that no sampled obstacle can start overlapping a vessel or
-    /// the sweep under `cfg`: `min_start_distance` must exceed `radius_range[1]` plus the
-    /// clearance the config's formation needs around the barycenter — ‖`nsb.sigma_fd_p`‖
-    /// (two vessels; 0 for one) plus `vessel_radius` — so every sampled scenario passes
+    /// the sweep under `cfg`: the clear-start rule's hull distance
+    /// ([`clear_start::hull_gap`]) of an obstacle of radius `radius_range[1]` at its nearest
+    /// start, `min_start_distance` from the barycenter's start, to a hull ‖`nsb.sigma_fd_p`‖
+    /// (two vessels; 0 for one) from it must be positive — so every sampled scenario passes
     /// the clear-start check of [`crate::scenario::Scenario::new`]. (Every obstacle starts
-    /// at least `min_start_distance` from the barycenter's start, each hull and the sweep
-    /// lie within ‖σ‖ of it, so a hull's surface distance is at least
-    /// `min_start_distance − ‖σ‖ − radius − vessel_radius > 0`.)
-    pub fn validate_for(&self, cfg: &crate::config::EnvConfig) -> Result<()> {
+    /// at least `min_start_distance` from the barycenter's start and each hull and the sweep
+    /// lie within ‖σ‖ of it, so every hull's surface distance is at least that one, and the
+    /// sweep's more.)
+    pub fn validate_for(&self, cfg: &EnvConfig) -> Result<()> {
         self.validate()?;
         let spread = if cfg.num_vessels == 2 {
             cfg.nsb.sigma_fd_p.norm()
         } else {
             0.0
         };
-        let clearance = spread + cfg.vessel_radius;
-        if self.min_start_distance <= self.radius_range[1] + clearance {
+        self.check_start_clear(spread, cfg.vessel_radius, "under this config")
+    }
+
+    /// The clear start of [`Self::validate_for`] for a formation whose hulls lie `spread`
+    /// \[m\] from the barycenter, of radius `vessel_radius` \[m\]; `under` says which
+    /// formation (for the error).
+    fn check_start_clear(&self, spread: f64, vessel_radius: f64, under: &str) -> Result<()> {
+        let radius = self.radius_range[1];
+        let gap = clear_start::hull_gap(self.min_start_distance - spread, radius, vessel_radius);
+        if gap <= 0.0 {
             return Err(ConfigError::Inconsistent {
                 fields: "min_start_distance, radius_range[1], nsb.sigma_fd_p, vessel_radius".into(),
                 reason: format!(
                     "min_start_distance = {} m must exceed radius_range[1] + \
-                     ‖nsb.sigma_fd_p‖ + vessel_radius = {} m under this config, else an \
-                     obstacle could start overlapping a vessel",
+                     ‖nsb.sigma_fd_p‖ + vessel_radius = {} m {under}, else an obstacle could \
+                     start overlapping a vessel",
                     self.min_start_distance,
-                    self.radius_range[1] + clearance
+                    radius + spread + vessel_radius
                 ),
             });
         }
@@ -457,19 +468,13 @@ impl SamplerParams {
 
         // Consistency of the combination.
         let t_max = self.tcpa_range[1];
-        if self.min_start_distance <= self.radius_range[1] + FORMATION_CLEARANCE {
-            return Err(ConfigError::Inconsistent {
-                fields: "min_start_distance, radius_range[1]".into(),
-                reason: format!(
-                    "min_start_distance = {} m must exceed radius_range[1] + {} m \
-                     (half formation width plus hull radius) = {} m, else an obstacle \
-                     could start overlapping a vessel",
-                    self.min_start_distance,
-                    FORMATION_CLEARANCE,
-                    self.radius_range[1] + FORMATION_CLEARANCE
-                ),
-            });
-        }
+        // The clear start of the default formation; `validate_for` checks the config's.
+        let default = EnvConfig::default();
+        self.check_start_clear(
+            default.nsb.sigma_fd_p.norm(),
+            default.vessel_radius,
+            "under the default formation",
+        )?;
         if self.speed * t_max > self.path_length {
             return Err(ConfigError::Inconsistent {
                 fields: "path_length, speed, tcpa_range[1]".into(),
