@@ -70,6 +70,29 @@ impl CaaNsbPolicy {
         p
     }
 
+    /// Checks a decoded policy (a saved state's): its tuning ([`CaaParams::validate`]), its trajectory ([`CaTrajectory::validate`]), its
+    /// perception's count of at most [`MAX_OBSTACLES`] cones, and its clocks finite. The
+    /// error names what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        self.trajectory
+            .validate()
+            .map_err(|e| format!("trajectory: {e}"))?;
+        if self.seen.count > MAX_OBSTACLES {
+            return Err(format!(
+                "{} cones seen, expected at most {MAX_OBSTACLES}",
+                self.seen.count
+            ));
+        }
+        if !(self.last_time.is_finite() && self.time_in_ca.is_finite()) {
+            return Err(format!(
+                "its clocks are {} s and {} s, expected finite numbers",
+                self.last_time, self.time_in_ca
+            ));
+        }
+        Ok(())
+    }
+
     /// The tuning.
     pub fn params(&self) -> &CaaParams {
         &self.params

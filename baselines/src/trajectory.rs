@@ -56,6 +56,25 @@ impl CaTrajectory {
         self.phase = Phase::Idle;
     }
 
+    /// Checks a decoded trajectory (a saved state's): its route
+    /// ([`WaypointRoute::validate`]) and path ([`ReferencePath::validate`]), a finite θ,
+    /// and the waypoint it rejoins an index of the route.
+    pub fn validate(&self) -> Result<(), String> {
+        self.route.validate().map_err(|e| format!("route: {e}"))?;
+        self.path.validate().map_err(|e| format!("path: {e}"))?;
+        if !self.theta.is_finite() {
+            return Err(format!("theta is {}, expected a finite number", self.theta));
+        }
+        if self.rejoin_next >= self.route.waypoints().len() {
+            return Err(format!(
+                "rejoins waypoint {}, expected an index below {}",
+                self.rejoin_next,
+                self.route.waypoints().len()
+            ));
+        }
+        Ok(())
+    }
+
     /// The phase.
     pub fn phase(&self) -> Phase {
         self.phase

@@ -88,8 +88,7 @@ impl Layout {
 }
 
 /// The output buffers of N envs × G agents, row-major by env. A saved state
-/// ([`crate::state`]) holds them, less the returns and global states (only the
-/// single-agent env, which keeps neither, saves states).
+/// ([`crate::state`]) holds them, less the global states (written on demand).
 #[derive(Debug, Serialize, Deserialize)]
 pub(crate) struct Buffers {
     /// Observations, `N × G × D`.
@@ -109,11 +108,9 @@ pub(crate) struct Buffers {
     pub(crate) stats: Vec<f64>,
     /// Each agent's return so far in the current episode, `N × G` (empty for a view
     /// without returns).
-    #[serde(skip)]
     returns: Vec<f64>,
     /// Each agent's return of the episode that ended in the last step, `N × G` (empty
     /// for a view without returns), valid where `has_final`.
-    #[serde(skip)]
     pub(crate) final_returns: Vec<f64>,
     /// Each env's global state, `N × observation_dim`, written on demand (empty for a
     /// view without states).
@@ -139,18 +136,73 @@ impl Buffers {
         }
     }
 
-    /// Whether `other` has the sizes of these buffers.
-    pub(crate) fn same_shape(&self, other: &Self) -> bool {
-        self.obs.len() == other.obs.len()
-            && self.rewards.len() == other.rewards.len()
-            && self.terminated.len() == other.terminated.len()
-            && self.truncated.len() == other.truncated.len()
-            && self.final_obs.len() == other.final_obs.len()
-            && self.has_final.len() == other.has_final.len()
-            && self.stats.len() == other.stats.len()
-            && self.returns.len() == other.returns.len()
-            && self.final_returns.len() == other.final_returns.len()
-            && self.states.len() == other.states.len()
+    /// Checks restored buffers (a saved state's, [`crate::state`]) against `current`,
+    /// this batch's: the size of each saved buffer, finite observations, rewards and
+    /// returns (what the step writes is finite: the episode ends on a numerical failure
+    /// before a non-finite number reaches them), and the G flags of an env equal (it
+    /// ends as one). The error names the buffer and the entry.
+    pub(crate) fn check_against(&self, current: &Self) -> std::result::Result<(), String> {
+        let sizes = [
+            ("observations", self.obs.len(), current.obs.len()),
+            ("rewards", self.rewards.len(), current.rewards.len()),
+            (
+                "terminated",
+                self.terminated.len(),
+                current.terminated.len(),
+            ),
+            ("truncated", self.truncated.len(), current.truncated.len()),
+            (
+                "final observations",
+                self.final_obs.len(),
+                current.final_obs.len(),
+            ),
+            ("has_final", self.has_final.len(), current.has_final.len()),
+            ("stats", self.stats.len(), current.stats.len()),
+            ("returns", self.returns.len(), current.returns.len()),
+            (
+                "final returns",
+                self.final_returns.len(),
+                current.final_returns.len(),
+            ),
+        ];
+        for (what, got, expected) in sizes {
+            if got != expected {
+                return Err(format!("{what} has {got} entries, expected {expected}"));
+            }
+        }
+        let f32s = [
+            ("observations", &self.obs),
+            ("rewards", &self.rewards),
+            ("final observations", &self.final_obs),
+        ];
+        for (what, v) in f32s {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(format!("{what}[{k}] is {}, expected a finite number", v[k]));
+            }
+        }
+        for (what, v) in [
+            ("returns", &self.returns),
+            ("final returns", &self.final_returns),
+        ] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(format!("{what}[{k}] is {}, expected a finite number", v[k]));
+            }
+        }
+        let g = self.terminated.len() / self.has_final.len().max(1);
+        for (what, flags) in [
+            ("terminated", &self.terminated),
+            ("truncated", &self.truncated),
+        ] {
+            if let Some(i) = flags
+                .chunks(g.max(1))
+                .position(|r| r.iter().any(|&f| f != r[0]))
+            {
+                return Err(format!(
+                    "the {what} flags of env {i} differ between its agents (an env ends as one)"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Observes the envs selected by `mask` (all when `None`) afresh: observations
@@ -384,7 +436,7 @@ impl<V: View> Batch<V> {
         autoreset: AutoresetMode,
     ) -> Result<Self> {
         V::check_config(&cfg)?;
-        let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset)?;
+        let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset, V::AGENTS)?;
         let mut buf = Buffers::new::<V>(&envs.shared.cfg, envs.slots.len());
         buf.observe_rows::<V>(&envs, None);
         Ok(Self {

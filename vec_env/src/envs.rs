@@ -67,13 +67,15 @@ pub(crate) struct Envs {
 
 impl Envs {
     /// `num_envs` episodes of `cfg` with scenarios from `source` on a pool of
-    /// `num_threads` threads (≥ 1); env `i` starts seeded with `i`.
+    /// `num_threads` threads (≥ 1), for a view of `agents` agents per env (part of the
+    /// fingerprint); env `i` starts seeded with `i`.
     pub(crate) fn new(
         cfg: EnvConfig,
         source: ScenarioSource,
         num_envs: usize,
         num_threads: usize,
         autoreset: AutoresetMode,
+        agents: usize,
     ) -> Result<Self> {
         cfg.validate()?;
         if num_envs == 0 {
@@ -114,7 +116,7 @@ impl Envs {
                 needs_reset: false,
             });
         }
-        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs);
+        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs, agents);
         Ok(Self {
             shared: Shared {
                 cfg,
@@ -174,16 +176,23 @@ impl Envs {
 }
 
 /// A fingerprint of what a saved state depends on (`crate::state`): FNV-1a over the
-/// config and the scenario source in postcard, the autoreset mode and the number of envs
-/// (not the thread count: results do not depend on it). Stable across machines and
-/// builds, unlike `std`'s hasher, whose output is unspecified.
-fn fingerprint(cfg: &EnvConfig, scenarios: &Scenarios, autoreset: AutoresetMode, n: usize) -> u64 {
+/// config and the scenario source in postcard, the autoreset mode, the number of envs and
+/// the agents per env (the view; not the thread count: results do not depend on it).
+/// Stable across machines and builds, unlike `std`'s hasher, whose output is unspecified.
+fn fingerprint(
+    cfg: &EnvConfig,
+    scenarios: &Scenarios,
+    autoreset: AutoresetMode,
+    n: usize,
+    agents: usize,
+) -> u64 {
     let cfg = postcard::to_stdvec(cfg).expect("the config serialises without failing");
     [
         &cfg[..],
         &scenarios.source_bytes(),
         &[autoreset.code()],
         &(n as u64).to_le_bytes(),
+        &(agents as u64).to_le_bytes(),
     ]
     .iter()
     .flat_map(|part| part.iter())

@@ -174,6 +174,11 @@ impl Scenarios {
         }
     }
 
+    /// Whether the scenarios are sampled (each episode's drawn into its slot's buffer).
+    pub(crate) fn is_sampler(&self) -> bool {
+        matches!(self.source, ScenarioSource::Sampler(_))
+    }
+
     /// The source in postcard, for the fingerprint of a saved state.
     pub(crate) fn source_bytes(&self) -> Vec<u8> {
         match &self.source {

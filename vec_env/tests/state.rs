@@ -120,9 +120,10 @@ fn foreign_damaged_and_mismatched_states_are_refused_and_change_nothing() {
             "cut {cut}: {e}"
         );
     }
-    // Another format version: the older one (1: routes written per env), and one to come.
+    // Another format version: the older ones (1: routes written per env; 2: no checksum),
+    // and one to come.
     assert_eq!(saved[14], STATE_FORMAT as u8); // the format: after the 14 magic bytes, a varint
-    for format in [1u8, 3] {
+    for format in [1u8, 2, 4] {
         let mut other = saved.clone();
         other[14] = format;
         let e = refused(&mut v, &other);

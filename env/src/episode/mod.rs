@@ -36,6 +36,7 @@ pub mod reward;
 mod soundness;
 mod sweep;
 mod targets;
+mod validate;
 
 pub use crate::traffic::ObstacleSet;
 pub use action::{action_dim, scale_centered, unscale_centered};

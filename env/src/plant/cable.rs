@@ -655,6 +655,34 @@ impl CableState {
             })
     }
 
+    /// Checks a decoded cable (a saved state's) of `p.nodes` nodes (at most
+    /// [`MAX_CABLE_NODES`]): sound ([`CableState::is_sound`]) and its end forces and
+    /// tensions finite.
+    pub fn validate(&self, p: &CableParams) -> std::result::Result<(), String> {
+        if !(2..=MAX_CABLE_NODES).contains(&p.nodes) {
+            return Err(format!(
+                "{} nodes, expected 2 to {MAX_CABLE_NODES}",
+                p.nodes
+            ));
+        }
+        let ends = [
+            self.end_force[0].x,
+            self.end_force[0].y,
+            self.end_force[1].x,
+            self.end_force[1].y,
+            self.end_tension[0],
+            self.end_tension[1],
+        ];
+        if !self.is_sound(p) || ends.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "a node, force or tension of the {} nodes in use is not finite or beyond \
+                 the sound range",
+                p.nodes
+            ));
+        }
+        Ok(())
+    }
+
     /// Total length of the polyline \[m\].
     pub fn stretched_length(&self, p: &CableParams) -> f64 {
         self.nodes(p).windows(2).map(|w| (w[1] - w[0]).norm()).sum()

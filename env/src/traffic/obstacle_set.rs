@@ -127,6 +127,38 @@ impl ObstacleSet {
         (i < self.len() && self.states[i].behaviour == Behaviour::Colregs).then(|| &self.helms[i])
     }
 
+    /// Checks a decoded set (a saved state's): at most [`MAX_OBSTACLES`] obstacles, the
+    /// reactive count that of the obstacles of behaviour `colregs`, and every obstacle in
+    /// use with a finite state and a positive radius. The error names the obstacle.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let n = self.len as usize;
+        if n > MAX_OBSTACLES {
+            return Err(format!("{n} obstacles, expected at most {MAX_OBSTACLES}"));
+        }
+        let reactive = self
+            .states()
+            .iter()
+            .filter(|o| o.behaviour == Behaviour::Colregs)
+            .count();
+        if reactive != self.reactive as usize {
+            return Err(format!(
+                "{} reactive obstacles counted, {reactive} of behaviour \"colregs\"",
+                self.reactive
+            ));
+        }
+        for (i, o) in self.states().iter().enumerate() {
+            let values = [o.x, o.y, o.psi, o.u, o.r, o.a, o.radius, o.next_maneuver];
+            if values.iter().any(|v| !v.is_finite()) || o.radius <= 0.0 {
+                return Err(format!(
+                    "obstacle {i} has a state that is not finite or a radius {} m (expected \
+                     finite values and a positive radius)",
+                    o.radius
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The obstacles and their helms side by side (a helm is meaningful only where the
     /// obstacle is reactive), to step them together.
     #[inline]

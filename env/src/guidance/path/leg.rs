@@ -184,6 +184,63 @@ impl ReferencePath {
         }
     }
 
+    /// Checks a decoded path (a saved state's): every number of its leg finite, and of a
+    /// circle a radius and an update frequency above 0, a direction of ±1 and an exit at
+    /// or after its entrance.
+    pub fn validate(&self) -> Result<(), String> {
+        match self.leg {
+            Leg::Straight {
+                origin,
+                gamma,
+                theta0,
+            } => {
+                if [origin.x, origin.y, gamma, theta0]
+                    .iter()
+                    .all(|v| v.is_finite())
+                {
+                    Ok(())
+                } else {
+                    Err("a straight leg with a number that is not finite".into())
+                }
+            }
+            Leg::Circle {
+                centre,
+                gamma_entrance,
+                dir,
+                theta0,
+                f_c,
+                r_c,
+                gamma_new,
+                theta_exit,
+            } => {
+                let values = [
+                    centre.x,
+                    centre.y,
+                    gamma_entrance,
+                    theta0,
+                    f_c,
+                    r_c,
+                    gamma_new,
+                    theta_exit,
+                ];
+                if values.iter().all(|v| v.is_finite())
+                    && r_c > 0.0
+                    && f_c > 0.0
+                    && dir.abs() == 1.0
+                    && theta_exit >= theta0
+                {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "a circle leg of radius {r_c} m, frequency {f_c} 1/m, direction {dir}, \
+                         θ from {theta0} to {theta_exit} m (expected finite numbers, a positive \
+                         radius and frequency, a direction of ±1 and an exit after the entrance)"
+                    ))
+                }
+            }
+        }
+    }
+
     /// A path that follows `leg`.
     pub fn from_leg(leg: Leg) -> Self {
         Self { leg }

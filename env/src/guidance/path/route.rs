@@ -107,6 +107,25 @@ impl WaypointRoute {
         Ok(())
     }
 
+    /// Checks a decoded route (a saved state's): its waypoints as
+    /// [`WaypointRoute::validate_waypoints`] accepts them, the next waypoint's index in
+    /// `1..len`, and a finite leg start.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let w = self.waypoints.as_slice();
+        Self::validate_waypoints(w).map_err(|e| e.to_string())?;
+        if !(1..w.len()).contains(&self.next) {
+            return Err(format!(
+                "next waypoint {}, expected an index in 1..{}",
+                self.next,
+                w.len()
+            ));
+        }
+        if !(self.leg_start.x.is_finite() && self.leg_start.y.is_finite()) {
+            return Err("the leg start is not finite".into());
+        }
+        Ok(())
+    }
+
     /// Replaces the waypoints by already validated ones (those of a
     /// [`Scenario`](crate::scenario::Scenario)) and starts over: a shared list is shared,
     /// an owned one copied into this route's buffer ([`Waypoints::assign`]). At least two
