@@ -76,7 +76,8 @@ bench: install
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
 
 # Long fuzzing: proptest and hypothesis with thousands of cases each (FUZZ_CASES);
-# prints the cases run per second. Failing inputs are kept (proptest's regressions file,
+# prints the cases run per second. The saved-state proptest (vec_env/src/state.rs) tries
+# 32 corruptions per case and prints how many it refused. Failing inputs are kept (proptest's regressions file,
 # the @example corpus of tests/python/test_fuzz.py) and replayed by `make test`.
 # A failing case, a failing build or a failing example fails the target: the proptest
 # output is filtered for display only (pipefail keeps cargo's exit status), and its whole
@@ -87,9 +88,13 @@ fuzz: install
 	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
 		| tee $(FUZZ_LOG) | grep -E "^error|test result|minimal failing|panicked" \
 		|| { rc=$$?; echo "make fuzz: proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
-	mid=$$(date +%s); echo "proptest: 2 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
-	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py -q -p no:cacheprovider \
-		&& end=$$(date +%s) && echo "hypothesis: 5 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --lib state:: -- --nocapture 2>&1 \
+		| tee -a $(FUZZ_LOG) | grep -E "^error|test result|state fuzz|minimal failing|panicked" \
+		|| { rc=$$?; echo "make fuzz: the saved-state proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
+	mid=$$(date +%s); echo "proptest: 4 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
+	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py \
+		tests/python/test_state.py::test_random_corruptions_are_refused_or_equal_and_never_panic -q -p no:cacheprovider \
+		&& end=$$(date +%s) && echo "hypothesis: 6 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
 
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md

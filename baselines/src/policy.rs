@@ -70,9 +70,9 @@ impl CaaNsbPolicy {
         p
     }
 
-    /// Checks a decoded policy (a saved state's): its tuning ([`CaaParams::validate`]), its trajectory ([`CaTrajectory::validate`]), its
-    /// perception's count of at most [`MAX_OBSTACLES`] cones, and its clocks finite. The
-    /// error names what is wrong.
+    /// Checks a decoded policy (a saved state's): its tuning ([`CaaParams::validate`]),
+    /// its trajectory ([`CaTrajectory::validate`]), its perception's count of at most
+    /// [`MAX_OBSTACLES`] cones, and its clocks finite. The error names what is wrong.
     pub fn validate(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
         self.trajectory

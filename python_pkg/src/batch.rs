@@ -16,9 +16,9 @@ use colav_env::episode::observation::ObsEntry;
 use colav_vec_env::{BatchEnv, MultiAgentVecEnv, VecEnv, VecEnvError};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 
-use crate::convert::{bool_1d, copy_f32_2d};
+use crate::convert::{bool_1d, copy_f32_2d, int_arg, seed_arg};
 use crate::errors::{self, guard, Error};
 
 /// The [`VecEnv`] of a `NativeVecEnv`'s batch.
@@ -51,8 +51,9 @@ pub struct Kind {
 
 /// The mutable part of a native batch, behind its lock.
 pub struct Core {
-    /// The env: a [`VecEnv`] or a [`MultiAgentVecEnv`].
-    pub env: Box<dyn BatchEnv>,
+    /// The env: a [`VecEnv`] or a [`MultiAgentVecEnv`]; `None` once closed (`close()`
+    /// dropped it and its buffers).
+    env: Option<Box<dyn BatchEnv>>,
     /// Actions copied from numpy before the GIL is released.
     pub actions: Vec<f32>,
     /// Set when a panic interrupted a step or reset; cleared by a full reset or `set_state`.
@@ -60,11 +61,35 @@ pub struct Core {
 }
 
 impl Core {
+    /// The env. [`NativeBatch::core`] hands out the core of an open batch only, and
+    /// `close` takes the env under the same lock, so it is there.
+    pub fn env(&self) -> &dyn BatchEnv {
+        self.env
+            .as_deref()
+            .expect("NativeBatch::core hands out open batches only")
+    }
+
+    /// The env and the action buffer, side by side.
+    pub fn env_and_actions(&mut self) -> (&mut dyn BatchEnv, &mut Vec<f32>) {
+        let env = self
+            .env
+            .as_deref_mut()
+            .expect("NativeBatch::core hands out open batches only");
+        (env, &mut self.actions)
+    }
+
+    /// The env, to change it (see [`Core::env`]).
+    pub fn env_mut(&mut self) -> &mut dyn BatchEnv {
+        self.env
+            .as_deref_mut()
+            .expect("NativeBatch::core hands out open batches only")
+    }
+
     /// One step of every env with `actions` (float32 `(num_envs, action_dim)`, checked
     /// and copied before anything is stepped; the GIL released around the step). Returns
     /// the envs whose episode ended in this step, ascending.
     pub fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
-        let (n, a) = (self.env.num_envs(), self.env.action_dim());
+        let (n, a) = (self.env().num_envs(), self.env().action_dim());
         copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
         if self.poisoned {
             return Err(Error::internal(
@@ -72,11 +97,12 @@ impl Core {
             )
             .into());
         }
-        let (env, acts) = (&mut self.env, &self.actions);
+        let (env, acts) = self.env_and_actions();
+        let acts = &*acts;
         let out = py.detach(|| guard("step", || env.step(acts)));
         let out = out.inspect_err(|_| self.poisoned = true)?;
         out.map_err(Error::from)?;
-        let has_final = self.env.has_final();
+        let has_final = self.env().has_final();
         Ok((0..n).filter(|&i| has_final[i]).collect())
     }
 }
@@ -126,15 +152,28 @@ impl NativeBatch {
     ) -> PyResult<Self> {
         let what = format!("{}()", kind.class);
         let env = py.detach(|| guard(&what, open))?.map_err(Error::from)?;
+        // One action row per env, sized by the caller's number of envs: reserved, so
+        // that a batch too large for memory is a MemoryError, not an abort.
+        let len = env.num_envs() * env.action_dim();
+        let mut actions = Vec::new();
+        actions.try_reserve_exact(len).map_err(|_| {
+            Error::memory(format!(
+                "cannot allocate {} bytes for the actions of {} envs (out of memory: expected \
+                 fewer envs)",
+                len * std::mem::size_of::<f32>(),
+                env.num_envs()
+            ))
+        })?;
+        actions.resize(len, 0.0);
         Ok(Self {
             obs_low: layout.iter().map(|e| e.low).collect(),
             obs_high: layout.iter().map(|e| e.high).collect(),
             obs_names: layout.into_iter().map(|e| e.name).collect(),
             kind,
             core: Mutex::new(Core {
-                actions: vec![0.0; env.num_envs() * env.action_dim()],
+                actions,
                 poisoned: false,
-                env: Box::new(env),
+                env: Some(Box::new(env)),
             }),
         })
     }
@@ -143,7 +182,22 @@ impl NativeBatch {
     /// GIL is released while waiting for it (that thread may need the GIL to finish), then
     /// the lock is tried again. A panic while locked is already reported by `guard` and
     /// marks the core `poisoned`, so a poisoned mutex is taken over as it is.
-    pub fn core(&self, py: Python<'_>) -> MutexGuard<'_, Core> {
+    ///
+    /// A `ColavError` once the batch is closed (`close()` released the env).
+    pub fn core(&self, py: Python<'_>) -> errors::Result<MutexGuard<'_, Core>> {
+        let core = self.lock(py);
+        if core.env.is_none() {
+            return Err(Error::internal(format!(
+                "{}: the env is closed (close() released its native envs and buffers; make \
+                 a new one)",
+                self.kind.class
+            )));
+        }
+        Ok(core)
+    }
+
+    /// The locked core, open or closed ([`NativeBatch::core`]).
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Core> {
         loop {
             match self.core.try_lock() {
                 Ok(g) => return g,
@@ -167,13 +221,26 @@ impl NativeBatch {
     fn reset<'py>(
         &self,
         py: Python<'py>,
-        seed: Option<u64>,
-        seeds: Option<Vec<u64>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        seeds: Option<Vec<Bound<'py, PyAny>>>,
         mask: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mut locked = self.core(py);
+        let mut locked = self.core(py)?;
         let core = &mut *locked;
-        let n = core.env.num_envs();
+        let n = core.env().num_envs();
+        let seed = match seed {
+            Some(s) if !s.is_none() => Some(seed_arg(s, "seed")?),
+            _ => None,
+        };
+        let seeds = match seeds {
+            Some(list) => Some(
+                list.iter()
+                    .enumerate()
+                    .map(|(i, s)| seed_arg(s, &format!("seeds[{i}]")))
+                    .collect::<errors::Result<Vec<u64>>>()?,
+            ),
+            None => None,
+        };
         if seed.is_some() && seeds.is_some() {
             return Err(Error::invalid("give seed or seeds, not both").into());
         }
@@ -181,7 +248,7 @@ impl NativeBatch {
             Some(m) if !m.is_none() => Some(bool_1d(m, "reset_mask", n)?),
             _ => None,
         };
-        let env = &mut core.env;
+        let env = core.env_mut();
         let full = mask.is_none();
         let out = py.detach(|| {
             guard("reset", || {
@@ -193,18 +260,18 @@ impl NativeBatch {
         if full {
             core.poisoned = false;
         }
-        array_rows(py, core.env.observations(), n, &self.kind.observation)
+        array_rows(py, core.env().observations(), n, &self.kind.observation)
     }
 
     /// The reference (CAA/NSB) policy's action for every env's current state, float32
     /// `(num_envs, action_dim)` of a `NativeVecEnv` or `(num_envs, 2, 2)` (per agent) of
     /// a `NativeMultiAgentVecEnv`. Envs waiting for a next-step reset get zeros.
     fn reference_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let mut locked = self.core(py);
+        let mut locked = self.core(py)?;
         let core = &mut *locked;
-        let n = core.env.num_envs();
-        let mut out = vec![0f32; n * core.env.action_dim()];
-        let env = &mut core.env;
+        let n = core.env().num_envs();
+        let mut out = vec![0f32; n * core.env().action_dim()];
+        let env = core.env_mut();
         let res = py.detach(|| guard("reference_actions", || env.reference_actions(&mut out)))?;
         res.map_err(Error::from)?;
         array_rows(py, &out, n, &self.kind.action)
@@ -220,9 +287,14 @@ impl NativeBatch {
     /// zero rows before its first decision, `in_range` 0 and zero width for an obstacle
     /// without a cone); `avoiding` and `policy_path_point`; `time`, `duration`,
     /// `terminated`, `truncated`.
-    fn episode_state<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyDict>> {
-        let core = self.core(py);
-        let n = core.env.num_envs();
+    fn episode_state<'py>(
+        &self,
+        py: Python<'py>,
+        index: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let index = int_arg(index, "index")?;
+        let core = self.core(py)?;
+        let n = core.env().num_envs();
         if index < 0 || index as usize >= n {
             return Err(Error::invalid(format!(
                 "{} index {index} is out of range (expected 0..{n})",
@@ -230,34 +302,34 @@ impl NativeBatch {
             ))
             .into());
         }
-        crate::state::episode_state(py, &*core.env, index as usize)
+        crate::state::episode_state(py, core.env(), index as usize)
     }
 
     /// The config in use, as a nested dict (every field).
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        crate::convert::table_to_dict(py, &self.core(py).env.config().to_table())
+        crate::convert::table_to_dict(py, &self.core(py)?.env().config().to_table())
     }
 
     /// Number of envs (formations).
     #[getter]
-    fn num_envs(&self, py: Python<'_>) -> usize {
-        self.core(py).env.num_envs()
+    fn num_envs(&self, py: Python<'_>) -> PyResult<usize> {
+        Ok(self.core(py)?.env().num_envs())
     }
     /// The action level: "guidance", "vessel" or "actuator" (a `NativeMultiAgentVecEnv`:
     /// "vessel" or "actuator").
     #[getter]
-    fn action_level(&self, py: Python<'_>) -> &'static str {
-        self.core(py).env.config().action_level.name()
+    fn action_level(&self, py: Python<'_>) -> PyResult<&'static str> {
+        Ok(self.core(py)?.env().config().action_level.name())
     }
     /// Threads of the env's pool.
     #[getter]
-    fn num_threads(&self, py: Python<'_>) -> usize {
-        self.core(py).env.num_threads()
+    fn num_threads(&self, py: Python<'_>) -> PyResult<usize> {
+        Ok(self.core(py)?.env().num_threads())
     }
     /// "next_step", "same_step" or "disabled".
     #[getter]
-    fn autoreset_mode(&self, py: Python<'_>) -> &'static str {
-        self.core(py).env.autoreset_mode().name()
+    fn autoreset_mode(&self, py: Python<'_>) -> PyResult<&'static str> {
+        Ok(self.core(py)?.env().autoreset_mode().name())
     }
     /// Lower bounds of the observation entries (an agent's), float32 `(D,)`.
     #[getter]
@@ -276,16 +348,73 @@ impl NativeBatch {
     }
     /// Seed of each env's (formation's) current episode sequence.
     #[getter]
-    fn seeds(&self, py: Python<'_>) -> Vec<u64> {
-        let core = self.core(py);
-        (0..core.env.num_envs()).map(|i| core.env.seed(i)).collect()
+    fn seeds(&self, py: Python<'_>) -> PyResult<Vec<u64>> {
+        let core = self.core(py)?;
+        Ok((0..core.env().num_envs())
+            .map(|i| core.env().seed(i))
+            .collect())
+    }
+
+    /// The state of every env (formation) — episodes, reference policies, reset
+    /// bookkeeping, the last step's outputs — as bytes: versioned, checksummed and tied
+    /// to this batch's set-up (config, scenarios, autoreset mode, number of envs, single-
+    /// or multi-agent); restore with `set_state`.
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let mut core = self.core(py)?;
+        let env = core.env_mut();
+        let bytes = if env.as_any_mut().is::<VecEnv>() {
+            single(env)?.state()
+        } else {
+            multi(env)?.state()
+        };
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Restores a state from `get_state` of a batch of the same set-up; afterwards this
+    /// batch continues exactly as the saved one would have. Bytes of another set-up,
+    /// another format version, no state at all, or a state truncated, extended, damaged
+    /// (checksum) or describing no state the batch can be in raise `InvalidInputError`
+    /// naming what is wrong, and leave the batch unchanged.
+    fn set_state(&self, py: Python<'_>, state: &[u8]) -> PyResult<()> {
+        let mut core = self.core(py)?;
+        let env = core.env_mut();
+        let restore = || -> errors::Result<()> {
+            if env.as_any_mut().is::<VecEnv>() {
+                Ok(single(env)?.set_state(state)?)
+            } else {
+                Ok(multi(env)?.set_state(state)?)
+            }
+        };
+        py.detach(|| guard("set_state", restore))??;
+        core.poisoned = false;
+        Ok(())
+    }
+
+    /// Releases the native envs and buffers (the GIL released while they are dropped):
+    /// every later call raises `ColavError` saying the env is closed. Closing twice is
+    /// fine.
+    fn close(&self, py: Python<'_>) {
+        let mut core = self.lock(py);
+        let env = core.env.take();
+        core.actions = Vec::new();
+        drop(core);
+        py.detach(|| drop(env));
+    }
+
+    /// Whether `close()` released the env.
+    #[getter]
+    fn closed(&self, py: Python<'_>) -> bool {
+        self.lock(py).env.is_none()
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
-        let mut core = self.core(py);
+        let class = self.kind.class;
+        let Ok(mut core) = self.core(py) else {
+            return format!("{class}(closed)");
+        };
         // The single-agent env's vessel count (a formation always has two).
-        let is_single = core.env.as_any_mut().is::<VecEnv>();
-        let (e, cfg, class) = (&core.env, core.env.config(), self.kind.class);
+        let is_single = core.env_mut().as_any_mut().is::<VecEnv>();
+        let (e, cfg) = (core.env(), core.env().config());
         let vessels = if is_single {
             format!(", num_vessels={}", cfg.num_vessels)
         } else {

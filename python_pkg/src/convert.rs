@@ -92,6 +92,52 @@ fn value(obj: &Bound<'_, PyAny>, path: &str) -> Result<toml::Value> {
     )))
 }
 
+/// An integer argument `what` (a Python int or a numpy integer; a bool is refused) as an
+/// `i64`: an integer beyond it (2**70) is an `InvalidInputError` naming the argument and
+/// the range, not pyo3's `OverflowError`. The caller checks the range it accepts.
+pub fn int_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<i64> {
+    let shown = || obj.repr().map(|r| r.to_string()).unwrap_or_default();
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(Error::invalid(format!(
+            "{what} = {} (expected an int, not a bool)",
+            shown()
+        )));
+    }
+    obj.extract::<i64>().map_err(|_| {
+        let is_int =
+            obj.is_instance_of::<pyo3::types::PyInt>() || obj.hasattr("__index__").unwrap_or(false);
+        Error::invalid(if is_int {
+            format!(
+                "{what} = {} is out of range (expected an int in [-2**63, 2**63 - 1], and \
+                 within the argument's own range)",
+                shown()
+            )
+        } else {
+            format!(
+                "{what} = {} (expected an int, got a {})",
+                shown(),
+                type_name(obj)
+            )
+        })
+    })
+}
+
+/// A seed argument `what` in [0, 2**64 - 1] (a bool refused): an `InvalidInputError`
+/// naming it otherwise, not pyo3's `OverflowError`.
+pub fn seed_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<u64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(Error::invalid(format!(
+            "{what} = {obj} (expected an int in [0, 2**64 - 1], not a bool)"
+        )));
+    }
+    obj.extract::<u64>().map_err(|_| {
+        Error::invalid(format!(
+            "{what} = {} is not a seed (expected an int in [0, 2**64 - 1])",
+            obj.repr().map(|r| r.to_string()).unwrap_or_default()
+        ))
+    })
+}
+
 /// The Python type name of `obj`.
 pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type()

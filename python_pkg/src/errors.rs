@@ -31,6 +31,9 @@ pub enum Kind {
     InvalidInput,
     /// `ConfigError`: a configuration, scenario or sampler that cannot be used.
     Config,
+    /// Python's `MemoryError`: a batch whose buffers do not fit in memory (checked with
+    /// `try_reserve` before anything is allocated in full).
+    Memory,
 }
 
 /// An error on its way to Python: the class and the full message.
@@ -56,6 +59,14 @@ impl Error {
     pub fn config(message: impl Into<String>) -> Self {
         Self {
             kind: Kind::Config,
+            message: message.into(),
+        }
+    }
+
+    /// A `MemoryError` with `message`.
+    pub fn memory(message: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Memory,
             message: message.into(),
         }
     }
@@ -86,6 +97,7 @@ impl From<VecEnvError> for Error {
             | VecEnvError::Argument { .. }
             | VecEnvError::State { .. } => Kind::InvalidInput,
             VecEnvError::ThreadPool(_) => Kind::Colav,
+            VecEnvError::Memory { .. } => Kind::Memory,
         };
         Self {
             kind,
@@ -96,10 +108,13 @@ impl From<VecEnvError> for Error {
 
 impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
+        if e.kind == Kind::Memory {
+            return pyo3::exceptions::PyMemoryError::new_err(e.message);
+        }
         Python::attach(|py| match classes(py) {
             Ok(c) => {
                 let ty = match e.kind {
-                    Kind::Colav => &c.colav,
+                    Kind::Colav | Kind::Memory => &c.colav,
                     Kind::InvalidInput => &c.invalid_input,
                     Kind::Config => &c.config,
                 };

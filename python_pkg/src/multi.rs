@@ -65,14 +65,14 @@ impl NativeMultiAgentVecEnv {
     /// `num_envs` formations; the arguments of `NativeVecEnv` (always two vessels; the
     /// config's `action_level` must be "vessel" or "actuator").
     #[new]
-    #[pyo3(signature = (num_envs, *, config=None, sampler=None, scenarios=None, num_threads=1, autoreset_mode="next_step"))]
+    #[pyo3(signature = (num_envs, *, config=None, sampler=None, scenarios=None, num_threads=None, autoreset_mode="next_step"))]
     fn new(
         py: Python<'_>,
-        num_envs: i64,
+        num_envs: &Bound<'_, PyAny>,
         config: Option<&Bound<'_, PyAny>>,
         sampler: Option<&Bound<'_, PyAny>>,
         scenarios: Option<Vec<PathBuf>>,
-        num_threads: i64,
+        num_threads: Option<&Bound<'_, PyAny>>,
         autoreset_mode: &str,
     ) -> PyResult<PyClassInitializer<Self>> {
         let s = Setup::new(
@@ -110,9 +110,9 @@ impl NativeMultiAgentVecEnv {
     /// formation whose episode ended in this step (ascending), or are `None`.
     fn step<'py>(slf: PyRef<'py, Self>, actions: &Bound<'py, PyAny>) -> PyResult<StepResult<'py>> {
         let py = slf.py();
-        let mut core = slf.as_super().core(py);
+        let mut core = slf.as_super().core(py)?;
         let ended = core.step(py, actions)?;
-        let e = multi(&mut *core.env)?;
+        let e = multi(core.env_mut())?;
         let (n, d) = (e.num_envs(), e.agent_observation_dim());
         let (final_obs, stats, returns) = if ended.is_empty() {
             (None, None, None)
@@ -139,8 +139,8 @@ impl NativeMultiAgentVecEnv {
     /// `(num_envs, state_dim)` float32.
     fn states<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let py = slf.py();
-        let mut core = slf.as_super().core(py);
-        let env = multi(&mut *core.env)?;
+        let mut core = slf.as_super().core(py)?;
+        let env = multi(core.env_mut())?;
         let (n, d) = (env.num_envs(), env.state_dim());
         let s = guard("states", || env.states())?;
         array2(py, s, n, d)

@@ -14,7 +14,7 @@ use colav_vec_env::{AutoresetMode, ScenarioSource};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{self, table};
+use crate::convert::{self, int_arg, table};
 use crate::errors::{self, Error};
 
 /// The config of an env with `num_vessels` vessels: defaults, then the `[config]` of the
@@ -158,20 +158,25 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Checks the constructor arguments: `config` EnvConfig overrides (dict or TOML
-    /// text); `scenarios` (files) or `sampler` (SamplerParams overrides), not both.
+    /// Checks the constructor arguments: the counts (ints, not bools; `num_threads`
+    /// None is 1); `config` EnvConfig overrides (dict or TOML text); `scenarios` (files) or `sampler` (SamplerParams overrides), not both.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        num_envs: i64,
+        num_envs: &Bound<'_, PyAny>,
         num_vessels: i64,
         config: Option<&Bound<'_, PyAny>>,
         sampler: Option<&Bound<'_, PyAny>>,
         scenarios: Option<Vec<PathBuf>>,
-        num_threads: i64,
+        num_threads: Option<&Bound<'_, PyAny>>,
         autoreset_mode: &str,
     ) -> PyResult<Self> {
-        let num_envs = count("num_envs", num_envs, MAX_NUM_ENVS)?;
-        let num_threads = count("num_threads", num_threads, MAX_NUM_THREADS)?;
+        let num_envs = count("num_envs", int_arg(num_envs, "num_envs")?, MAX_NUM_ENVS)?;
+        // No thread count (None): one thread.
+        let threads = match num_threads {
+            Some(t) if !t.is_none() => int_arg(t, "num_threads")?,
+            _ => 1,
+        };
+        let num_threads = count("num_threads", threads, MAX_NUM_THREADS)?;
         // A negative count is refused like 0.
         let num_vessels = usize::try_from(num_vessels).unwrap_or(0);
         colav_env::limits::check_num_vessels(num_vessels).map_err(Error::from)?;

@@ -1,8 +1,7 @@
 //! [`NativeVecEnv`]: the binding of [`VecEnv`] (numpy in, numpy out), a subclass of the
 //! native batch base ([`NativeBatch`], which has `reset`, `reference_actions`,
 //! `episode_state`, `config` and the shared properties). Here: its constructor, its step
-//! (one reward and one pair of flags per env), the saved state, avoidability and the
-//! benchmark hook.
+//! (one reward and one pair of flags per env), avoidability and the benchmark hook.
 
 use std::path::PathBuf;
 
@@ -11,7 +10,6 @@ use colav_vec_env::stats::STAT_NAMES;
 use colav_vec_env::{VecEnv, STATS_LEN};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
 
 use crate::batch::{single, Kind, NativeBatch};
 use crate::convert::{array2, copy_f32_2d, gather_rows};
@@ -40,16 +38,16 @@ impl NativeVecEnv {
     /// `sampler` (SamplerParams overrides, dict or TOML text), not both; the sampler with
     /// its defaults when neither is given.
     #[new]
-    #[pyo3(signature = (num_envs, *, num_vessels=2, config=None, sampler=None, scenarios=None, num_threads=1, autoreset_mode="next_step"))]
+    #[pyo3(signature = (num_envs, *, num_vessels=2, config=None, sampler=None, scenarios=None, num_threads=None, autoreset_mode="next_step"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        num_envs: i64,
+        num_envs: &Bound<'_, PyAny>,
         num_vessels: i64,
         config: Option<&Bound<'_, PyAny>>,
         sampler: Option<&Bound<'_, PyAny>>,
         scenarios: Option<Vec<PathBuf>>,
-        num_threads: i64,
+        num_threads: Option<&Bound<'_, PyAny>>,
         autoreset_mode: &str,
     ) -> PyResult<PyClassInitializer<Self>> {
         let s = Setup::new(
@@ -84,9 +82,9 @@ impl NativeVecEnv {
     /// episode ended.
     fn step<'py>(slf: PyRef<'py, Self>, actions: &Bound<'py, PyAny>) -> PyResult<StepResult<'py>> {
         let py = slf.py();
-        let mut core = slf.as_super().core(py);
+        let mut core = slf.as_super().core(py)?;
         let ended = core.step(py, actions)?;
-        let e = single(&mut *core.env)?;
+        let e = single(core.env_mut())?;
         let (n, d) = (e.num_envs(), e.observation_dim());
         // Copy the rows of the envs whose episode ended, and nothing when none did.
         let (final_obs, stats) = if ended.is_empty() {
@@ -117,12 +115,13 @@ impl NativeVecEnv {
         steps: u32,
     ) -> PyResult<f64> {
         let py = slf.py();
-        let mut locked = slf.as_super().core(py);
+        let mut locked = slf.as_super().core(py)?;
         let core = &mut *locked;
-        let env = single(&mut *core.env)?;
+        let (env, acts) = core.env_and_actions();
+        let env = single(env)?;
         let (n, a) = (env.num_envs(), env.action_dim());
-        copy_f32_2d(actions, "actions", n, a, &mut core.actions)?;
-        let acts = &core.actions;
+        copy_f32_2d(actions, "actions", n, a, acts)?;
+        let acts = &*acts;
         let res = py.detach(|| {
             guard("_time_rust_steps", || {
                 let t0 = std::time::Instant::now();
@@ -150,36 +149,14 @@ impl NativeVecEnv {
         grid: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, pyo3::types::PyList>> {
         let py = slf.py();
-        let mut core = slf.as_super().core(py);
-        crate::avoid::avoidability(py, single(&mut *core.env)?, seeds, grid)
-    }
-
-    /// The state of every env (episodes, reference policies, reset bookkeeping, the last
-    /// step's outputs) as bytes, versioned and tied to this env's set-up (config,
-    /// scenarios, autoreset mode, number of envs); restore with `set_state`.
-    fn get_state<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyBytes>> {
-        let py = slf.py();
-        let mut core = slf.as_super().core(py);
-        Ok(PyBytes::new(py, &single(&mut *core.env)?.state()))
-    }
-
-    /// Restores a state from `get_state` of an env of the same set-up; afterwards this
-    /// env continues exactly as the saved one would have. Bytes of another set-up,
-    /// another format version or no state at all raise `InvalidInputError` and leave the
-    /// env unchanged.
-    fn set_state(slf: PyRef<'_, Self>, state: &[u8]) -> PyResult<()> {
-        let mut core = slf.as_super().core(slf.py());
-        single(&mut *core.env)?
-            .set_state(state)
-            .map_err(Error::from)?;
-        core.poisoned = false;
-        Ok(())
+        let mut core = slf.as_super().core(py)?;
+        crate::avoid::avoidability(py, single(core.env_mut())?, seeds, grid)
     }
 
     /// The config in use, as TOML text (every field).
-    fn config_toml(slf: PyRef<'_, Self>) -> String {
-        let core = slf.as_super().core(slf.py());
-        toml::to_string(&core.env.config().to_table()).unwrap_or_default()
+    fn config_toml(slf: PyRef<'_, Self>) -> PyResult<String> {
+        let core = slf.as_super().core(slf.py())?;
+        Ok(toml::to_string(&core.env().config().to_table()).unwrap_or_default())
     }
 
     /// Observation entries per env.
@@ -190,13 +167,13 @@ impl NativeVecEnv {
     /// Action components per env.
     #[getter]
     fn action_dim(slf: PyRef<'_, Self>) -> PyResult<usize> {
-        let mut core = slf.as_super().core(slf.py());
-        Ok(single(&mut *core.env)?.action_dim())
+        let mut core = slf.as_super().core(slf.py())?;
+        Ok(single(core.env_mut())?.action_dim())
     }
     /// Number of vessels (1 or 2).
     #[getter]
-    fn num_vessels(slf: PyRef<'_, Self>) -> usize {
-        slf.as_super().core(slf.py()).env.config().num_vessels
+    fn num_vessels(slf: PyRef<'_, Self>) -> PyResult<usize> {
+        Ok(slf.as_super().core(slf.py())?.env().config().num_vessels)
     }
     /// Names of the columns of `stats` (`stat_columns()` has their units and meanings).
     #[getter]

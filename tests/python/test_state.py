@@ -4,7 +4,9 @@ the original; foreign bytes are refused and change nothing."""
 from __future__ import annotations
 
 import copy
+import os
 import pickle
+from typing import Any
 
 import colavgym
 import gymnasium as gym
@@ -12,6 +14,10 @@ import numpy as np
 import pytest
 from colavgym.env import FormationEnv, SingleUSVEnv
 from colavgym.vector import FormationVectorEnv
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import SHORT
 
 
 def _roll(env, steps: int) -> list[tuple[bytes, float, bool, bool]]:
@@ -106,3 +112,163 @@ def test_state_is_independent_of_the_thread_count():
     _roll_vec(b, 20)
     assert a.get_state() == b.get_state()
     np.testing.assert_array_equal(a.reference_action(), b.reference_action())
+
+
+# ---- states that cannot lie (issue 26) ----
+
+
+def test_the_issue_s_corrupted_state_is_refused_and_the_env_still_steps():
+    e = FormationEnv()
+    e.reset(seed=1)
+    for _ in range(5):
+        e.step(e.reference_action())
+    before = e.get_state()
+    b = bytearray(before)
+    b[1937] = 255
+    with pytest.raises(colavgym.InvalidInputError, match="damaged: its checksum"):
+        e.set_state(bytes(b))
+    assert e.get_state() == before
+    e.step(np.zeros(2, np.float32))
+    # Trailing bytes and a cut are refused by the exact length.
+    for bad in (before + b"\x00", before[:-1]):
+        with pytest.raises(
+            colavgym.InvalidInputError, match="truncated, or with trailing"
+        ):
+            e.set_state(bad)
+
+
+_SAVED: dict[str, bytes] = {}
+
+
+def _saved_formation_state() -> bytes:
+    if "f" not in _SAVED:
+        e = FormationEnv(suite="traffic")
+        e.reset(seed=4)
+        _roll(e, 30)
+        _SAVED["f"] = e.get_state()
+    return _SAVED["f"]
+
+
+@settings(max_examples=int(os.environ.get("FUZZ_CASES", "60")), deadline=None)
+@given(
+    flips=st.lists(
+        st.tuples(st.integers(0, 10**9), st.integers(1, 255)), min_size=1, max_size=8
+    ),
+    cut=st.one_of(st.none(), st.integers(0, 10**9)),
+    extra=st.binary(max_size=8),
+)
+def test_random_corruptions_are_refused_or_equal_and_never_panic(flips, cut, extra):
+    saved = _saved_formation_state()
+    env = FormationEnv(suite="traffic")
+    env.reset(seed=5)
+    before = env.get_state()
+    bad = bytearray(saved)
+    for i, x in flips:
+        bad[i % len(bad)] ^= x
+    if cut is not None:
+        bad = bad[: cut % len(bad)]
+    bad = bytes(bad) + extra
+    try:
+        env.set_state(bad)
+    except colavgym.InvalidInputError:
+        assert env.get_state() == before
+    else:  # only the unchanged bytes are a state
+        assert env.get_state() == bad == saved
+    env.step(env.reference_action())
+
+
+def _roll_multi(envs, steps: int) -> list[tuple[bytes, ...]]:
+    out = []
+    for _ in range(steps):
+        obs, rew, term, trunc, info = envs.step(envs.reference_actions())
+        out.append(
+            (obs.tobytes(), rew.tobytes(), term.tobytes(), trunc.tobytes())
+            + ((info["agent_returns"].tobytes(),) if "agent_returns" in info else ())
+        )
+    return out
+
+
+def test_the_multi_agent_batch_saves_restores_and_pickles_bit_identically():
+    from colavgym.multiagent import NativeMultiAgentVecEnv
+
+    a = NativeMultiAgentVecEnv(3, num_threads=2, autoreset_mode="same_step", **SHORT)
+    a.reset(seed=2)
+    _roll_multi(a, 25)
+    state = a.get_state()
+    b = NativeMultiAgentVecEnv(3, autoreset_mode="same_step", **SHORT)
+    b.reset(seed=77)
+    b.set_state(state)
+    twin = pickle.loads(pickle.dumps(a))
+    deep = copy.deepcopy(a)
+    ref = _roll_multi(a, 60)
+    # Episodes end within the run: the agents' returns kept across the save agree too.
+    assert any(len(r) == 5 for r in ref)
+    assert ref == _roll_multi(b, 60) == _roll_multi(twin, 60) == _roll_multi(deep, 60)
+    # A single-agent state is not a multi-agent one, and bytes are checked the same way.
+    with pytest.raises(colavgym.InvalidInputError, match="another set-up"):
+        b.set_state(
+            FormationVectorEnv(3, autoreset_mode="same_step", **SHORT).get_state()
+        )
+    bad = bytearray(b.get_state())
+    bad[len(bad) // 2] ^= 1
+    before = b.get_state()
+    with pytest.raises(colavgym.InvalidInputError, match="checksum"):
+        b.set_state(bytes(bad))
+    assert b.get_state() == before
+
+
+def _roll_parallel(env, steps: int) -> list[tuple[Any, ...]]:
+    out = []
+    for _ in range(steps):
+        if not env.agents:
+            env.reset()
+        obs, rew, term, trunc, _ = env.step(env.reference_action())
+        out.append(
+            tuple(
+                sorted(
+                    (a, o.tobytes(), rew[a], term[a], trunc[a]) for a, o in obs.items()
+                )
+            )
+        )
+    return out
+
+
+def test_the_parallel_env_pickles_mid_episode_and_after_its_end():
+    from colavgym.multiagent import parallel_env
+
+    env = parallel_env(**SHORT)
+    env.reset(seed=8)
+    _roll_parallel(env, 10)
+    twin = pickle.loads(pickle.dumps(env))
+    assert twin.agents == env.agents
+    assert _roll_parallel(env, 80) == _roll_parallel(twin, 80)
+    # Ended: the copy has no live agents either, and continues with the same reset.
+    while env.agents:
+        env.step(env.reference_action())
+    twin = copy.deepcopy(env)
+    assert twin.agents == [] and twin._started
+    assert env.reset()[0]["odin"].tobytes() == twin.reset()[0]["odin"].tobytes()
+
+
+@pytest.mark.parametrize("num_cpus", [1, 2])
+def test_supersuit_concat_vec_envs_over_the_parallel_env(num_cpus):
+    ss = pytest.importorskip("supersuit")
+    from colavgym.multiagent import parallel_env
+
+    def make():
+        vec = ss.pettingzoo_env_to_vec_env_v1(parallel_env(**SHORT))
+        return ss.concat_vec_envs_v1(vec, 2, num_cpus=num_cpus, base_class="gymnasium")
+
+    runs = []
+    for _ in range(2):
+        envs = make()
+        obs, _ = envs.reset(seed=3)
+        assert obs.shape[0] == 4  # 2 copies x 2 agents
+        rows = [obs.tobytes()]
+        for _ in range(20):
+            act = np.zeros((4, 2), np.float32)
+            obs, rew, term, trunc, _ = envs.step(act)
+            rows.append(obs.tobytes() + rew.tobytes())
+        envs.close()
+        runs.append(rows)
+    assert runs[0] == runs[1]

@@ -14,7 +14,9 @@ use colav_env::episode::{observation_dim, Episode, StepOutcome};
 use colav_env::scenario::sampler::EncounterKind;
 use serde::{Deserialize, Serialize};
 
-use crate::envs::{cut, for_each_chunk, restart, AutoresetMode, Envs, Shared, Slot, Split};
+use crate::envs::{
+    cut, for_each_chunk, reserve, restart, AutoresetMode, Envs, Shared, Slot, Split,
+};
 use crate::error::{Result, VecEnvError};
 use crate::source::ScenarioSource;
 use crate::stats::{self, STATS_LEN};
@@ -119,21 +121,22 @@ pub(crate) struct Buffers {
 }
 
 impl Buffers {
-    /// Zeroed buffers for `n` envs of view `V`.
-    fn new<V: View>(cfg: &EnvConfig, n: usize) -> Self {
+    /// Zeroed buffers for `n` envs of view `V`; each allocated with `try_reserve`
+    /// ([`VecEnvError::Memory`] when it does not fit).
+    fn new<V: View>(cfg: &EnvConfig, n: usize) -> Result<Self> {
         let l = Layout::of::<V>(cfg);
-        Self {
-            obs: vec![0.0; n * l.obs],
-            rewards: vec![0.0; n * l.agents],
-            terminated: vec![false; n * l.agents],
-            truncated: vec![false; n * l.agents],
-            final_obs: vec![0.0; n * l.obs],
-            has_final: vec![false; n],
-            stats: vec![0.0; n * STATS_LEN],
-            returns: vec![0.0; n * l.returns],
-            final_returns: vec![0.0; n * l.returns],
-            states: vec![0.0; n * l.states],
-        }
+        Ok(Self {
+            obs: zeroed(n, l.obs, "observations")?,
+            rewards: zeroed(n, l.agents, "rewards")?,
+            terminated: zeroed(n, l.agents, "terminated flags")?,
+            truncated: zeroed(n, l.agents, "truncated flags")?,
+            final_obs: zeroed(n, l.obs, "final observations")?,
+            has_final: zeroed(n, 1, "has_final flags")?,
+            stats: zeroed(n, STATS_LEN, "statistics")?,
+            returns: zeroed(n, l.returns, "returns")?,
+            final_returns: zeroed(n, l.returns, "final returns")?,
+            states: zeroed(n, l.states, "global states")?,
+        })
     }
 
     /// Checks restored buffers (a saved state's, [`crate::state`]) against `current`,
@@ -239,6 +242,21 @@ impl Buffers {
             final_returns: &mut self.final_returns,
         }
     }
+}
+
+/// `n × per_env` default values (zeros, false), allocated with `try_reserve`
+/// ([`reserve`]).
+fn zeroed<T: Default + Clone>(n: usize, per_env: usize, what: &'static str) -> Result<Vec<T>> {
+    let len = n.checked_mul(per_env).ok_or(VecEnvError::Memory {
+        what,
+        bytes: usize::MAX,
+        num_envs: n,
+        per_env: per_env * std::mem::size_of::<T>(),
+    })?;
+    let mut v = Vec::new();
+    reserve(&mut v, len, n, what)?;
+    v.resize(len, T::default());
+    Ok(v)
 }
 
 /// Checks an action batch of view `V` for `n` envs (`n × act_dim`, row-major) without
@@ -437,7 +455,7 @@ impl<V: View> Batch<V> {
     ) -> Result<Self> {
         V::check_config(&cfg)?;
         let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset, V::AGENTS)?;
-        let mut buf = Buffers::new::<V>(&envs.shared.cfg, envs.slots.len());
+        let mut buf = Buffers::new::<V>(&envs.shared.cfg, envs.slots.len())?;
         buf.observe_rows::<V>(&envs, None);
         Ok(Self {
             envs,

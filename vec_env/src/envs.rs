@@ -97,7 +97,8 @@ impl Envs {
             .num_threads(num_threads)
             .build()
             .map_err(|_| VecEnvError::ThreadPool(num_threads))?;
-        let mut slots = Vec::with_capacity(num_envs);
+        let mut slots = Vec::new();
+        reserve(&mut slots, num_envs, num_envs, "episode slots")?;
         for i in 0..num_envs {
             let mut scenario = Scenario::default();
             let (rng, drawn) = scenarios.draw(&cfg, i as u64, 0, &mut scenario);
@@ -212,6 +213,23 @@ pub(crate) fn for_each_chunk<R: Split>(pool: &rayon::ThreadPool, rows: R, f: imp
         let chunk = chunk_size(n, threads);
         pool.install(|| split_run(rows, chunk, &f));
     }
+}
+
+/// Reserves room for `len` more entries in `v` (`num_envs` envs' worth) with
+/// `try_reserve_exact`: an allocation sized by the caller's number of envs fails as
+/// [`VecEnvError::Memory`] naming `what` and the bytes, not as an abort.
+pub(crate) fn reserve<T>(
+    v: &mut Vec<T>,
+    len: usize,
+    num_envs: usize,
+    what: &'static str,
+) -> Result<()> {
+    v.try_reserve_exact(len).map_err(|_| VecEnvError::Memory {
+        what,
+        bytes: len.saturating_mul(std::mem::size_of::<T>()),
+        num_envs,
+        per_env: len / num_envs.max(1) * std::mem::size_of::<T>(),
+    })
 }
 
 /// The error of a per-env list of the wrong length.

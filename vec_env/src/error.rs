@@ -70,6 +70,22 @@ pub enum VecEnvError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A buffer sized by the number of envs could not be allocated (checked with
+    /// `try_reserve` before anything is written, so it is an error, not an abort).
+    #[error(
+        "cannot allocate {bytes} bytes for the {what} of {num_envs} envs (out of memory: \
+         expected fewer envs, about {per_env} bytes each for this buffer)"
+    )]
+    Memory {
+        /// Which buffer.
+        what: &'static str,
+        /// Bytes asked for.
+        bytes: usize,
+        /// Number of envs.
+        num_envs: usize,
+        /// Bytes per env of this buffer.
+        per_env: usize,
+    },
     /// The thread pool could not be built.
     #[error("could not build a rayon pool of {0} threads")]
     ThreadPool(usize),

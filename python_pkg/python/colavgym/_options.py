@@ -282,6 +282,33 @@ def check_seed(seed: Any, what: str = "seed") -> int:
     return value
 
 
+def check_int(name: str, value: Any) -> int:
+    """A count argument (``num_envs``, ``num_threads``) as an int: a bool or a non-integer
+    is an InvalidInputError naming it (the native batch checks the range, 2**70 included,
+    without an OverflowError)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidInputError(f"{name} = {value!r} (expected an int >= 1)")
+    return int(value)
+
+
+def check_reset_mask(mask: Any, num_envs: int, what: str) -> np.ndarray:
+    """A reset mask: a numpy bool array of shape ``(num_envs,)`` selecting at least one
+    env, or an InvalidInputError naming ``what`` (the argument as the caller wrote it)."""
+    if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+        raise InvalidInputError(
+            f"{what} must be a numpy bool array of shape ({num_envs},), got "
+            f"{type(mask).__name__}"
+            + (f" of dtype {mask.dtype}" if isinstance(mask, np.ndarray) else "")
+        )
+    if mask.shape != (num_envs,):
+        raise InvalidInputError(
+            f"{what} has shape {mask.shape}, expected ({num_envs},)"
+        )
+    if not mask.any():
+        raise InvalidInputError(f"{what} selects no env (expected at least one True)")
+    return mask
+
+
 def reset_options(
     options: Mapping[str, Any] | None,
     accepted: Sequence[str] = (),
@@ -450,13 +477,9 @@ class NativeBacked(NativeViews):
         """Restores a state from :meth:`get_state` (see there). Bytes of another set-up,
         of another format version or no state at all raise
         :class:`colavgym.InvalidInputError` and leave the env unchanged."""
-        if not isinstance(state, (bytes, bytearray, memoryview)):
-            raise InvalidInputError(
-                f"{self.env_id}: set_state({type(state).__name__}) (expected the bytes "
-                "of get_state())"
-            )
+        state = state_bytes(state, self.env_id)
         with self._use("set_state") as native:
-            native.set_state(bytes(state))
+            native.set_state(state)
         # The restored episodes carry their own episode sequence.
         self._seeded = True
 
@@ -465,13 +488,32 @@ class NativeBacked(NativeViews):
         return (_restore, (type(self), self._init_kwargs, self.get_state()))
 
     def _close_native(self) -> None:
+        """Marks the env closed and releases the native envs and buffers."""
         self._closed = True
+        native = getattr(self, "_native", None)
+        if native is not None:
+            native.close()
+
+
+def state_bytes(state: Any, owner: str) -> bytes:
+    """The bytes of a ``set_state`` argument, or an InvalidInputError naming ``owner``."""
+    if not isinstance(state, (bytes, bytearray, memoryview)):
+        raise InvalidInputError(
+            f"{owner}: set_state({type(state).__name__}) (expected the bytes of get_state())"
+        )
+    return bytes(state)
 
 
 def _restore(
-    cls: type[NativeBacked], kwargs: dict[str, Any], state: bytes
-) -> NativeBacked:
-    """Unpickles an env of ``cls``: rebuilt from ``kwargs``, then its saved state."""
+    cls: type[Any],
+    kwargs: dict[str, Any],
+    state: bytes,
+    attrs: Mapping[str, Any] | None = None,
+) -> Any:
+    """Unpickles an env of ``cls``: rebuilt from ``kwargs``, then its saved state, then
+    the Python-side attributes ``attrs`` (the multi-agent env's live agents)."""
     env = cls(**kwargs)
     env.set_state(state)
+    for name, value in (attrs or {}).items():
+        setattr(env, name, value)
     return env

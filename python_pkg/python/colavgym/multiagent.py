@@ -113,6 +113,14 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         autoreset_mode: str = "next_step",
         **kwargs: Any,
     ) -> None:
+        num_envs = _options.check_int("num_envs", num_envs)
+        num_threads = _options.check_int("num_threads", num_threads)
+        self._init_kwargs = {
+            "num_envs": num_envs,
+            "num_threads": num_threads,
+            "autoreset_mode": autoreset_mode,
+            **kwargs,
+        }
         self._native, _ = _open(num_envs, num_threads, autoreset_mode, kwargs)
         self._closed = False
         self.num_envs: int = self._native.num_envs
@@ -160,6 +168,8 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
             seed = _options.check_seed(seed)
         if seeds is not None:
             seeds = [_options.check_seed(s, f"seeds[{i}]") for i, s in enumerate(seeds)]
+        if mask is not None:
+            _options.check_reset_mask(mask, self.num_envs, "mask")
         return self._use("reset").reset(seed=seed, seeds=seeds, mask=mask)
 
     def step(
@@ -201,10 +211,29 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         """Positions, obstacles, path and policy mode of formation ``index`` (plots)."""
         return self._use("episode_state").episode_state(index)
 
+    def get_state(self) -> bytes:
+        """The batch's whole state as bytes (every formation's episode, reference policy,
+        episode sequence, each agent's return so far and the last step's outputs):
+        versioned, checksummed and tied to this batch's set-up. :meth:`set_state` on a
+        batch made with the same arguments restores it, after which the two continue
+        bit-identically; ``pickle`` and ``copy.deepcopy`` work through these two."""
+        return bytes(self._use("get_state").get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restores a state from :meth:`get_state`. Bytes of another set-up or format, no
+        state at all, or a damaged one raise :class:`colavgym.InvalidInputError` naming
+        what is wrong and leave the batch unchanged."""
+        self._use("set_state").set_state(_options.state_bytes(state, ENV_NAME))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`."""
+        return (_options._restore, (type(self), self._init_kwargs, self.get_state()))
+
     def close(self) -> None:
-        """Closes the batch: ``reset``, ``step`` and the rest raise ColavError afterwards
-        (closing twice is fine)."""
+        """Closes the batch and releases its native envs and buffers: ``reset``,
+        ``step`` and the rest raise ColavError afterwards (closing twice is fine)."""
         self._closed = True
+        self._native.close()
 
     def _use(self, what: str) -> _native.NativeMultiAgentVecEnv:
         if self._closed:
@@ -241,6 +270,7 @@ class FormationParallelEnv(
     def __init__(self, **kwargs: Any) -> None:
         """Keyword arguments: those of ``gymnasium.make("colavgym/Formation-v0", ...)``
         (``action_level`` "vessel" by default, or "actuator")."""
+        self._init_kwargs = dict(kwargs)
         native, render = _open(1, 1, "disabled", kwargs)
         self.render_mode = render.mode
         self.render_size = render.size
@@ -438,10 +468,41 @@ class FormationParallelEnv(
             self._native.episode_state(0), w, h, self.render_span, self.render_overlay
         )
 
+    def get_state(self) -> bytes:
+        """The env's whole state as bytes (the episode, its reference policy, the episode
+        sequence, each agent's return so far): versioned, checksummed and tied to this
+        env's set-up. :meth:`set_state` on an env made with the same arguments restores
+        it, after which the two continue bit-identically; ``pickle`` (SuperSuit's
+        process-based vector envs) and ``copy.deepcopy`` work through these two and keep
+        the live agents."""
+        self._check_open("get_state")
+        return bytes(self._native.get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restores a state from :meth:`get_state` (the episode; ``agents`` is set from
+        it: both live unless it has ended). Bytes of another set-up or format, no state
+        at all, or a damaged one raise :class:`colavgym.InvalidInputError` naming what is
+        wrong and leave the env unchanged."""
+        self._check_open("set_state")
+        self._native.set_state(_options.state_bytes(state, ENV_NAME))
+        ep = self._native.episode_state(0)
+        self._started = True
+        self.agents = [] if ep["terminated"] or ep["truncated"] else list(AGENTS)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`, then
+        whether it was started and its live agents."""
+        attrs = {"_started": self._started, "agents": list(self.agents)}
+        return (
+            _options._restore,
+            (type(self), self._init_kwargs, self.get_state(), attrs),
+        )
+
     def close(self) -> None:
-        """Closes the env: ``reset``, ``step`` and the rest raise ColavError afterwards
-        (closing twice is fine)."""
+        """Closes the env and releases its native env and buffers: ``reset``, ``step``
+        and the rest raise ColavError afterwards (closing twice is fine)."""
         self._closed = True
+        self._native.close()
 
 
 def parallel_env(**kwargs: Any) -> FormationParallelEnv:

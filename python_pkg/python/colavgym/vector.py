@@ -88,11 +88,8 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
         **kwargs: Any,
     ) -> None:
         mode = _autoreset_mode(autoreset_mode, self.env_id)
-        for name, value in (("num_envs", num_envs), ("num_threads", num_threads)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise _native.InvalidInputError(
-                    f"{name} = {value!r} (expected an int >= 1)"
-                )
+        num_envs = _options.check_int("num_envs", num_envs)
+        num_threads = _options.check_int("num_threads", num_threads)
         self._init_kwargs = {
             "num_envs": int(num_envs),
             "num_threads": int(num_threads),
@@ -182,24 +179,7 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
         )
         mask = opts.get("reset_mask")
         if mask is not None:
-            if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
-                raise _native.InvalidInputError(
-                    f"options['reset_mask'] must be a numpy bool array of shape "
-                    f"({self.num_envs},), got {type(mask).__name__}"
-                    + (
-                        f" of dtype {mask.dtype}"
-                        if isinstance(mask, np.ndarray)
-                        else ""
-                    )
-                )
-            if mask.shape != (self.num_envs,):
-                raise _native.InvalidInputError(
-                    f"options['reset_mask'] has shape {mask.shape}, expected ({self.num_envs},)"
-                )
-            if not mask.any():
-                raise _native.InvalidInputError(
-                    "options['reset_mask'] selects no env (expected at least one True)"
-                )
+            _options.check_reset_mask(mask, self.num_envs, "options['reset_mask']")
         base: int | None = None
         seeds: list[int] | None = None
         if seed is None:

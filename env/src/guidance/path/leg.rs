@@ -204,26 +204,21 @@ impl ReferencePath {
                 }
             }
             Leg::Circle {
-                centre,
-                gamma_entrance,
                 dir,
                 theta0,
                 f_c,
                 r_c,
-                gamma_new,
                 theta_exit,
+                ..
             } => {
-                let values = [
-                    centre.x,
-                    centre.y,
-                    gamma_entrance,
-                    theta0,
-                    f_c,
-                    r_c,
-                    gamma_new,
-                    theta_exit,
-                ];
-                if values.iter().all(|v| v.is_finite())
+                // The centre and the two angles are finite where the points on the
+                // circle's entrance, exit and continuation are.
+                let points = [theta0, theta_exit, theta_exit + 1.0].map(|t| self.point(t));
+                let finite = points
+                    .iter()
+                    .all(|p| p.p.x.is_finite() && p.p.y.is_finite() && p.gamma.is_finite());
+                if finite
+                    && [theta0, f_c, r_c, theta_exit].iter().all(|v| v.is_finite())
                     && r_c > 0.0
                     && f_c > 0.0
                     && dir.abs() == 1.0
