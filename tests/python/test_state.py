@@ -14,10 +14,9 @@ import numpy as np
 import pytest
 from colavgym.env import FormationEnv, SingleUSVEnv
 from colavgym.vector import FormationVectorEnv
+from conftest import SHORT
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from conftest import SHORT
 
 
 def _roll(env, steps: int) -> list[tuple[bytes, float, bool, bool]]:
@@ -267,7 +266,7 @@ def test_supersuit_concat_vec_envs_over_the_parallel_env(num_cpus):
         rows = [obs.tobytes()]
         for _ in range(20):
             act = np.zeros((4, 2), np.float32)
-            obs, rew, term, trunc, _ = envs.step(act)
+            obs, rew, _term, _trunc, _ = envs.step(act)
             rows.append(obs.tobytes() + rew.tobytes())
         envs.close()
         runs.append(rows)
