@@ -77,7 +77,7 @@ bench: install
 
 # Long fuzzing: proptest and hypothesis with thousands of cases each (FUZZ_CASES);
 # prints the cases run per second. The saved-state proptest (vec_env/src/state.rs) tries
-# 32 corruptions per case and prints how many it refused. Failing inputs are kept (proptest's regressions file,
+# 64 raw and 16 resealed corruptions per case and prints how many it refused. Failing inputs are kept (proptest's regressions file,
 # the @example corpus of tests/python/test_fuzz.py) and replayed by `make test`.
 # A failing case, a failing build or a failing example fails the target: the proptest
 # output is filtered for display only (pipefail keeps cargo's exit status), and its whole

@@ -293,8 +293,9 @@ impl<V: View> Batch<V> {
 ///   and the reference policy never panic and the observations stay finite.
 ///
 /// `PROPTEST_CASES` sets the number of cases (default 16 here, for `make test`, from a
-/// fixed seed); each case tries [`PER_CASE`] corruptions of each kind. `make fuzz` runs
-/// thousands of freshly drawn cases and prints the refusals (with `--nocapture`).
+/// fixed seed); each case tries `RAW_PER_CASE` or `RESEALED_PER_CASE` corruptions.
+/// `make fuzz` runs thousands of freshly drawn cases and prints the refusals (with
+/// `--nocapture`): 2000 cases refuse 128 000 raw and about 2 000 resealed corruptions.
 #[cfg(test)]
 mod tests {
     use std::cell::Cell;
@@ -309,8 +310,10 @@ mod tests {
     use super::*;
     use crate::{AutoresetMode, BatchEnv, MultiAgentVecEnv, ScenarioSource, VecEnv};
 
-    /// Corruptions per case.
-    const PER_CASE: usize = 32;
+    /// Corruptions per case of the raw bytes (each cheap: refused by the framing).
+    const RAW_PER_CASE: usize = 64;
+    /// Corruptions per case of resealed states (each restored one is stepped).
+    const RESEALED_PER_CASE: usize = 16;
 
     thread_local! {
         /// Corrupted states refused, and resealed ones restored, by this test's thread
@@ -452,7 +455,11 @@ mod tests {
 
     /// Runs `case` over `cases()` draws of (base state, seed) with proptest and prints
     /// what it counted (shown by `--nocapture`, as `make fuzz` runs it).
-    fn fuzz(name: &str, case: impl Fn(usize, u64) -> std::result::Result<(), TestCaseError>) {
+    fn fuzz(
+        name: &str,
+        per_case: usize,
+        case: impl Fn(usize, u64) -> std::result::Result<(), TestCaseError>,
+    ) {
         let config = ProptestConfig {
             cases: cases(),
             rng_seed: fuzz_seed(),
@@ -467,7 +474,7 @@ mod tests {
             panic!("{name}: {e}");
         }
         println!(
-            "{name}: {} cases x {PER_CASE} corruptions: {} refused without a panic, {} \
+            "{name}: {} cases x {per_case} corruptions: {} refused without a panic, {} \
              restored and stepped",
             cases(),
             REFUSED.with(Cell::get),
@@ -477,11 +484,11 @@ mod tests {
 
     #[test]
     fn flipped_truncated_or_extended_states_are_refused_and_change_nothing() {
-        fuzz("state fuzz (raw)", |base, seed| {
+        fuzz("state fuzz (raw)", RAW_PER_CASE, |base, seed| {
             let (make, saved) = &bases()[base];
             let mut b = make();
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            for k in 0..PER_CASE {
+            for k in 0..RAW_PER_CASE {
                 let mut bytes = saved.clone();
                 match k % 4 {
                     0 | 1 => {
@@ -515,13 +522,13 @@ mod tests {
 
     #[test]
     fn resealed_states_are_refused_or_restored_and_then_step_without_panic() {
-        fuzz("state fuzz (resealed)", |base, seed| {
+        fuzz("state fuzz (resealed)", RESEALED_PER_CASE, |base, seed| {
             let (make, saved) = &bases()[base];
             let mut b = make();
             let start = payload_start(saved);
             let end = saved.len() - CHECKSUM_BYTES;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            for k in 0..PER_CASE {
+            for k in 0..RESEALED_PER_CASE {
                 let mut bytes = saved.clone();
                 for _ in 0..rng.random_range(1..=4) {
                     let i = rng.random_range(start..end);
