@@ -55,6 +55,14 @@ impl Error {
         }
     }
 
+    /// A `MemoryError` with `message`.
+    pub fn memory(message: impl Into<String>) -> Self {
+        Self {
+            kind: Kind::Memory,
+            message: message.into(),
+        }
+    }
+
     /// A `ColavError` with `message`.
     pub fn internal(message: impl Into<String>) -> Self {
         Self {
@@ -81,10 +89,13 @@ impl From<VecEnvError> for Error {
 
 impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
+        if e.kind == Kind::Memory {
+            return pyo3::exceptions::PyMemoryError::new_err(e.message);
+        }
         Python::attach(|py| match classes(py) {
             Ok(c) => {
                 let ty = match e.kind {
-                    Kind::Internal => &c.colav,
+                    Kind::Internal | Kind::Memory => &c.colav,
                     Kind::InvalidInput => &c.invalid_input,
                     Kind::Config => &c.config,
                 };

@@ -67,13 +67,15 @@ pub(crate) struct Envs {
 
 impl Envs {
     /// `num_envs` episodes of `cfg` with scenarios from `source` on a pool of
-    /// `num_threads` threads (≥ 1); env `i` starts seeded with `i`.
+    /// `num_threads` threads (≥ 1), for a view of `agents` agents per env (part of the
+    /// fingerprint); env `i` starts seeded with `i`.
     pub(crate) fn new(
         cfg: EnvConfig,
         source: ScenarioSource,
         num_envs: usize,
         num_threads: usize,
         autoreset: AutoresetMode,
+        agents: usize,
     ) -> Result<Self> {
         cfg.validate()?;
         if num_envs == 0 {
@@ -95,7 +97,8 @@ impl Envs {
             .num_threads(num_threads)
             .build()
             .map_err(|_| VecEnvError::ThreadPool(num_threads))?;
-        let mut slots = Vec::with_capacity(num_envs);
+        let mut slots = Vec::new();
+        reserve(&mut slots, num_envs, num_envs, "episode slots")?;
         for i in 0..num_envs {
             let mut scenario = Scenario::default();
             let (rng, drawn) = scenarios.draw(&cfg, i as u64, 0, &mut scenario);
@@ -114,7 +117,7 @@ impl Envs {
                 needs_reset: false,
             });
         }
-        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs);
+        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs, agents);
         Ok(Self {
             shared: Shared {
                 cfg,
@@ -174,16 +177,23 @@ impl Envs {
 }
 
 /// A fingerprint of what a saved state depends on (`crate::state`): FNV-1a over the
-/// config and the scenario source in postcard, the autoreset mode and the number of envs
-/// (not the thread count: results do not depend on it). Stable across machines and
-/// builds, unlike `std`'s hasher, whose output is unspecified.
-fn fingerprint(cfg: &EnvConfig, scenarios: &Scenarios, autoreset: AutoresetMode, n: usize) -> u64 {
+/// config and the scenario source in postcard, the autoreset mode, the number of envs and
+/// the agents per env (the view; not the thread count: results do not depend on it).
+/// Stable across machines and builds, unlike `std`'s hasher, whose output is unspecified.
+fn fingerprint(
+    cfg: &EnvConfig,
+    scenarios: &Scenarios,
+    autoreset: AutoresetMode,
+    n: usize,
+    agents: usize,
+) -> u64 {
     let cfg = postcard::to_stdvec(cfg).expect("the config serialises without failing");
     [
         &cfg[..],
         &scenarios.source_bytes(),
         &[autoreset.code()],
         &(n as u64).to_le_bytes(),
+        &(agents as u64).to_le_bytes(),
     ]
     .iter()
     .flat_map(|part| part.iter())
@@ -203,6 +213,23 @@ pub(crate) fn for_each_chunk<R: Split>(pool: &rayon::ThreadPool, rows: R, f: imp
         let chunk = chunk_size(n, threads);
         pool.install(|| split_run(rows, chunk, &f));
     }
+}
+
+/// Reserves room for `len` more entries in `v` (`num_envs` envs' worth) with
+/// `try_reserve_exact`: an allocation sized by the caller's number of envs fails as
+/// [`VecEnvError::Memory`] naming `what` and the bytes, not as an abort.
+pub(crate) fn reserve<T>(
+    v: &mut Vec<T>,
+    len: usize,
+    num_envs: usize,
+    what: &'static str,
+) -> Result<()> {
+    v.try_reserve_exact(len).map_err(|_| VecEnvError::Memory {
+        what,
+        bytes: len.saturating_mul(std::mem::size_of::<T>()),
+        num_envs,
+        per_env: len / num_envs.max(1) * std::mem::size_of::<T>(),
+    })
 }
 
 /// The error of a per-env list of the wrong length.

@@ -70,6 +70,22 @@ pub enum VecEnvError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A buffer sized by the number of envs could not be allocated (checked with
+    /// `try_reserve` before anything is written, so it is an error, not an abort).
+    #[error(
+        "cannot allocate {bytes} bytes for the {what} of {num_envs} envs (out of memory: \
+         expected fewer envs, about {per_env} bytes each for this buffer)"
+    )]
+    Memory {
+        /// Which buffer.
+        what: &'static str,
+        /// Bytes asked for.
+        bytes: usize,
+        /// Number of envs.
+        num_envs: usize,
+        /// Bytes per env of this buffer.
+        per_env: usize,
+    },
     /// The thread pool could not be built.
     #[error("could not build a rayon pool of {0} threads")]
     ThreadPool(usize),
@@ -85,7 +101,7 @@ pub enum VecEnvError {
 pub type Result<T> = std::result::Result<T, VecEnvError>;
 
 /// What kind of failure an error is: the class a caller sorts it into (the Python
-/// binding raises `ColavError`, `InvalidInputError` or `ConfigError` by it).
+/// binding raises `ColavError`, `InvalidInputError`, `ConfigError` or `MemoryError` by it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ErrorKind {
     /// An internal failure (a panic, a thread pool that would not start).
@@ -94,6 +110,9 @@ pub enum ErrorKind {
     InvalidInput,
     /// A configuration, scenario or sampler that cannot be used.
     Config,
+    /// A batch whose buffers do not fit in memory (checked with `try_reserve` before
+    /// anything is allocated in full).
+    Memory,
 }
 
 impl VecEnvError {
@@ -108,6 +127,7 @@ impl VecEnvError {
             | VecEnvError::Argument { .. }
             | VecEnvError::State { .. } => ErrorKind::InvalidInput,
             VecEnvError::ThreadPool(_) => ErrorKind::Internal,
+            VecEnvError::Memory { .. } => ErrorKind::Memory,
         }
     }
 }
