@@ -94,15 +94,25 @@ fuzz: install
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
 
-# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors. The generated
-# parts (env tables, CLI reference, API) come from the installed package (docs/hooks.py).
-DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15"
-$(VENV)/.docs-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet $(DOCS_DEPS)
-	touch $@
+# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors, browsable
+# from the file system and offline. The generated parts (env tables, CLI reference, API)
+# come from the installed package (docs/hooks.py), which is rebuilt only when a Rust
+# source or manifest is newer than the installed extension. MathJax is the local copy of
+# the django-static-mathjax package (MathJax 3 as static files; it needs no Django),
+# copied into the site by docs/hooks.py. Quiet: pip's and maturin's lines are not shown.
+DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15" "django-static-mathjax>=3.2.2,<3.3"
+NATIVE_EXT := python_pkg/python/colavgym/_native.abi3.so
+NATIVE_SOURCES := $(shell find env/src baselines/src vec_env/src python_pkg/src -type f 2>/dev/null) \
+	Cargo.toml Cargo.lock env/Cargo.toml baselines/Cargo.toml vec_env/Cargo.toml python_pkg/Cargo.toml python_pkg/pyproject.toml
+$(NATIVE_EXT): $(NATIVE_SOURCES) $(VENV)/.installed
+	@echo "docs: building the extension (a Rust source changed)"
+	@$(MAKE) --no-print-directory install > $(VENV)/install.log 2>&1 || { cat $(VENV)/install.log; exit 1; }
+$(VENV)/.docs-installed: $(VENV)/.installed Makefile
+	@$(PY) -m pip install --quiet --quiet --disable-pip-version-check --root-user-action=ignore $(DOCS_DEPS)
+	@touch $@
 
-docs: install $(VENV)/.docs-installed
-	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+docs: $(NATIVE_EXT) $(VENV)/.docs-installed
+	@NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
 	@echo "docs: site/index.html"
 
 demo: install

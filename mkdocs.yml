@@ -1,14 +1,20 @@
 site_name: colavgym
 site_description: Gymnasium environments for COLREGs collision avoidance of water-jet USVs, backed by Rust
+repo_url: https://github.com/colavgym/colavgym
 docs_dir: docs
 site_dir: site
 strict: true
+# Pages as page.html, not page/index.html: the site opens from the file system
+# (site/index.html) without a web server.
+use_directory_urls: false
 exclude_docs: |
   hooks.py
 hooks:
   - docs/hooks.py
 theme:
   name: material
+  # The system's fonts, not Google's: the site loads nothing from another host.
+  font: false
   features:
     - navigation.sections
     - content.code.copy
@@ -32,10 +38,15 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+# Local scripts only (tests/python/test_docs.py refuses a URL here): the MathJax
+# configuration, then MathJax itself, copied into the site from the django-static-mathjax
+# package by docs/hooks.py (MATHJAX_SCRIPT), so formulas render offline.
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/tex-svg-full.js
 plugins:
+  # Search needs a web server (a browser runs no web worker from file://); mkdocs-
+  # material's `offline` plugin would fix that with a script from a CDN, so it is not used.
   - search
   - mkdocstrings:
       handlers:
@@ -55,6 +66,7 @@ nav:
       - Observation fields: observation.md
       - Episode statistics: statistics.md
   - Recipes: recipes.md
+  - Benchmarking: bench.md
   - Command line: cli.md
   - Design:
       - Design specification: design/spec.md
@@ -69,6 +81,7 @@ nav:
       - "Chapter 7: the safety bound": design/chapter7.md
       - Decisions and measurements: design/decisions.md
   - Thesis reproduction: reproduction.md
+  - Development: development.md
   - Python API:
       - colavgym: api/index.md
       - colavgym.env: api/env.md

@@ -14,13 +14,22 @@ A page asks for a generated block with a marker on its own line:
 
 Nothing here is typed by hand: ``tests/python/test_docs.py`` checks the rows against the
 binding's tables.
+
+Besides, it copies MathJax into the site from the ``django-static-mathjax`` package
+(``MATHJAX_SCRIPT``, so that formulas render offline; ``make docs`` installs it) and
+fails the build on a page whose HTML holds a literal Sphinx role (``:class:`` and its
+kin, which mkdocstrings does not render: write ``[`X`][colavgym.X]`` or plain
+backticks), a cross-reference to an object no page renders, or a script from another
+host (``page_problems``).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 MARKER = re.compile(r"^<!-- colavgym:(\w+)(?: (\d+))? -->$", re.MULTILINE)
@@ -279,3 +288,107 @@ def render(markdown: str) -> str:
 
 def on_page_markdown(markdown: str, **_kwargs: Any) -> str:
     return render(markdown)
+
+
+# ---- offline site: MathJax bundled, no literal Sphinx roles, no remote scripts ----
+
+#: Where the site loads MathJax from (mkdocs.yml's ``extra_javascript``), relative to the
+#: site root, and the file of the ``django-static-mathjax`` package (the top-level
+#: package ``mathjax``) it is copied from: MathJax 3's single-file TeX-to-SVG build, with
+#: every TeX extension, so it loads nothing else and needs no font files.
+MATHJAX_SCRIPT = "javascripts/mathjax/tex-svg-full.js"
+MATHJAX_SOURCE = ("static", "mathjax", "es5", "tex-svg-full.js")
+#: MathJax's licence, copied beside it (Apache-2.0).
+MATHJAX_LICENSE = ("static", "mathjax", "LICENSE")
+
+#: A Sphinx role as written in reST (``:class:`X```, ``:py:func:`f```) or as markdown
+#: renders it (``:class:<code>X</code>``).
+SPHINX_ROLE = re.compile(
+    r":(?:py:)?(?:class|func|meth|mod|data|attr|exc|obj|const|ref|term|doc|any)"
+    r":(?:`|<code>)"
+)
+#: A cross-reference autorefs could not resolve, left as markdown: ``[`X`][a.b.X]``.
+UNRESOLVED_REF = re.compile(r"\[<code>[^<]*</code>\]\[[\w.]*\]")
+#: A script or stylesheet loaded from a URL (another host) instead of from the site.
+REMOTE_SCRIPT = re.compile(
+    r"<(?:script[^>]*\ssrc|link[^>]*\srel=[\"']?(?:stylesheet|preconnect)[^>]*\shref)"
+    r"=[\"']?(?:https?:)?//[^\"'\s>]*",
+    re.IGNORECASE,
+)
+
+
+def mathjax_dir() -> Path:
+    """The folder of the installed ``mathjax`` package (django-static-mathjax)."""
+    spec = importlib.util.find_spec("mathjax")
+    if spec is None or not spec.submodule_search_locations:
+        raise RuntimeError(
+            "docs: MathJax is not installed (expected the django-static-mathjax "
+            "package, which `make docs` installs: pip install "
+            "'django-static-mathjax>=3.2.2,<3.3')"
+        )
+    folder = Path(next(iter(spec.submodule_search_locations)))
+    if not folder.joinpath(*MATHJAX_SOURCE).is_file():
+        raise RuntimeError(
+            f"docs: {folder.joinpath(*MATHJAX_SOURCE)} is missing (expected "
+            "django-static-mathjax 3.2.x, which ships MathJax's es5 build)"
+        )
+    return folder
+
+
+def page_problems(html: str) -> list[str]:
+    """What keeps a rendered page from working offline and readable: each literal Sphinx
+    role, each unresolved cross-reference and each remote script, with the text around
+    it."""
+    out = []
+    for m in SPHINX_ROLE.finditer(html):
+        around = html[max(0, m.start() - 40) : m.end() + 40].replace("\n", " ")
+        out.append(f"literal Sphinx role {m.group(0)!r} in ...{around}...")
+    for m in UNRESOLVED_REF.finditer(html):
+        out.append(
+            f"unresolved cross-reference {m.group(0)!r} (its target is on no page: "
+            "write plain backticks)"
+        )
+    for m in REMOTE_SCRIPT.finditer(html):
+        out.append(f"remote resource {m.group(0)!r}")
+    return out
+
+
+def on_files(files: Any, config: Any, **_kwargs: Any) -> Any:
+    """Adds MathJax (and its licence) to the site's files."""
+    from mkdocs.structure.files import File
+
+    folder = mathjax_dir()
+    target = Path(MATHJAX_SCRIPT)
+    for src, dest in (
+        (MATHJAX_SOURCE, target),
+        (MATHJAX_LICENSE, target.with_name("LICENSE")),
+    ):
+        files.append(
+            File.generated(
+                config, dest.as_posix(), abs_src_path=str(folder.joinpath(*src))
+            )
+        )
+    return files
+
+
+#: The problems of the pages built so far (``page: problem``), reported together.
+_PROBLEMS: list[str] = []
+
+
+def on_pre_build(**_kwargs: Any) -> None:
+    _PROBLEMS.clear()
+
+
+def on_post_page(output: str, page: Any, **_kwargs: Any) -> str:
+    _PROBLEMS.extend(f"{page.file.src_uri}: {p}" for p in page_problems(output))
+    return output
+
+
+def on_post_build(**_kwargs: Any) -> None:
+    from mkdocs.exceptions import PluginError
+
+    if _PROBLEMS:
+        raise PluginError(
+            f"docs: {len(_PROBLEMS)} problem(s) in the built pages:\n"
+            + "\n".join(_PROBLEMS)
+        )

@@ -109,6 +109,7 @@ def single_agent_config(
 ) -> Any:
     """PPO on ``colavgym/Formation-v0``: the native vector env of ``envs_per_runner``
     episodes on each of ``env_runners`` runners (0: the driver samples itself)."""
+    # --8<-- [start:single]
     return (
         _ppo(
             env_runners=env_runners,
@@ -124,6 +125,7 @@ def single_agent_config(
         )
         .env_runners(gym_env_vectorize_mode="vector_entry_point")
     )
+    # --8<-- [end:single]
 
 
 def multi_agent_config(

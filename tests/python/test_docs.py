@@ -16,6 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import pytest
 
@@ -341,3 +342,191 @@ def test_layering_no_module_cycle_in_any_crate() -> None:
         text=True,
     )
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+# ---- the README (also the package's long description) ----
+
+README = ROOT / "README.md"
+PYPROJECT = ROOT / "python_pkg" / "pyproject.toml"
+
+
+def _requirement_name(req: str) -> str:
+    """``ray[rllib]>=2.40`` → ``ray[rllib]``; ``colavgym[train]`` → ``train``."""
+    name = re.split(r"[<>=!~; ]", req, maxsplit=1)[0]
+    m = re.fullmatch(r"colavgym\[([\w,-]+)\]", name)
+    return m.group(1) if m else name
+
+
+def test_readme_extras_table_is_pyprojects_optional_dependencies() -> None:
+    import tomllib
+
+    extras = tomllib.loads(PYPROJECT.read_text(encoding="utf-8"))["project"][
+        "optional-dependencies"
+    ]
+    text = README.read_text(encoding="utf-8")
+    table = text.split("<!-- extras -->\n", 1)[1]
+    rows = _table_rows(table.split("\n\n", 1)[0], "extra")
+    assert [r[0].strip("`") for r in rows] == list(extras)
+    for (_, adds, _), (extra, reqs) in zip(rows, extras.items(), strict=True):
+        for req in reqs:
+            for name in _requirement_name(req).split(","):
+                assert name.lower() in adds.lower(), (extra, name, adds)
+    # The package's long description is this file.
+    assert (ROOT / "python_pkg" / "README.md").resolve() == README.resolve()
+    assert 'readme = "README.md"' in PYPROJECT.read_text(encoding="utf-8")
+
+
+def test_readme_keeps_the_two_commands_and_links_only_absolute_urls() -> None:
+    text = README.read_text(encoding="utf-8")
+    sh = "\n".join(re.findall(r"```sh\n(.*?)```", text, re.S))
+    assert re.search(r"^make demo\b", sh, re.M) and re.search(r"^make test\b", sh, re.M)
+    # A link or picture relative to the repository breaks in the long description.
+    targets = re.findall(r"\]\(([^)\s]+)\)", text)
+    assert targets, "the README links nothing"
+    relative = [t for t in targets if not t.startswith(("https://", "#"))]
+    assert not relative, relative
+    pictures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(pictures) == 1 and pictures[0].startswith(
+        "https://raw.githubusercontent.com/colavgym/colavgym/main/"
+    )
+    local = ROOT / pictures[0].split("/main/", 1)[1]
+    assert local.is_file(), f"the README's picture {local} is not in the repository"
+
+
+def test_every_python_block_of_the_readme_and_docs_compiles() -> None:
+    pages = [README, *sorted(p for p in DOCS.rglob("*.md") if "design" not in p.parts)]
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        for n, code in enumerate(
+            re.findall(r"^```python\n(.*?)^```$", text, re.M | re.S)
+        ):
+            compile(code, f"{page.relative_to(ROOT)} python block {n}", "exec")
+
+
+# ---- the site: cross-references that render, offline ----
+
+#: mkdocstrings' directive of an API page: ``::: colavgym.env``.
+DIRECTIVE = re.compile(r"^::: ([\w.]+)$", re.M)
+PACKAGE = ROOT / "python_pkg" / "python"
+
+
+def _documented_modules() -> list[str]:
+    return sorted(
+        {
+            m
+            for p in (DOCS / "api").glob("*.md")
+            for m in DIRECTIVE.findall(p.read_text())
+        }
+    )
+
+
+def _module_file(module: str) -> Path:
+    base = PACKAGE.joinpath(*module.split("."))
+    return base / "__init__.py" if base.is_dir() else base.with_suffix(".py")
+
+
+def _source_docstrings(path: Path) -> list[tuple[int, str]]:
+    """(line, text) of every docstring of a file: module, classes, functions, and the
+    attribute docstrings griffe reads (a string right after an assignment)."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = []
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if not isinstance(body, list):
+            continue
+        for stmt in body:
+            if (
+                isinstance(stmt, ast.Expr)
+                and isinstance(stmt.value, ast.Constant)
+                and isinstance(stmt.value.value, str)
+            ):
+                out.append((stmt.lineno, stmt.value.value))
+    return out
+
+
+def _runtime_role_problems(modules: list[str]) -> list[str]:
+    """The roles in the docstrings mkdocstrings renders, read from the imported objects:
+    each module's, its public members' defined there, and their public members' (or
+    ``__init__``) defined in the class itself (inherited ones are not rendered)."""
+    import importlib
+    import inspect
+
+    problems = []
+    for module in modules:
+        mod = importlib.import_module(module)
+        objs: list[tuple[str, Any]] = [(module, mod)]
+        for name, o in vars(mod).items():
+            if name.startswith("_") or getattr(o, "__module__", None) != module:
+                continue
+            objs.append((f"{module}.{name}", o))
+            if inspect.isclass(o):
+                objs += [
+                    (f"{module}.{name}.{k}", v)
+                    for k, v in vars(o).items()
+                    if not k.startswith("_") or k == "__init__"
+                ]
+        for where, o in objs:
+            doc = getattr(o, "__doc__", None)
+            if isinstance(o, property | staticmethod | classmethod):
+                doc = getattr(o, "__func__", o).__doc__
+            if isinstance(doc, str):
+                problems += [
+                    f"{where}: {m.group(0)}" for m in hooks.SPHINX_ROLE.finditer(doc)
+                ]
+    return problems
+
+
+def test_no_api_docstring_holds_a_literal_sphinx_role() -> None:
+    """mkdocstrings renders markdown: ``:class:`X``` would show as typed. The docstrings
+    of every module an API page renders, read from the source and (where the package
+    imports) from the objects themselves, use ``[`X`][colavgym.X]`` or backticks."""
+    modules = _documented_modules()
+    assert "colavgym.env" in modules and "colavgym.bench" in modules
+    problems = []
+    for module in modules:
+        path = _module_file(module)
+        for line, doc in _source_docstrings(path):
+            problems += [
+                f"{path.relative_to(ROOT)}:{line}: {m.group(0)}"
+                for m in hooks.SPHINX_ROLE.finditer(doc)
+            ]
+    if _native is not None:
+        problems += _runtime_role_problems(modules)
+    assert not problems, "literal Sphinx roles:\n" + "\n".join(sorted(set(problems)))
+
+
+def test_the_page_check_finds_roles_unresolved_refs_and_remote_scripts() -> None:
+    fine = (
+        '<script src="../javascripts/mathjax/tex-svg-full.js"></script>'
+        '<a class="autorefs" href="env.html#colavgym.env"><code>colavgym.env</code></a>'
+    )
+    html = (
+        "<p>See :class:<code>colavgym.X</code> and [<code>Y</code>][colavgym.Y].</p>"
+        '<script src="https://cdn.example.org/mathjax.js"></script>'
+        '<link rel="stylesheet" href="https://fonts.example.org/css">' + fine
+    )
+    problems = hooks.page_problems(html)
+    assert len(problems) == 4, problems
+    assert problems[0].startswith("literal Sphinx role ':class:<code>'")
+    assert problems[1].startswith("unresolved cross-reference")
+    assert "cdn.example.org" in problems[2] and "fonts.example.org" in problems[3]
+    # A local script and a resolved cross-reference are fine.
+    assert hooks.page_problems(fine) == []
+    # A source docstring role is caught as written, too.
+    assert hooks.SPHINX_ROLE.search("see :py:func:`colavgym.stats.names`")
+
+
+def test_mkdocs_config_is_offline_and_browsable_from_the_file_system() -> None:
+    text = (ROOT / "mkdocs.yml").read_text(encoding="utf-8")
+    assert re.search(r"^use_directory_urls: false$", text, re.M)
+    block = re.search(r"^extra_javascript:\n((?:  - .*\n)+)", text, re.M)
+    assert block, "mkdocs.yml has no extra_javascript list"
+    scripts = re.findall(r"^  - (.*)$", block.group(1), re.M)
+    remote = [s for s in scripts if re.match(r"(https?:)?//", s.strip("'\""))]
+    assert not remote, f"mkdocs.yml loads scripts from a CDN: {remote}"
+    assert hooks.MATHJAX_SCRIPT in scripts
+    # Nor anything else from another host (fonts, CSS): the theme's fonts are off.
+    assert not re.search(r"^(extra_css|  font):.*https?://", text, re.M)
+    assert re.search(r"^  font: false$", text, re.M)

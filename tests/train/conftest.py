@@ -4,9 +4,11 @@ local 2-CPU Ray instance shared by the tests that need one."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from collections.abc import Iterator
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -14,6 +16,17 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 REPO = Path(__file__).resolve().parents[2]
+
+
+def example(name: str) -> ModuleType:
+    """The script ``examples/NAME.py``, loaded as a module (its ``main`` not run)."""
+    spec = importlib.util.spec_from_file_location(
+        f"{name}_example", REPO / "examples" / f"{name}.py"
+    )
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def pytest_configure(config: pytest.Config) -> None:

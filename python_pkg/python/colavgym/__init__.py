@@ -7,8 +7,9 @@ Gymnasium environments backed by Rust (pyo3): importing the package registers
 
 ``gymnasium.make(id, **kwargs)`` gives a ``gymnasium.Env``;
 ``gymnasium.make_vec(id, num_envs=N, **kwargs)`` gives the native
-``gymnasium.vector.VectorEnv``. See :class:`colavgym.env.FormationEnv` for the spaces,
-rewards and keyword arguments.
+``gymnasium.vector.VectorEnv``. See
+[`colavgym.env.FormationEnv`][colavgym.env.FormationEnv] for the spaces, rewards and
+keyword arguments.
 """
 
 from __future__ import annotations

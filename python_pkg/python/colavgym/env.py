@@ -1,6 +1,6 @@
 """The single colavgym environments (``gymnasium.Env``).
 
-Each is a one-env :class:`colavgym._native.NativeVecEnv` with autoreset disabled, so the
+Each is a one-env ``colavgym._native.NativeVecEnv`` with autoreset disabled, so the
 single env and the vector env run exactly the same Rust code.
 """
 
@@ -17,8 +17,10 @@ from colavgym.render import render_frame
 
 
 class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
-    """Base class of the colavgym single environments; use :class:`FormationEnv` or
-    :class:`SingleUSVEnv` (``gymnasium.make("colavgym/Formation-v0")`` etc.)."""
+    """Base class of the colavgym single environments; use
+    [`FormationEnv`][colavgym.env.FormationEnv] or
+    [`SingleUSVEnv`][colavgym.env.SingleUSVEnv] (``gymnasium.make("colavgym/Formation-v0")``
+    etc.)."""
 
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
@@ -30,7 +32,7 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
     env_id: ClassVar[str] = "colavgym env"
 
     def __init__(self, **kwargs: Any) -> None:
-        """Keyword arguments: those of :class:`colavgym._options.EnvOptions` and any
+        """Keyword arguments: those of ``colavgym._options.EnvOptions`` and any
         ``EnvConfig`` field by name (the class docs)."""
         self._init_kwargs = dict(kwargs)
         self._open_native(1, num_threads=1, autoreset_mode="disabled", kwargs=kwargs)
@@ -70,8 +72,8 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
 
         ``action``: shape ``(A,)``, floating, each component in [-1, 1] (clipped), finite.
         ``info["metrics"]`` holds the episode statistics on the step an episode ends: a
-        dict of floats by column name (:mod:`colavgym.stats`, ``docs/statistics.md``;
-        coded columns such as ``collision`` hold their code).
+        dict of floats by column name ([`colavgym.stats`][colavgym.stats],
+        ``docs/statistics.md``; coded columns such as ``collision`` hold their code).
         """
         actions = _options.as_actions(action, self.action_space.shape, "action")
         with self._use("step") as native:
@@ -96,7 +98,8 @@ class ColavEnv(_options.NativeBacked, gym.Env[np.ndarray, np.ndarray]):
             return native.episode_state(0)
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """An ``(H, W, 3)`` uint8 top view in ``rgb_array`` mode (see :mod:`colavgym.render`)."""
+        """An ``(H, W, 3)`` uint8 top view in ``rgb_array`` mode (see
+        [`colavgym.render`][colavgym.render])."""
         if self.render_mode is None:
             gym.logger.warn(
                 "You are calling render method without specifying any render mode. "

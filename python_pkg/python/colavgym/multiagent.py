@@ -1,11 +1,13 @@
 """The formation as two agents: a PettingZoo ``ParallelEnv`` and a native batched form.
 
-- :func:`parallel_env` (PettingZoo's convention) makes a :class:`FormationParallelEnv`:
-  agents ``"odin"`` (vessel 0) and ``"frigg"`` (vessel 1), each acting on its own vessel
-  and observing its own per-vessel observation; the same keyword arguments as
+- [`parallel_env`][colavgym.multiagent.parallel_env] (PettingZoo's convention) makes a
+  [`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv]: agents ``"odin"``
+  (vessel 0) and ``"frigg"`` (vessel 1), each acting on its own vessel and observing its
+  own per-vessel observation; the same keyword arguments as
   ``gymnasium.make("colavgym/Formation-v0", ...)``.
-- :class:`NativeMultiAgentVecEnv`: N formations × 2 agents stepped in one Rust call
-  (the vector env's rayon pool and determinism contract), for MAPPO-style training.
+- [`NativeMultiAgentVecEnv`][colavgym.multiagent.NativeMultiAgentVecEnv]: N formations ×
+  2 agents stepped in one Rust call (the vector env's rayon pool and determinism
+  contract), for MAPPO-style training.
 
 Both run the same Rust code (``colav_vec_env::multi``): the per-vessel observation is
 declared once in ``colav_env::episode::agents`` (``docs/observation.md``, last section)
@@ -51,7 +53,7 @@ AGENT_ACTION_DIM = 2
 AGENT_ACTION_LEVELS = ("vessel", "actuator")
 
 
-#: The render modes of :class:`FormationParallelEnv` (``metadata["render_modes"]``).
+#: The render modes of ``FormationParallelEnv`` (``metadata["render_modes"]``).
 RENDER_MODES = ("rgb_array",)
 
 
@@ -59,7 +61,7 @@ def _open(
     num_envs: int, num_threads: int, autoreset_mode: str, kwargs: Mapping[str, Any]
 ) -> tuple[_native.NativeMultiAgentVecEnv, _options.RenderOptions]:
     """The native batch for the keyword arguments of ``colavgym/Formation-v0``
-    (:class:`colavgym._options.EnvOptions` and the ``EnvConfig`` fields), at the vessel
+    (``colavgym._options.EnvOptions`` and the ``EnvConfig`` fields), at the vessel
     level unless ``action_level`` says otherwise; and the checked render options."""
     options, config, render = _options.split_options(
         kwargs, ENV_NAME, RENDER_MODES, defaults={"action_level": "vessel"}
@@ -93,11 +95,13 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
     the native vector env.
 
     Shapes (N = ``num_envs``, D = ``agent_observation_dim``, agent axis in
-    :data:`AGENTS` order): observations ``(N, 2, D)`` float32, actions ``(N, 2, 2)``,
+    ``AGENTS`` order): observations ``(N, 2, D)`` float32, actions ``(N, 2, 2)``,
     rewards ``(N, 2)`` float32, terminated/truncated ``(N, 2)`` bool (a formation ends
-    as one: both flags of a row are equal), :meth:`state` ``(N, S)`` (the single-agent
-    observation, a centralised critic's global state). Formation ``i`` of a batch reset
-    with ``seed=s`` runs the episodes of a :class:`FormationParallelEnv` reset with
+    as one: both flags of a row are equal),
+    [`state`][colavgym.multiagent.NativeMultiAgentVecEnv.state] ``(N, S)`` (the
+    single-agent observation, a centralised critic's global state). Formation ``i`` of a
+    batch reset with ``seed=s`` runs the episodes of a
+    [`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv] reset with
     ``seed=s + i``, bit-identically for any ``num_threads``.
     """
 
@@ -126,7 +130,7 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         self.agent_action_space = spaces.Box(
             -1.0, 1.0, (AGENT_ACTION_DIM,), dtype=np.float32
         )
-        #: The space of one formation's :meth:`state` row.
+        #: The space of one formation's ``state`` row.
         self.state_space = spaces.Box(
             self._native.state_low, self._native.state_high, dtype=np.float32
         )
@@ -218,7 +222,8 @@ class FormationParallelEnv(
     _options.NativeViews, ParallelEnv[str, np.ndarray, np.ndarray]
 ):
     """The formation of ``colavgym/Formation-v0`` as a PettingZoo ``ParallelEnv`` of two
-    agents, ``"odin"`` and ``"frigg"``; make it with :func:`parallel_env`.
+    agents, ``"odin"`` and ``"frigg"``; make it with
+    [`parallel_env`][colavgym.multiagent.parallel_env].
 
     Each agent observes its own per-vessel observation (``observation_space(agent)``:
     own state, the partner in the own body frame, the path errors of the own lane, the K
@@ -226,9 +231,12 @@ class FormationParallelEnv(
     (``action_space(agent)``: ``Box(-1, 1, (2,))``). Rewards are per vessel (own
     collision, own cross-track, halves of the formation and sweep terms, shared
     progress; ``docs/multiagent.md``). Both agents end in the same step; ``agents`` is
-    then empty until ``reset``. :meth:`state` is the single-agent observation of the
-    formation. A one-formation :class:`NativeMultiAgentVecEnv` with autoreset disabled
-    runs underneath, so this env and the batch run the same Rust code.
+    then empty until ``reset``.
+    [`state`][colavgym.multiagent.FormationParallelEnv.state] is the single-agent
+    observation of the formation. A one-formation
+    [`NativeMultiAgentVecEnv`][colavgym.multiagent.NativeMultiAgentVecEnv] with
+    autoreset disabled runs underneath, so this env and the batch run the same Rust
+    code.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (PettingZoo's attribute)
@@ -424,7 +432,7 @@ class FormationParallelEnv(
 
     def render(self) -> np.ndarray | None:
         """An ``(H, W, 3)`` uint8 top view in ``rgb_array`` mode (the single env's
-        renderer, :mod:`colavgym.render`)."""
+        renderer, [`colavgym.render`][colavgym.render])."""
         self._check_open("render")
         if self.render_mode is None:
             logger.warn(
@@ -446,7 +454,7 @@ class FormationParallelEnv(
 
 def parallel_env(**kwargs: Any) -> FormationParallelEnv:
     """The formation as a PettingZoo ``ParallelEnv`` of agents ``"odin"`` and
-    ``"frigg"`` (:class:`FormationParallelEnv`), with the keyword arguments of
-    ``gymnasium.make("colavgym/Formation-v0", ...)``; ``action_level`` is ``"vessel"``
-    by default (or ``"actuator"``)."""
+    ``"frigg"`` ([`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv]),
+    with the keyword arguments of ``gymnasium.make("colavgym/Formation-v0", ...)``;
+    ``action_level`` is ``"vessel"`` by default (or ``"actuator"``)."""
     return FormationParallelEnv(**kwargs)

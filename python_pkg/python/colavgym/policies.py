@@ -8,12 +8,14 @@ returns the actions, an array-like of shape ``(N, A)`` (``A`` the action dimensi
 chosen ``--action-level``), finite, each component in [-1, 1] (the env clips). It is
 called once per agent step and may keep state between calls (use an object with
 ``__call__``). A wrong shape, a non-numeric dtype, a NaN or an infinity, or an exception
-raised by the policy is a :class:`PolicyError` that names the policy.
+raised by the policy is a [`PolicyError`][colavgym.policies.PolicyError] that names the
+policy.
 
 A callable with a parameter named ``reference`` is called as ``fn(obs, reference=R)``,
 ``R`` the reference policy's actions ``(N, A)`` float32 for the same state (a residual
-policy, :class:`colavgym.sb3.ResidualPolicy`). This one protocol holds for both
-``colavgym run`` and ``colavgym bench``: both load policies with :func:`load_policy`.
+policy, [`colavgym.sb3.ResidualPolicy`][colavgym.sb3.ResidualPolicy]). This one protocol
+holds for both ``colavgym run`` and ``colavgym bench``: both load policies with
+[`load_policy`][colavgym.policies.load_policy].
 
 ``--policy`` accepts (in ``run`` and ``bench`` alike)
 
@@ -169,8 +171,9 @@ def wrap_callable(
     action_dim: int,
     reference: Callable[[], np.ndarray] | None,
 ) -> Policy:
-    """``fn`` as a :class:`Policy` under the protocol of the module docs: called as
-    ``fn(obs, reference=reference())`` when it has a ``reference`` parameter."""
+    """``fn`` as a [`Policy`][colavgym.policies.Policy] under the protocol of the module
+    docs: called as ``fn(obs, reference=reference())`` when it has a ``reference``
+    parameter."""
     if not takes_reference(fn):
         return Policy(name, fn, action_dim)
     if reference is None:

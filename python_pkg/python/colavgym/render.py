@@ -1,6 +1,6 @@
 """Top-view frames of a colavgym episode, drawn with numpy only.
 
-:func:`render_frame` turns the dict of ``NativeVecEnv.episode_state(i)`` into an
+[`render_frame`][colavgym.render.render_frame] turns the dict of ``NativeVecEnv.episode_state(i)`` into an
 ``(height, width, 3)`` ``uint8`` image centred on the barycenter, north up and east to
 the right:
 
@@ -18,7 +18,7 @@ the right:
   avoidance, red critical; a faint 100 m grid;
 - with ``overlay`` (the default), a text line at the top: the episode time [s], the
   policy's mode and the current closest barycenter–obstacle centre distance [m]
-  (:func:`overlay_text`), in a 3×5 pixel font scaled to the frame.
+  ([`overlay_text`][colavgym.render.overlay_text]), in a 3×5 pixel font scaled to the frame.
 
 Every primitive is a vectorised mask over its bounding box, so a 400×400 frame costs
 about a millisecond.
@@ -262,7 +262,7 @@ def overlay_text(state: Mapping[str, Any]) -> str:
 
 
 def draw_text(img: np.ndarray, text: str, row: int, col: int, scale: int) -> None:
-    """``text`` (characters of :data:`_GLYPHS`; others drawn as spaces) into ``img`` at
+    """``text`` (characters of ``_GLYPHS``; others drawn as spaces) into ``img`` at
     pixel ``(row, col)``, each glyph pixel ``scale`` × ``scale``, on a dark strip;
     clipped to the image."""
     h, w = img.shape[:2]
@@ -308,7 +308,7 @@ def render_frame(
 
     ``state`` is ``NativeVecEnv.episode_state(i)``; ``span`` is the width of the view in
     metres along the smaller image side (default 800 m), centred on the barycenter;
-    ``overlay`` draws the line of :func:`overlay_text` at the top left.
+    ``overlay`` draws the line of [`overlay_text`][colavgym.render.overlay_text] at the top left.
     """
     span = DEFAULT_SPAN if span is None else float(span)
     p_b = np.asarray(state["barycenter"], dtype=float)

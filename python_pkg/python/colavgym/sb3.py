@@ -1,25 +1,28 @@
 """Stable-Baselines3 adapters of the colavgym vector envs.
 
-- :class:`SB3VecEnv`: an SB3 ``VecEnv`` over a Gymnasium vector env in same-step
-  autoreset mode — the native :class:`colavgym.vector.ColavVectorEnv` by default
-  (:meth:`SB3VecEnv.make`). An episode that ends is reset inside that same native step (no
-  per-env Python reset): ``step_wait`` returns the reset observation, ``dones`` true, and
-  in that env's info ``terminal_observation`` (the final observation, which SB3
-  bootstraps truncated episodes from), ``TimeLimit.truncated``, ``episode`` (``r`` return,
-  ``l`` length, ``t`` seconds since the adapter was made — what SB3's ``Monitor`` adds, so
-  ``rollout/ep_rew_mean`` is logged without a ``VecMonitor``) and ``metrics`` (the
-  episode statistics by ``STAT_NAMES``).
-- :class:`ResidualVectorEnv`: a Gymnasium vector-env wrapper whose action is a residual
-  on the reference (CAA/NSB) policy, ``action = clip(reference + scale·residual, -1, 1)``;
-  with ``observe_reference`` the observation also carries the reference action the
-  residual will be added to. It works over any vector env whose envs have
-  ``reference_action()`` (the native one, or ``SyncVectorEnv`` of the single envs).
-- :class:`ResidualPolicy`: the same residual at inference, as a ``colavgym bench``
-  ``MODULE:CALLABLE`` policy ``policy(obs, reference)``.
+- [`SB3VecEnv`][colavgym.sb3.SB3VecEnv]: an SB3 ``VecEnv`` over a Gymnasium vector env
+  in same-step autoreset mode — the native
+  [`colavgym.vector.ColavVectorEnv`][colavgym.vector.ColavVectorEnv] by default
+  ([`SB3VecEnv.make`][colavgym.sb3.SB3VecEnv.make]). An episode that ends is reset
+  inside that same native step (no per-env Python reset): ``step_wait`` returns the
+  reset observation, ``dones`` true, and in that env's info ``terminal_observation``
+  (the final observation, which SB3 bootstraps truncated episodes from),
+  ``TimeLimit.truncated``, ``episode`` (``r`` return, ``l`` length, ``t`` seconds since
+  the adapter was made — what SB3's ``Monitor`` adds, so ``rollout/ep_rew_mean`` is
+  logged without a ``VecMonitor``) and ``metrics`` (the episode statistics by
+  ``STAT_NAMES``).
+- [`ResidualVectorEnv`][colavgym.sb3.ResidualVectorEnv]: a Gymnasium vector-env wrapper
+  whose action is a residual on the reference (CAA/NSB) policy,
+  ``action = clip(reference + scale·residual, -1, 1)``; with ``observe_reference`` the
+  observation also carries the reference action the residual will be added to. It works
+  over any vector env whose envs have ``reference_action()`` (the native one, or
+  ``SyncVectorEnv`` of the single envs).
+- [`ResidualPolicy`][colavgym.sb3.ResidualPolicy]: the same residual at inference, as a
+  ``colavgym bench`` ``MODULE:CALLABLE`` policy ``policy(obs, reference)``.
 
-SB3 is imported only if installed: without it :class:`SB3VecEnv` is still a complete
-VecEnv (the protocol, not SB3's class), for tests and for other SB3-style learners.
-``pip install 'colavgym[train]'`` installs SB3.
+SB3 is imported only if installed: without it [`SB3VecEnv`][colavgym.sb3.SB3VecEnv] is
+still a complete VecEnv (the protocol, not SB3's class), for tests and for other
+SB3-style learners. ``pip install 'colavgym[train]'`` installs SB3.
 """
 
 from __future__ import annotations
@@ -171,7 +174,8 @@ def _unbatch(info: Mapping[str, Any], i: int) -> dict[str, Any]:
 
 class SB3VecEnv(_VecEnvBase):  # type: ignore[misc,valid-type]
     """An SB3 ``VecEnv`` over a Gymnasium vector env in same-step autoreset mode (module
-    docs). Build it with :meth:`make` for the native env, or pass any such vector env."""
+    docs). Build it with [`make`][colavgym.sb3.SB3VecEnv.make] for the native env, or
+    pass any such vector env."""
 
     def __init__(self, env: gym.vector.VectorEnv):
         mode = getattr(env, "metadata", {}).get("autoreset_mode")

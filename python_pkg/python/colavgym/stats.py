@@ -2,7 +2,7 @@
 reductions every report of a batch shares.
 
 The schema has one source, ``colav_vec_env::stats::COLUMNS`` (``docs/statistics.md`` is
-generated from it); :data:`COLUMNS` is that table as the binding gives it
+generated from it); ``COLUMNS`` is that table as the binding gives it
 (``_native.stat_columns()``), and it is listed at the end of this docstring. A *batch*
 is a dict of ``(N,)`` float64 arrays by column name, one entry per episode.
 
@@ -14,10 +14,12 @@ key is the column's name with ``_name`` appended (``NativeRun.metrics()`` and th
 
 Two COLREGs violation rates exist and are named apart everywhere:
 
-- the **evaluator violation rate** (:func:`evaluator_violations`): among the episodes
+- the **evaluator violation rate**
+  ([`evaluator_violations`][colavgym.stats.evaluator_violations]): among the episodes
   the independent evaluator scored (``colregs_encounters > 0``), the share with a judged
   violation (``colregs_violations > 0``) — the COLREGs figure of the reports;
-- the **port-turn violation rate** (:func:`port_turn_violations`): the share of episodes
+- the **port-turn violation rate**
+  ([`port_turn_violations`][colavgym.stats.port_turn_violations]): the share of episodes
   whose own monitor saw the system turn to port in a give-way or head-on situation
   (``colregs_violation_time > 0``), a cruder, always-on check.
 """
@@ -108,7 +110,7 @@ def mean(x: np.ndarray) -> float | None:
 
 
 def percentiles(x: np.ndarray) -> dict[str, float] | None:
-    """The :data:`PERCENTILES` of the finite values as ``{"p5": …}``, ``None`` when
+    """The ``PERCENTILES`` of the finite values as ``{"p5": …}``, ``None`` when
     there are none."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
@@ -166,7 +168,7 @@ def cells(
     *,
     blank: Collection[str] = (),
 ) -> list[list[str]]:
-    """One row of cells per episode, one cell per column of :data:`NAMES`: numbers by
+    """One row of cells per episode, one cell per column of ``NAMES``: numbers by
     ``number``, ``sampled_kind`` by name (empty for a scenario file), the columns of
     ``blank`` empty."""
     kinds = sampled_kind_names(stats["sampled_kind"])

@@ -1,17 +1,17 @@
 """The native colavgym vector environments (``gymnasium.vector.VectorEnv``).
 
-All ``num_envs`` episodes live in one :class:`colavgym._native.NativeVecEnv` and are
+All ``num_envs`` episodes live in one ``colavgym._native.NativeVecEnv`` and are
 stepped in Rust on ``num_threads`` threads with the GIL released. Env ``i`` reset with
 ``seed`` uses ``seed + i`` and is bit-identical to a single env reset with that seed.
 
 Infos follow Gymnasium 1.x: a dict of arrays with ``_key`` masks. On the step an episode
 ends, ``info["metrics"]`` is a dict of ``(num_envs,)`` float64 arrays, one per
-statistics column (:mod:`colavgym.stats`, ``docs/statistics.md``; coded columns such as
-``collision`` hold their code), each with its ``_name`` mask, and ``info["_metrics"]`` marks the
-envs whose episode ended. In same-step autoreset mode they are under
-``info["final_info"]`` instead, beside ``info["final_obs"]`` (an object array of the
-final observations) with their ``_final_info`` and ``_final_obs`` masks — exactly what
-``SyncVectorEnv`` gives for the same single envs.
+statistics column ([`colavgym.stats`][colavgym.stats], ``docs/statistics.md``; coded
+columns such as ``collision`` hold their code), each with its ``_name`` mask, and
+``info["_metrics"]`` marks the envs whose episode ended. In same-step autoreset mode
+they are under ``info["final_info"]`` instead, beside ``info["final_obs"]`` (an object
+array of the final observations) with their ``_final_info`` and ``_final_obs`` masks —
+exactly what ``SyncVectorEnv`` gives for the same single envs.
 """
 
 from __future__ import annotations
@@ -55,19 +55,22 @@ def _autoreset_mode(mode: Any, owner: str) -> AutoresetMode:
 
 
 class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
-    """Base class of the native vector envs; use :class:`FormationVectorEnv` or
-    :class:`SingleUSVVectorEnv` (``gymnasium.make_vec("colavgym/Formation-v0", N)``).
+    """Base class of the native vector envs; use
+    [`FormationVectorEnv`][colavgym.vector.FormationVectorEnv] or
+    [`SingleUSVVectorEnv`][colavgym.vector.SingleUSVVectorEnv]
+    (``gymnasium.make_vec("colavgym/Formation-v0", N)``).
 
-    Takes the keyword arguments of the single env (see :class:`colavgym.env.FormationEnv`)
-    plus ``num_envs`` (1 to ``colavgym._native.MAX_NUM_ENVS`` = 2**20), ``num_threads``
-    (default 1; at most ``MAX_NUM_THREADS`` = 256), ``autoreset_mode`` (default
-    ``AutoresetMode.NEXT_STEP``) and ``render_indices`` (the envs :meth:`render` draws,
-    default ``(0,)``); a value out of range is an InvalidInputError raised before
+    Takes the keyword arguments of the single env (see
+    [`colavgym.env.FormationEnv`][colavgym.env.FormationEnv]) plus ``num_envs`` (1 to
+    ``colavgym._native.MAX_NUM_ENVS`` = 2**20), ``num_threads`` (default 1; at most
+    ``MAX_NUM_THREADS`` = 256), ``autoreset_mode`` (default ``AutoresetMode.NEXT_STEP``)
+    and ``render_indices`` (the envs [`render`][colavgym.vector.ColavVectorEnv.render]
+    draws, default ``(0,)``); a value out of range is an InvalidInputError raised before
     anything is allocated.
 
     One env may be used from several threads: its calls are serialized by a lock (they
     take turns; nothing runs in parallel). After ``close()``, ``reset``, ``step`` and the
-    rest raise :class:`colavgym.ColavError`.
+    rest raise ``colavgym.ColavError``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -124,7 +127,8 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
 
     @property
     def render_indices(self) -> tuple[int, ...]:
-        """The envs :meth:`render` draws, in order (default ``(0,)``: env 0 only)."""
+        """The envs [`render`][colavgym.vector.ColavVectorEnv.render] draws, in order
+        (default ``(0,)``: env 0 only)."""
         return self._render_indices
 
     @render_indices.setter
@@ -265,8 +269,9 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
             return native.episode_state(index)
 
     def render(self) -> tuple[np.ndarray, ...] | None:
-        """One ``(H, W, 3)`` uint8 top view per env of :attr:`render_indices` (default env
-        0 only, so that video wrappers calling it every step cost one frame, not
+        """One ``(H, W, 3)`` uint8 top view per env of
+        [`render_indices`][colavgym.vector.ColavVectorEnv.render_indices] (default env 0
+        only, so that video wrappers calling it every step cost one frame, not
         ``num_envs``) in ``rgb_array`` mode."""
         if self.render_mode is None:
             gym.logger.warn(
@@ -301,7 +306,8 @@ def _metrics(
 
 class FormationVectorEnv(ColavVectorEnv):
     """``num_envs`` native copies of ``colavgym/Formation-v0`` (see
-    :class:`colavgym.env.FormationEnv` for the spaces, rewards and arguments)."""
+    [`colavgym.env.FormationEnv`][colavgym.env.FormationEnv] for the spaces, rewards and
+    arguments)."""
 
     num_vessels = 2
     env_id = "colavgym/Formation-v0"
@@ -309,7 +315,8 @@ class FormationVectorEnv(ColavVectorEnv):
 
 class SingleUSVVectorEnv(ColavVectorEnv):
     """``num_envs`` native copies of ``colavgym/SingleUSV-v0`` (see
-    :class:`colavgym.env.SingleUSVEnv` for the spaces, rewards and arguments)."""
+    [`colavgym.env.SingleUSVEnv`][colavgym.env.SingleUSVEnv] for the spaces, rewards and
+    arguments)."""
 
     num_vessels = 1
     env_id = "colavgym/SingleUSV-v0"

@@ -6,7 +6,7 @@ Usage::
         --suite colregs --episodes 10000 --num-envs 256 --seed 0 --out bench/
 
 Every policy runs the same ``N`` encounters through the native vector env
-(:class:`colavgym.vector.ColavVectorEnv`, autoreset disabled), and one comparison table is
+([`colavgym.vector.ColavVectorEnv`][colavgym.vector.ColavVectorEnv], autoreset disabled), and one comparison table is
 printed on stdout; a progress bar goes to stderr. ``DIR`` receives ``episodes.csv`` (one
 row per episode per policy: identity columns, the statistics columns of
 ``docs/statistics.md`` and the derived ones),
@@ -33,7 +33,7 @@ runs a folder of files instead); anything else is a glob of scenario ``.toml`` f
 means its ``*.toml``). For files, encounter ``j`` runs file ``j mod F`` (sorted by path), so
 ``--episodes`` defaults to one episode per file.
 
-Policies (``--policy``, repeatable; see :mod:`colavgym.policies` for the protocol)
+Policies (``--policy``, repeatable; see [`colavgym.policies`][colavgym.policies] for the protocol)
 ----------------------------------------------------------------------------------
 - ``baseline``: the CAA/NSB reference policy (``reference_action()``);
 - ``random``: uniform actions in [-1, 1], seeded with ``--seed`` (not paired per
@@ -45,7 +45,7 @@ Policies (``--policy``, repeatable; see :mod:`colavgym.policies` for the protoco
   next encounter — and returning actions ``(M, A)``, finite, in [-1, 1] (clipped). A
   callable with a parameter named ``reference`` also gets the reference policy's actions
   ``(M, A)`` for the same state, as ``fn(obs, reference=R)``: a residual policy
-  (:class:`colavgym.sb3.ResidualPolicy`). Called once per agent step; it gets no reset
+  ([`colavgym.sb3.ResidualPolicy`][colavgym.sb3.ResidualPolicy]). Called once per agent step; it gets no reset
   signal, so it should be Markov in the observation.
 
 A policy returning a wrong shape, a non-numeric dtype or a non-finite value stops the
@@ -64,7 +64,7 @@ independent evaluator (``colav_env::evaluation``): per episode the mean encounte
 ``colregs_score`` and a violation when ``colregs_violations > 0`` — the *evaluator
 violation rate*, over the scored episodes; the *port-turn violation rate* beside it is
 the episode's own monitor (``colregs_violation_time > 0``, a turn to port in a give-way
-or head-on situation), over all episodes (:mod:`colavgym.stats` names the two). The per-class figures
+or head-on situation), over all episodes ([`colavgym.stats`][colavgym.stats] names the two). The per-class figures
 come twice, in two titled blocks: by the evaluator's situation of the episode's first
 encounter (``situation``), and by the encounter kind the sampler drew (``sampled_kind``),
 which also gives the collision rate per kind — a traffic encounter is classified by the
@@ -92,30 +92,30 @@ manoeuvre's), empty where not checked; ``--no-avoidability`` shows ``n/a``.
 
 Sensitivity (``--sensitivity``, default on): below the table, per policy, the evaluator's
 violation rate overall and per sampled kind with its judgement thresholds scaled by each
-of :data:`colavgym.bench.sensitivity.SENSITIVITY_SCALES` (×0.8 / ×1 / ×1.2;
+of ``colavgym.bench.sensitivity.SENSITIVITY_SCALES`` (×0.8 / ×1 / ×1.2;
 ``_native.scaled_evaluator_config`` says which fields). ×1 is the main run; the other
 scales re-run the same seeded encounters with a fresh policy and the scaled config (the
 evaluator only scores, so the trajectories are the same), on the first
 ``--sensitivity-episodes K`` encounters (default
-:data:`colavgym.bench.sensitivity.SENSITIVITY_EPISODES`, so that ``--episodes 10000`` stays within
+``colavgym.bench.sensitivity.SENSITIVITY_EPISODES``, so that ``--episodes 10000`` stays within
 two minutes); the title says which.
 
 Ray (``--ray [ADDRESS]``): the encounters run as blocks of Ray tasks, on a local Ray
 instance or the cluster at ``ADDRESS``, with the same ``episodes.csv`` as the local run;
-a block whose worker dies is run again (:mod:`~colavgym.bench.cluster`).
+a block whose worker dies is run again (``colavgym.bench.cluster``).
 
 Exit codes: 0 done, 1 a policy failed while running or the run could not finish (a Ray
 block whose workers kept dying), 2 bad input (policy spec, suite, counts, output folder,
 a Ray address that does not answer).
 
-The package, one concern per module: :mod:`~colavgym.bench.suites` (what the encounters
-are), :mod:`~colavgym.bench.runner` (running them, avoidability),
-:mod:`~colavgym.bench.cluster` (running them over Ray),
-:mod:`~colavgym.bench.progress`, :mod:`~colavgym.bench.figures` (the figures of a batch,
-shared with ``colavgym demo``), :mod:`~colavgym.bench.sensitivity`,
-:mod:`~colavgym.bench.table` (the printed table), :mod:`~colavgym.bench.output` (the
-files), :mod:`~colavgym.bench.plots`, :mod:`~colavgym.bench.session` (one run of it all:
-:func:`run`) and :mod:`~colavgym.bench.cli` (the command line).
+The package, one concern per module: ``colavgym.bench.suites`` (what the encounters
+are), ``colavgym.bench.runner`` (running them, avoidability),
+``colavgym.bench.cluster`` (running them over Ray),
+``colavgym.bench.progress``, ``colavgym.bench.figures`` (the figures of a batch,
+shared with ``colavgym demo``), ``colavgym.bench.sensitivity``,
+``colavgym.bench.table`` (the printed table), ``colavgym.bench.output`` (the
+files), ``colavgym.bench.plots``, ``colavgym.bench.session`` (one run of it all:
+[`run`][colavgym.bench.run]) and ``colavgym.bench.cli`` (the command line).
 """
 
 from colavgym.bench.cli import add_arguments, main

@@ -182,7 +182,7 @@ def _run(args: argparse.Namespace, out: Path) -> BenchResult:
 def main(args: argparse.Namespace | Sequence[str] | None = None) -> int:
     """``colavgym bench``; returns the exit code (0, 1 policy failure, 2 bad input).
 
-    ``args``: the namespace of a parser set up by :func:`add_arguments`, or an argument
+    ``args``: the namespace of a parser set up by ``add_arguments``, or an argument
     list (``None``: ``sys.argv[1:]``).
     """
     args = namespace(args, add_arguments, "colavgym bench")

@@ -49,7 +49,7 @@ PolicySpec = str | Callable[[np.ndarray], Any]
 
 @dataclass
 class BenchResult:
-    """What :func:`run` returns."""
+    """What ``run`` returns."""
 
     #: The episodes of each policy, in the order given.
     runs: list[PolicyRun]
@@ -192,7 +192,7 @@ def run(
     ``sensitivity_episodes`` encounters (all of them when ``episodes`` is smaller; none
     when 0 or None). ``avoidability``: check the collided episodes (every one of the
     baseline, the first ``avoidability_max`` of the other policies). ``ray``: run the
-    encounters over Ray (:mod:`colavgym.bench.cluster`) — ``True`` on a local Ray
+    encounters over Ray (``colavgym.bench.cluster``) — ``True`` on a local Ray
     instance (or the one this process is connected to), a string on the cluster at that
     address. Raises BenchError on bad input (before anything runs), PolicyFailure when a
     policy fails while running, RunFailure when the run cannot finish."""
