@@ -38,7 +38,7 @@ test-python: install
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
-# when pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
+# when pyproject.toml changes. Torch from the registry is the CUDA build (docs/recipes.md: the cost).
 # An extra's `colavgym[...]` entries are left out (the package itself is `make install`'s).
 TRAIN_EXTRAS := train rllib torchrl zoo
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
@@ -47,7 +47,7 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	touch $@
 
 # The training integrations with the real libraries: test_sb3.py and the TorchRL test of
-# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the recipes of the README and docs/recipes.md; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
 	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q

@@ -38,6 +38,8 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+      # A section of an example (`--8<-- "examples/x.py:name"`) shown unindented.
+      dedent_subsections: true
 # Local scripts only (tests/python/test_docs.py refuses a URL here): the MathJax
 # configuration, then MathJax itself, copied into the site from the django-static-mathjax
 # package by docs/hooks.py (MATHJAX_SCRIPT), so formulas render offline.

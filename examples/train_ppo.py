@@ -134,7 +134,8 @@ def sampler_suite(spec: str) -> Any:
     try:
         suite = resolve_suite(spec)
     except BenchError as e:
-        raise ValueError(f"suite {spec!r}: {e}") from None
+        detail = str(e).removeprefix(f"--suite {spec!r}: ")
+        raise ValueError(f"suite {spec!r}: {detail}") from None
     if not suite.sampled:
         raise ValueError(
             f"suite {spec!r} is a set of scenario files; training samples encounters "

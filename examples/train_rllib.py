@@ -28,7 +28,9 @@ Registration, so that the env runners — Ray worker processes that never ran th
 
 ``env_config`` holds the keyword arguments of ``gymnasium.make("colavgym/Formation-v0",
 ...)`` (``action_level``, ``suite``, ``reward``, any EnvConfig field), passed to every
-runner's env. One line per training iteration: episodes finished, mean return and length.
+runner's env; ``--suite`` (default ``colregs``, the suite ``colavgym bench`` evaluates on)
+takes the bench's suite names. One line per training iteration: env steps so far,
+episodes finished, mean return and length, elapsed time.
 """
 
 from __future__ import annotations
@@ -219,10 +221,29 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--minibatch", type=int, default=1024)
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument(
-        "--suite", default=None, help="encounter kinds, comma-separated (default: all)"
+        "--suite",
+        default="colregs",
+        help="training encounters, as colavgym bench --suite names them: colregs "
+        "(default, what the bench evaluates on), traffic, colregs-reactive, "
+        "traffic-reactive or encounter kinds, comma-separated",
     )
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
+    from colavgym.bench.errors import BenchError
+    from colavgym.bench.suites import resolve_suite
+
+    try:
+        suite = resolve_suite(args.suite)
+    except BenchError as e:
+        print(f"train_rllib: {e}", file=sys.stderr)
+        return 2
+    if not suite.sampled:
+        print(
+            f"train_rllib: --suite {args.suite!r} is a set of scenario files; training "
+            "samples encounters (expected a sampled suite or encounter kinds)",
+            file=sys.stderr,
+        )
+        return 2
     try:
         import ray  # noqa: F401
         from ray.rllib.algorithms.ppo import PPOConfig  # noqa: F401
@@ -232,9 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
-    env_config: dict[str, Any] = {}
-    if args.suite:
-        env_config["suite"] = args.suite.split(",")
+    env_config: dict[str, Any] = {"suite": suite.sampler_option()}
     common = {
         "env_runners": args.env_runners,
         "batch": args.batch,

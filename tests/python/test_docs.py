@@ -530,3 +530,22 @@ def test_mkdocs_config_is_offline_and_browsable_from_the_file_system() -> None:
     # Nor anything else from another host (fonts, CSS): the theme's fonts are off.
     assert not re.search(r"^(extra_css|  font):.*https?://", text, re.M)
     assert re.search(r"^  font: false$", text, re.M)
+
+
+def test_pages_show_sections_of_the_examples_and_link_the_whole_file() -> None:
+    """A recipe shows the important lines (a named section, ``--8<-- "f.py:name"``),
+    not a whole script, and links the full file."""
+    include = re.compile(r'^--8<-- "([^":]+)(?::([\w-]+))?"$', re.M)
+    found = 0
+    for page in DOCS.rglob("*.md"):
+        text = page.read_text(encoding="utf-8")
+        for m in include.finditer(text):
+            path, section = m.group(1), m.group(2)
+            if not path.startswith("examples/"):
+                continue
+            found += 1
+            assert section, f"{page.name} includes the whole of {path}"
+            source = (ROOT / path).read_text(encoding="utf-8")
+            assert f"# --8<-- [start:{section}]" in source, (path, section)
+            assert f"/blob/main/{path}" in text, f"{page.name} does not link {path}"
+    assert found >= 3

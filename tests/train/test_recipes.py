@@ -190,3 +190,16 @@ def test_train_ppo_refuses_a_suite_it_cannot_sample_before_writing(
         err = capsys.readouterr().err
         assert f"train_ppo: {flag}: suite {spec!r}" in err and what in err, err
         assert not out.exists()
+
+
+def test_train_rllib_samples_a_bench_suite_and_refuses_files(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    mod = example("train_rllib")
+    for spec, what in (
+        ("thesis", "is a set of scenario files; training samples encounters"),
+        ("no_such_kind", "no scenario file matches"),
+    ):
+        assert mod.main(["--suite", spec, "--iterations", "1"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("train_rllib: ") and what in err, err
