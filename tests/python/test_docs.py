@@ -393,6 +393,19 @@ def test_readme_keeps_the_two_commands_and_links_only_absolute_urls() -> None:
     assert local.is_file(), f"the README's picture {local} is not in the repository"
 
 
+def test_links_into_the_repository_name_files_that_exist() -> None:
+    """The README's and the docs' absolute links to files of the repository
+    (``.../blob/main/PATH``) name files of this tree."""
+    blob = re.compile(r"https://github\.com/colavgym/colavgym/blob/main/([^)#\s]+)")
+    pages = [README, *DOCS.rglob("*.md")]
+    found = [(page, m) for page in pages for m in blob.findall(page.read_text())]
+    assert len(found) >= 10
+    missing = [
+        f"{page.name}: {path}" for page, path in found if not (ROOT / path).is_file()
+    ]
+    assert not missing, missing
+
+
 def test_every_python_block_of_the_readme_and_docs_compiles() -> None:
     pages = [README, *sorted(p for p in DOCS.rglob("*.md") if "design" not in p.parts)]
     for page in pages:
@@ -549,3 +562,24 @@ def test_pages_show_sections_of_the_examples_and_link_the_whole_file() -> None:
             assert f"# --8<-- [start:{section}]" in source, (path, section)
             assert f"/blob/main/{path}" in text, f"{page.name} does not link {path}"
     assert found >= 3
+
+
+@needs_native
+def test_the_bench_page_explains_the_rows_the_bench_prints() -> None:
+    """docs/bench.md explains the avoidability row and the collision-kind row by the
+    labels ``colavgym bench`` prints (bench/table.py), so a renamed row shows here."""
+    from colavgym import bench
+    from colavgym.bench.table import table_rows
+
+    res = bench.run(
+        ["baseline"], suite="head_on", episodes=1, num_envs=1, progress=False
+    )
+    labels = [label.strip() for label, _ in table_rows(res.summary)]
+    page = (DOCS / "bench.md").read_text(encoding="utf-8")
+    for label in (
+        "avoidable collisions (manoeuvre grid)",
+        "collisions: hull / sweep / inter-vessel",
+    ):
+        assert label in labels, labels
+        assert f"`{label}`" in page, label
+    assert "**inter-vessel**" in page
