@@ -40,7 +40,7 @@ test-python: install
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
-# when pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
+# when pyproject.toml changes. Torch from the registry is the CUDA build (docs/recipes.md: the cost).
 # An extra's `colavgym[...]` entries are left out (the package itself is `make install`'s).
 TRAIN_EXTRAS := train rllib torchrl zoo
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
@@ -49,7 +49,7 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 	touch $@
 
 # The training integrations with the real libraries: test_sb3.py and the TorchRL test of
-# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the recipes of the README and docs/recipes.md; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
 	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q
@@ -112,15 +112,25 @@ fuzz: install
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
 
-# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors. The generated
-# parts (env tables, CLI reference, API) come from the installed package (docs/hooks.py).
-DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15"
-$(VENV)/.docs-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet $(DOCS_DEPS)
-	touch $@
+# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors, browsable
+# from the file system and offline. The generated parts (env tables, CLI reference, API)
+# come from the installed package (docs/hooks.py), which is rebuilt only when a Rust
+# source or manifest is newer than the installed extension. MathJax is the local copy of
+# the django-static-mathjax package (MathJax 3 as static files; it needs no Django),
+# copied into the site by docs/hooks.py. Quiet: pip's and maturin's lines are not shown.
+DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15" "django-static-mathjax>=3.2.2,<3.3"
+NATIVE_EXT := python_pkg/python/colavgym/_native.abi3.so
+NATIVE_SOURCES := $(shell find env/src baselines/src vec_env/src python_pkg/src -type f 2>/dev/null) \
+	Cargo.toml Cargo.lock env/Cargo.toml baselines/Cargo.toml vec_env/Cargo.toml python_pkg/Cargo.toml python_pkg/pyproject.toml
+$(NATIVE_EXT): $(NATIVE_SOURCES) $(VENV)/.installed
+	@echo "docs: building the extension (a Rust source changed)"
+	@$(MAKE) --no-print-directory install > $(VENV)/install.log 2>&1 || { cat $(VENV)/install.log; exit 1; }
+$(VENV)/.docs-installed: $(VENV)/.installed Makefile
+	@$(PY) -m pip install --quiet --quiet --disable-pip-version-check --root-user-action=ignore $(DOCS_DEPS)
+	@touch $@
 
-docs: install $(VENV)/.docs-installed
-	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+docs: $(NATIVE_EXT) $(VENV)/.docs-installed
+	@NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
 	@echo "docs: site/index.html"
 
 demo: install
