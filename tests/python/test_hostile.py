@@ -334,8 +334,6 @@ def test_the_missing_matplotlib_hint_names_the_package_extra(
 
 #: Outcome counts of the slow cases, reported at the end of the module.
 TALLY = {"cases": 0, "panics": 0, "aborts": 0, "hangs": 0}
-#: The same for the known open cases (:data:`BINDING_CASES`), reported apart.
-KNOWN = {"cases": 0, "panics": 0, "aborts": 0, "hangs": 0}
 #: Seconds each case may take before it counts as a hang.
 CASE_TIMEOUT = 120.0
 
@@ -343,18 +341,12 @@ CASE_TIMEOUT = 120.0
 @pytest.fixture(scope="module", autouse=True)
 def _report(request: pytest.FixtureRequest) -> Iterator[None]:
     yield
-    if TALLY["cases"] or KNOWN["cases"]:
+    if TALLY["cases"]:
         reporter = request.config.pluginmanager.get_plugin("terminalreporter")
         line = (
             f"hostile suite: {TALLY['cases']} cases, {TALLY['panics']} panics, "
             f"{TALLY['aborts']} aborts, {TALLY['hangs']} hangs"
         )
-        if KNOWN["cases"]:
-            line += (
-                f"; known open (issue 26 items 1-2, the binding's part): "
-                f"{KNOWN['cases']} cases, {KNOWN['panics']} panics, "
-                f"{KNOWN['aborts']} aborts, {KNOWN['hangs']} hangs"
-            )
         if reporter is not None:
             reporter.write_line(line)
 
@@ -438,8 +430,8 @@ def test_hostile_sigterm_during_bench_avoidability(tmp_path: Path) -> None:
     print(f"bench: SIGTERM in the avoidability phase answered in {answered:.2f} s")
 
 
-#: Issue 26 items 1 and 2, the binding's part (fixed on another branch): a corrupted
-#: saved state, and the documented maximum num_envs under a 3 GB address-space limit.
+#: Issue 26 items 1 and 2, the binding's part: a corrupted saved state (refused), and
+#: the documented maximum num_envs under a 3 GB address-space limit (a MemoryError).
 BINDING_CASES = {
     "corrupted_state": (
         "import numpy as np, colavgym\n"
@@ -464,10 +456,9 @@ BINDING_CASES = {
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 26 items 1-2: the native binding's part", strict=False)
 @pytest.mark.parametrize("case", sorted(BINDING_CASES))
 def test_hostile_binding_cases_neither_panic_nor_abort(case: str) -> None:
-    KNOWN["cases"] += 1
+    TALLY["cases"] += 1
     try:
         proc = subprocess.run(
             [sys.executable, "-c", BINDING_CASES[case]],
@@ -476,12 +467,12 @@ def test_hostile_binding_cases_neither_panic_nor_abort(case: str) -> None:
             timeout=CASE_TIMEOUT,
         )
     except subprocess.TimeoutExpired:
-        KNOWN["hangs"] += 1
+        TALLY["hangs"] += 1
         raise
     panic = "panicked" in proc.stderr or "PanicException" in proc.stderr
     abort = proc.returncode < 0 or proc.returncode == 134
-    KNOWN["panics"] += panic
-    KNOWN["aborts"] += abort
+    TALLY["panics"] += panic
+    TALLY["aborts"] += abort
     assert not panic and not abort and proc.returncode == 0, proc.stderr[-2000:]
 
 

@@ -134,6 +134,16 @@ impl Episode {
         )?;
         let velocities: Vec<f64> = self.velocities.iter().flat_map(|v| [v.x, v.y]).collect();
         finite("a vessel velocity", &velocities)?;
+        // The heading sines and cosines are a cache of the hulls' headings: exactly them.
+        for (i, (sc, usv)) in self.headings.iter().zip(&self.usvs).enumerate() {
+            if *sc != crate::math::sin_cos(usv.state.psi) {
+                return Err(format!(
+                    "vessel {i}: the saved sine and cosine of the heading are not those of \
+                     its heading ψ = {} rad",
+                    usv.state.psi
+                ));
+            }
+        }
         let loads: Vec<f64> = self.loads.iter().flatten().copied().collect();
         finite("a cable load", &loads)?;
         if !self.state_is_sound() {

@@ -2,10 +2,10 @@
 
 Turns ``action_level=..., scenario=..., suite=..., observed_obstacles=..., reward=...``
 and any ``EnvConfig`` field given by name into the arguments of
-:class:`colavgym._native.NativeVecEnv`, and checks reset seeds and options. A keyword
+``colavgym._native.NativeVecEnv``, and checks reset seeds and options. A keyword
 that is none of these is a ``TypeError`` (Python's "unexpected keyword argument", which
 other libraries probe for) listing the accepted ones; a bad value raises
-:class:`colavgym.ConfigError` or :class:`colavgym.InvalidInputError` naming the argument
+``colavgym.ConfigError`` or ``colavgym.InvalidInputError`` naming the argument
 and what is accepted.
 """
 
@@ -68,7 +68,7 @@ class EnvOptions:
     render_overlay: bool = True
 
 
-#: The names of :class:`EnvOptions`.
+#: The names of ``EnvOptions``.
 ENV_ARGUMENTS = tuple(f.name for f in fields(EnvOptions))
 
 #: Largest seed: seeds are unsigned 64-bit integers.
@@ -275,9 +275,9 @@ def split_options(
     render_modes: Sequence[str],
     defaults: Mapping[str, Any] | None = None,
 ) -> tuple[EnvOptions, dict[str, Any], RenderOptions]:
-    """Splits an env's keyword arguments ``kwargs`` into :class:`EnvOptions` and the rest
-    (``EnvConfig`` fields, checked later by :func:`native_arguments`), and checks the
-    render options against ``render_modes``; ``defaults`` fills :class:`EnvOptions` names
+    """Splits an env's keyword arguments ``kwargs`` into ``EnvOptions`` and the rest
+    (``EnvConfig`` fields, checked later by ``native_arguments``), and checks the
+    render options against ``render_modes``; ``defaults`` fills ``EnvOptions`` names
     that are absent or None. ``owner`` names the env in errors. The one keyword split of
     the single, vector and multi-agent envs."""
     known = {k: v for k, v in kwargs.items() if k in ENV_ARGUMENTS}
@@ -439,14 +439,14 @@ class NativeViews:
 
 class NativeBacked(NativeViews):
     """The native-backed base of the single and the vector env: both are a
-    ``NativeVecEnv`` in ``self._native``, opened by :meth:`_open_native` from the one
-    keyword set (:class:`EnvOptions` and the ``EnvConfig`` fields); their shared
+    ``NativeVecEnv`` in ``self._native``, opened by ``_open_native`` from the one
+    keyword set (``EnvOptions`` and the ``EnvConfig`` fields); their shared
     read-only properties; and their use of it.
 
     Thread safety: calls into the native env (``reset``, ``step``, ``reference_action``,
     ``episode_state``, ``render``) are serialized by a per-env lock, so two threads
     using one env take turns instead of failing inside pyo3. After ``close()`` they
-    raise :class:`colavgym.ColavError`.
+    raise ``colavgym.ColavError``.
     """
 
     #: The constructor's keyword arguments (``type(self)(**_init_kwargs)`` rebuilds it).
@@ -465,7 +465,7 @@ class NativeBacked(NativeViews):
         kwargs: Mapping[str, Any],
         arguments: Sequence[str] = (),
     ) -> None:
-        """Checks the keyword arguments ``kwargs`` (names of :class:`EnvOptions`, the
+        """Checks the keyword arguments ``kwargs`` (names of ``EnvOptions``, the
         rest ``EnvConfig`` fields) and opens the native env of ``num_envs`` envs; sets
         the render options. ``arguments``: the env's own keywords, for the message of an
         unknown one."""
@@ -502,7 +502,7 @@ class NativeBacked(NativeViews):
         episode sequence and the last step's outputs. Versioned, and tied to this env's
         set-up (config, scenarios, autoreset mode, number of envs).
 
-        :meth:`set_state` on an env made with the same arguments restores it, after which
+        ``set_state`` on an env made with the same arguments restores it, after which
         the two continue bit-identically; ``pickle``, ``copy.deepcopy`` and ``ray.put``
         work through these two (the env is rebuilt from its constructor arguments, then
         its state restored).
@@ -511,9 +511,9 @@ class NativeBacked(NativeViews):
             return bytes(native.get_state())
 
     def set_state(self, state: bytes) -> None:
-        """Restores a state from :meth:`get_state` (see there). Bytes of another set-up,
+        """Restores a state from ``get_state`` (see there). Bytes of another set-up,
         of another format version or no state at all raise
-        :class:`colavgym.InvalidInputError` and leave the env unchanged."""
+        ``colavgym.InvalidInputError`` and leave the env unchanged."""
         state = state_bytes(state, self.env_id)
         with self._use("set_state") as native:
             native.set_state(state)
@@ -521,7 +521,7 @@ class NativeBacked(NativeViews):
         self._seeded = True
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`."""
+        """Pickling: rebuilt from the constructor arguments, then ``set_state``."""
         return (_restore, (type(self), self._init_kwargs, self.get_state()))
 
     def _close_native(self) -> None:

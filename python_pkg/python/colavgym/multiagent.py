@@ -118,7 +118,9 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         **kwargs: Any,
     ) -> None:
         num_envs = _options.check_int("num_envs", num_envs)
-        num_threads = _options.check_int("num_threads", _options.native_threads(num_threads))
+        num_threads = _options.check_int(
+            "num_threads", _options.native_threads(num_threads)
+        )
         self._init_kwargs = {
             "num_envs": num_envs,
             "num_threads": num_threads,
@@ -218,19 +220,19 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
     def get_state(self) -> bytes:
         """The batch's whole state as bytes (every formation's episode, reference policy,
         episode sequence, each agent's return so far and the last step's outputs):
-        versioned, checksummed and tied to this batch's set-up. :meth:`set_state` on a
+        versioned, checksummed and tied to this batch's set-up. ``set_state`` on a
         batch made with the same arguments restores it, after which the two continue
         bit-identically; ``pickle`` and ``copy.deepcopy`` work through these two."""
         return bytes(self._use("get_state").get_state())
 
     def set_state(self, state: bytes) -> None:
-        """Restores a state from :meth:`get_state`. Bytes of another set-up or format, no
-        state at all, or a damaged one raise :class:`colavgym.InvalidInputError` naming
+        """Restores a state from ``get_state``. Bytes of another set-up or format, no
+        state at all, or a damaged one raise ``colavgym.InvalidInputError`` naming
         what is wrong and leave the batch unchanged."""
         self._use("set_state").set_state(_options.state_bytes(state, ENV_NAME))
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`."""
+        """Pickling: rebuilt from the constructor arguments, then ``set_state``."""
         return (_options._restore, (type(self), self._init_kwargs, self.get_state()))
 
     def close(self) -> None:
@@ -479,7 +481,7 @@ class FormationParallelEnv(
     def get_state(self) -> bytes:
         """The env's whole state as bytes (the episode, its reference policy, the episode
         sequence, each agent's return so far): versioned, checksummed and tied to this
-        env's set-up. :meth:`set_state` on an env made with the same arguments restores
+        env's set-up. ``set_state`` on an env made with the same arguments restores
         it, after which the two continue bit-identically; ``pickle`` (SuperSuit's
         process-based vector envs) and ``copy.deepcopy`` work through these two and keep
         the live agents."""
@@ -487,9 +489,9 @@ class FormationParallelEnv(
         return bytes(self._native.get_state())
 
     def set_state(self, state: bytes) -> None:
-        """Restores a state from :meth:`get_state` (the episode; ``agents`` is set from
+        """Restores a state from ``get_state`` (the episode; ``agents`` is set from
         it: both live unless it has ended). Bytes of another set-up or format, no state
-        at all, or a damaged one raise :class:`colavgym.InvalidInputError` naming what is
+        at all, or a damaged one raise ``colavgym.InvalidInputError`` naming what is
         wrong and leave the env unchanged."""
         self._check_open("set_state")
         self._native.set_state(_options.state_bytes(state, ENV_NAME))
@@ -498,7 +500,7 @@ class FormationParallelEnv(
         self.agents = [] if ep["terminated"] or ep["truncated"] else list(AGENTS)
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickling: rebuilt from the constructor arguments, then :meth:`set_state`, then
+        """Pickling: rebuilt from the constructor arguments, then ``set_state``, then
         whether it was started and its live agents."""
         attrs = {"_started": self._started, "agents": list(self.agents)}
         return (

@@ -16,13 +16,13 @@ the right:
   policy's current encounter (orange wedge from the barycenter);
 - a frame whose colour is the policy's mode: green path following, orange collision
   avoidance, red critical; a faint grid of 100 m (coarser, 200 m, 500 m, 1 km, …, for
-  a wide view: at most :data:`GRID_MAX_LINES` lines per axis, :func:`grid_step`);
+  a wide view: at most ``GRID_MAX_LINES`` lines per axis, ``grid_step``);
 - with ``overlay`` (the default), a text line at the top: the episode time [s], the
   policy's mode and the current closest barycenter–obstacle centre distance [m]
   ([`overlay_text`][colavgym.render.overlay_text]), in a 3×5 pixel font scaled to the frame.
 
 Every primitive is a vectorised mask over its bounding box clipped to the frame, and
-the grid at most :data:`GRID_MAX_LINES` lines per axis, so a frame's work is bounded by
+the grid at most ``GRID_MAX_LINES`` lines per axis, so a frame's work is bounded by
 its pixels times the primitives (the obstacles are at most ``MAX_OBSTACLES``), whatever
 ``render_span``. Measured on two shared cores: a 400×400 frame 17–20 ms, 4096×4096
 about 0.5–0.9 s; ``render_span=1e6, render_size=(16, 4096)`` 14–31 ms (it was
@@ -54,7 +54,7 @@ MODE_COLOURS = ((40, 180, 70), (255, 140, 0), (230, 40, 40))
 #: Default width of the view [m] (the smaller image side).
 DEFAULT_SPAN = 800.0
 #: Grid spacing [m], the finest: coarser (×2, ×5, ×10, …) when the view would hold more
-#: than :data:`GRID_MAX_LINES` lines along its longer side (:func:`grid_step`).
+#: than ``GRID_MAX_LINES`` lines along its longer side (``grid_step``).
 GRID_STEP = 100.0
 #: Most grid lines per axis of a frame.
 GRID_MAX_LINES = 64
@@ -116,7 +116,7 @@ class _Canvas:
 
     def grid(self, step: float) -> None:
         """Grid lines every ``step`` metres (north and east), all of one axis drawn at
-        once: the lines of the view are at most :data:`GRID_MAX_LINES` per axis."""
+        once: the lines of the view are at most ``GRID_MAX_LINES`` per axis."""
         half_n = self.h / 2 * self.m_per_px
         half_e = self.w / 2 * self.m_per_px
         ks = np.arange(

@@ -95,7 +95,9 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
     ) -> None:
         mode = _autoreset_mode(autoreset_mode, self.env_id)
         num_envs = _options.check_int("num_envs", num_envs)
-        num_threads = _options.check_int("num_threads", _options.native_threads(num_threads))
+        num_threads = _options.check_int(
+            "num_threads", _options.native_threads(num_threads)
+        )
         self._init_kwargs = {
             "num_envs": int(num_envs),
             "num_threads": int(num_threads),

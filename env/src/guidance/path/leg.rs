@@ -199,15 +199,19 @@ impl ReferencePath {
             Leg::Straight {
                 origin,
                 gamma,
+                direction,
                 theta0,
             } => {
-                if [origin.x, origin.y, gamma, theta0]
+                if ![origin.x, origin.y, gamma, theta0]
                     .iter()
                     .all(|v| v.is_finite())
                 {
-                    Ok(())
-                } else {
                     Err("a straight leg with a number that is not finite".into())
+                } else if direction != unit(gamma) {
+                    // The cached e(γ_p) is what every path point reads.
+                    Err("a straight leg whose direction is not the unit vector of its angle".into())
+                } else {
+                    Ok(())
                 }
             }
             Leg::Circle {

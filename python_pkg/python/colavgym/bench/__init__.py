@@ -104,12 +104,12 @@ Ray (``--ray [ADDRESS]``): the encounters run as blocks of Ray tasks, on a local
 instance or the cluster at ``ADDRESS``, with the same ``episodes.csv`` as the local run;
 a block whose worker dies is run again (``colavgym.bench.cluster``).
 
-Bounds and signals: a bench holds at most :data:`~colavgym.bench.session.MAX_BENCH_CELLS`
+Bounds and signals: a bench holds at most ``colavgym.bench.session.MAX_BENCH_CELLS``
 statistics cells (episodes and sensitivity re-runs × policies × columns, 8 bytes each);
 more is refused before anything runs, with the figure. A native call sees Ctrl-C only
 when it returns, so the bench keeps its calls short: the avoidability checks run one
 encounter per thread per call, and a step of all slots is held to
-:data:`~colavgym.bench.runner.MAX_STEP_WORK` physics steps (fewer slots for a long
+``colavgym.bench.runner.MAX_STEP_WORK`` physics steps (fewer slots for a long
 ``decision_interval``: the same episodes). SIGTERM is answered as Ctrl-C: exit code
 143 (130), ``interrupted; nothing written``, the staging folder removed.
 
