@@ -161,19 +161,41 @@ fn an_obstacle_between_the_vessels_hits_the_sweep() {
 }
 
 #[test]
-fn touching_vessels_are_an_inter_vessel_collision_and_the_step_stays_finite() {
-    let cfg = config(2, ActionLevel::Guidance);
-    let mut spec = straight(2, 300.0);
-    // Vessel 1 moved onto vessel 2's slot: both at the same point (the NSB singularity).
-    spec.start.formation_error = [0.0, -20.0];
+fn vessels_steered_together_are_an_inter_vessel_collision_and_the_step_stays_finite() {
+    // Overlapping at the start is refused by the clear-start rule
+    // (`scenario_validation.rs`) and the coincident NSB singularity is the unit test
+    // `coincident_vessels_separate_along_the_desired_formation_offset`; here the two hulls
+    // are steered into each other at the vessel level, NSB bypassed.
+    let cfg = config(2, ActionLevel::Vessel);
+    let spec = straight(2, 300.0);
     let mut ep = Episode::new(
         &cfg,
         &Scenario::new(&spec, &cfg).unwrap(),
         episode_rng(1, 0, 0),
     );
-    let out = ep.step(&cfg, &[0.0, 0.0]);
-    assert!(out.terminated && out.reward.is_finite());
+    // The vessel further to starboard of the path turns to port (a negative heading
+    // offset from the path angle γ_p), the other to starboard.
+    let gamma = ep.guidance_view().point.gamma;
+    let starboard = |i: usize| {
+        let s = &ep.usvs()[i].state;
+        -gamma.sin() * s.x + gamma.cos() * s.y
+    };
+    // A quarter of the action range: ±45° of the ±180° (`action.max_course_offset`).
+    let turn = if starboard(0) > starboard(1) {
+        -0.25
+    } else {
+        0.25
+    };
+    let action = [0.0, turn, 0.0, -turn];
+    let mut steps = 0;
+    while !ep.is_done() && steps < 120 {
+        let out = ep.step(&cfg, &action);
+        assert!(out.reward.is_finite());
+        steps += 1;
+    }
+    assert!(ep.terminated(), "no collision after {steps} agent steps");
     assert_eq!(ep.metrics().collision, Collision::InterVessel);
+    assert!(ep.metrics().inter_vessel_min < 2.0 * cfg.vessel_radius);
     let mut obs = vec![0f32; observation_dim(&cfg)];
     ep.observe(&cfg, &mut obs);
     assert!(obs.iter().all(|v| v.is_finite()));
