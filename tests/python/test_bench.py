@@ -13,6 +13,7 @@ import math
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import colavgym
 import gymnasium as gym
@@ -378,6 +379,51 @@ def test_collided_episodes_are_checked_for_avoidability(tmp_path: Path) -> None:
         assert (r["best_clearance"] != "") == checked
         if checked:
             assert r["avoidable"] in ("0", "1")
+
+
+def _zero_head_on(episodes: int, **kw: Any) -> bench.BenchResult:
+    """The zero policy (it collides) on ``episodes`` head-on encounters from seed 3."""
+    return bench.run(
+        ["zero"],
+        suite="head_on",
+        episodes=episodes,
+        num_envs=episodes,
+        seed=3,
+        sensitivity_episodes=0,
+        **kw,
+    )
+
+
+def test_progress_counts_every_avoidability_check() -> None:
+    """The avoidability phase reports as it goes: an update per native call (one check
+    per thread), together every check once."""
+    from colavgym.bench import runner
+
+    res = _zero_head_on(4, progress=False, avoidability=False)
+    hits = np.flatnonzero(res.runs[0].stats["collision"] > 0)
+    assert hits.size >= 2
+    calls: list[int] = []
+
+    class Count:
+        def update(self, n: int) -> None:
+            calls.append(n)
+
+    one_thread = runner.EnvMaker("colavgym/Formation-v0", res.suite, 1, {})
+    runner.check_avoidability(res.runs, one_thread, res.suite, 3, 200, Count())
+    # One thread: one check per call, each counted when its call returned.
+    assert calls == [1] * hits.size
+    assert sorted(res.runs[0].avoidability) == list(hits)
+
+
+def test_the_avoidability_bar_is_printed(tmp_path: Path) -> None:
+    import io
+
+    buf = io.StringIO()
+    res = _zero_head_on(3, stream=buf, avoidability_max=2)
+    checked = len(res.runs[0].avoidability)
+    assert checked == 2
+    last = [x for x in buf.getvalue().splitlines() if x.startswith("avoidability")][-1]
+    assert f"{checked}/{checked} checks 100%" in last
 
 
 def test_without_the_check_avoidability_is_not_available(tmp_path: Path) -> None:

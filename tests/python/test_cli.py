@@ -537,3 +537,23 @@ def test_the_stub_lists_every_member_of_native_run() -> None:
     stubbed = {n.name for n in cls.body if isinstance(n, ast.FunctionDef)}
     native = {n for n in dir(_native.NativeRun) if not n.startswith("_")}
     assert native == stubbed - {"__new__"}
+
+
+def test_outcome_shares_include_timeouts_and_sum_to_one() -> None:
+    from colavgym.cli.plots import OUTCOMES, outcome_shares
+
+    stats = {
+        "success": np.array([1.0, 0, 0, 0, 1, 0]),
+        "collision": np.array([0.0, 2, 0, 1, 0, 0]),
+    }
+    groups = [np.ones(6, bool), np.array([0, 0, 1, 1, 1, 1], bool), np.zeros(6, bool)]
+    shares = outcome_shares(stats, groups)
+    assert OUTCOMES == ("success", "collision", "timeout")
+    # All six: 2 successes, 2 collisions, 2 timeouts; the last four: 1, 1, 2.
+    assert np.allclose(shares[0, :, 0], [1 / 3, 1 / 3, 1 / 3])
+    assert np.allclose(shares[1, :, 0], [0.25, 0.25, 0.5])
+    assert np.allclose(shares[:2, :, 0].sum(axis=1), 1.0)
+    # Each share inside its Wilson interval; an empty group has none.
+    assert (shares[:2, :, 1] <= shares[:2, :, 0]).all()
+    assert (shares[:2, :, 0] <= shares[:2, :, 2]).all()
+    assert np.isnan(shares[2]).all()

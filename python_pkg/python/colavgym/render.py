@@ -6,12 +6,16 @@ the right:
 
 - the waypoint path (grey) with the current path point (yellow) and, while the
   reference policy avoids, its own path point (magenta);
-- the towed cable as a polyline coloured by each segment's tension (green slack, yellow
-  at half the working load, red at or above it);
-- the vessels (white triangles pointing along their heading, hull circle), the sweep
-  span between them (yellow) and the barycenter (cyan);
-- the obstacles (red disks of their radius, a faint ring at the radius inflated by the
-  system radius, a short line along their velocity);
+- the towed cable as the polyline of its nodes, each segment coloured by its tension
+  (green slack, yellow at half the working load, red at or above it), or without a
+  cable the straight sweep span (yellow);
+- the vessels, Odin (vessel 0, light blue) and Frigg (vessel 1, white): triangles
+  pointing along their heading and the hull circle; the barycenter (cyan);
+- the obstacles: red disks of their radius, a ring at the radius inflated by the system
+  radius R_sys (the circle the reference policy keeps the barycenter out of, design
+  spec §6), a short line along their velocity;
+- with a ``d_ca`` (``state["d_ca"]`` or the argument), the ring d_ca + R_sys round the
+  barycenter within which an obstacle triggers the reference policy (green);
 - the extended vision cone (5.11) of every obstacle that triggered the reference
   policy's current encounter (orange wedge from the barycenter);
 - a frame whose colour is the policy's mode: green path following, orange collision
@@ -19,18 +23,24 @@ the right:
   a wide view: at most :data:`GRID_MAX_LINES` lines per axis, :func:`grid_step`);
 - with ``overlay`` (the default), a text line at the top: the episode time [s], the
   policy's mode and the current closest barycenter–obstacle centre distance [m]
-  (:func:`overlay_text`), in a 3×5 pixel font scaled to the frame.
+  (:func:`overlay_text`), in a 3×5 pixel font scaled to the frame; a scale bar at the
+  bottom left (:func:`scale_length`: 1, 2 or 5 × 10^k m, at most a quarter of the
+  width, labelled); a legend at the bottom right (:func:`legend_entries`).
 
 Every primitive is a vectorised mask over its bounding box clipped to the frame, and
 the grid at most :data:`GRID_MAX_LINES` lines per axis, so a frame's work is bounded by
 its pixels times the primitives (the obstacles are at most ``MAX_OBSTACLES``), whatever
-``render_span``. Measured on two shared cores: a 400×400 frame 17–20 ms, 4096×4096
-about 0.5–0.9 s; ``render_span=1e6, render_size=(16, 4096)`` 14–31 ms (it was
-65–108 s, a Python loop over 2.6 million grid lines).
+``render_span``. Measured (a script rendering 100 states of thesis scenario 03 with the
+cable, ``time.perf_counter`` round each :func:`render_frame`, on the two shared cores
+under a load average of 8): 400×400 median 12.6 ms (10–90 %: 8.6–21.7 ms), 800×800
+12.8 ms, ``render_span=1e6, render_size=(16, 4096)`` 12.0 ms, 4096×4096 119 ms. It was
+33 ms at 400×400 on the same machine before the background and the text were drawn
+without per-pixel Python loops (4096×4096: 760 ms).
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Mapping
@@ -38,16 +48,21 @@ from typing import Any
 
 import numpy as np
 
+from colavgym import _native
+
 SEA = (14, 40, 70)
 GRID = (24, 56, 92)
 PATH = (170, 170, 170)
 PATH_POINT = (255, 230, 0)
 POLICY_POINT = (255, 0, 255)
-VESSEL = (245, 245, 245)
+#: Odin (vessel 0) and Frigg (vessel 1), the multi-agent env's ``_native.AGENTS``.
+VESSEL_COLOURS = ((90, 180, 255), (245, 245, 245))
 SWEEP = (255, 205, 0)
 BARYCENTER = (0, 230, 230)
 OBSTACLE = (230, 50, 50)
 INFLATED = (150, 60, 70)
+DCA = (90, 200, 150)
+SCALE_BAR = (250, 250, 250)
 CONE = (255, 140, 0)
 MODE_COLOURS = ((40, 180, 70), (255, 140, 0), (230, 40, 40))
 
@@ -86,8 +101,11 @@ class _Canvas:
         self.w, self.h = width, height
         self.cx, self.cy = float(centre[0]), float(centre[1])
         self.m_per_px = span / min(width, height)
+        # One row, then the rows: a (3,) colour broadcast over a whole image is ~20×
+        # slower (4 ms at 400×400).
+        row = np.broadcast_to(np.asarray(SEA, dtype=np.uint8), (width, 3)).copy()
         self.img = np.empty((height, width, 3), dtype=np.uint8)
-        self.img[:] = SEA
+        self.img[:] = row
 
     def px(self, north: Any, east: Any) -> tuple[np.ndarray, np.ndarray]:
         """(row, col) as floats for NED coordinates."""
@@ -143,12 +161,15 @@ class _Canvas:
         t = np.linspace(0.0, 1.0, n)
         rows = np.rint(r0 + (r1 - r0) * t).astype(np.intp)
         cols = np.rint(c0 + (c1 - c0) * t).astype(np.intp)
-        lo = -(thickness // 2)
-        for dr in range(lo, lo + thickness):
-            for dc in range(lo, lo + thickness):
-                rr, cc = rows + dr, cols + dc
-                ok = (rr >= 0) & (rr < self.h) & (cc >= 0) & (cc < self.w)
-                self.img[rr[ok], cc[ok]] = colour
+        if thickness > 1:
+            lo = -(thickness // 2)
+            off = np.arange(lo, lo + thickness)
+            rr = (rows[:, None, None] + off[None, :, None]).repeat(thickness, 2)
+            cc = (cols[:, None, None] + off[None, None, :]).repeat(thickness, 1)
+            rows, cols = rr.ravel(), cc.ravel()
+            ok = (rows >= 0) & (rows < self.h) & (cols >= 0) & (cols < self.w)
+            rows, cols = rows[ok], cols[ok]
+        self.img[rows, cols] = colour
 
     def disk(
         self, centre: np.ndarray, radius_px: float, colour: Any, alpha: float = 1.0
@@ -162,7 +183,12 @@ class _Canvas:
         self._paint(box, mask, colour, alpha)
 
     def ring(
-        self, centre: np.ndarray, radius_px: float, colour: Any, width: float = 1.0
+        self,
+        centre: np.ndarray,
+        radius_px: float,
+        colour: Any,
+        width: float = 1.0,
+        alpha: float = 1.0,
     ) -> None:
         row, col = (float(v) for v in self.px(centre[0], centre[1]))
         box = self._box(row, col, radius_px + width)
@@ -170,7 +196,7 @@ class _Canvas:
             return
         rr, cc = np.ogrid[box[0], box[1]]
         dist = np.sqrt((rr - row) ** 2 + (cc - col) ** 2)
-        self._paint(box, np.abs(dist - radius_px) <= width / 2, colour, 1.0)
+        self._paint(box, np.abs(dist - radius_px) <= width / 2, colour, alpha)
 
     def triangle(self, pts: np.ndarray, colour: Any) -> None:
         """A filled triangle of three NED points."""
@@ -262,7 +288,8 @@ _GLYPHS: dict[str, tuple[int, ...]] = {
     "P": (7, 5, 7, 4, 4), "Q": (7, 5, 5, 7, 1), "R": (6, 5, 6, 5, 5),
     "S": (7, 4, 7, 1, 7), "T": (7, 2, 2, 2, 2), "U": (5, 5, 5, 5, 7),
     "V": (5, 5, 5, 5, 2), "W": (5, 5, 7, 7, 5), "X": (5, 5, 2, 5, 5),
-    "Y": (5, 5, 2, 2, 2), "Z": (7, 1, 2, 4, 7),
+    "Y": (5, 5, 2, 2, 2), "Z": (7, 1, 2, 4, 7), "+": (0, 2, 7, 2, 0),
+    "/": (1, 1, 2, 4, 4),
 }  # fmt: skip
 TEXT = (250, 250, 250)
 TEXT_BACKGROUND = (0, 0, 0)
@@ -286,25 +313,40 @@ def overlay_text(state: Mapping[str, Any]) -> str:
     return f"T {float(state['time']):.1f} S  {mode}  D_MIN {dist}"
 
 
+@functools.lru_cache(maxsize=1)
+def _glyph_bits() -> dict[str, np.ndarray]:
+    """Each glyph of :data:`_GLYPHS` as a ``(5, 4)`` bool array: its 3 columns and a
+    blank one (the advance)."""
+    out = {}
+    for ch, rows in _GLYPHS.items():
+        bits = np.zeros((5, 4), dtype=bool)
+        for r, b in enumerate(rows):
+            bits[r, :3] = [(b >> (2 - c)) & 1 for c in range(3)]
+        out[ch] = bits
+    return out
+
+
 def draw_text(img: np.ndarray, text: str, row: int, col: int, scale: int) -> None:
     """``text`` (characters of :data:`_GLYPHS`; others drawn as spaces) into ``img`` at
     pixel ``(row, col)``, each glyph pixel ``scale`` × ``scale``, on a dark strip;
-    clipped to the image."""
+    clipped to the image. One mask for the whole line (no loop over pixels)."""
     h, w = img.shape[:2]
     advance = 4 * scale
     r1 = min(row + 7 * scale, h)
     c1 = min(col + advance * len(text) + scale, w)
-    if row >= r1 or col >= c1:
+    if row >= r1 or col >= c1 or row < 0 or col < 0:
         return
     img[row:r1, col:c1] = TEXT_BACKGROUND
-    for k, ch in enumerate(text):
-        glyph = _GLYPHS.get(ch, _GLYPHS[" "])
-        for gr, bits in enumerate(glyph):
-            for gc in range(3):
-                if bits >> (2 - gc) & 1:
-                    y0 = row + scale * (1 + gr)
-                    x0 = col + scale + k * advance + gc * scale
-                    img[y0 : min(y0 + scale, h), x0 : min(x0 + scale, w)] = TEXT
+    if not text:
+        return
+    glyphs = _glyph_bits()
+    blank = glyphs[" "]
+    bits = np.concatenate([glyphs.get(ch, blank) for ch in text], axis=1)
+    mask = np.repeat(np.repeat(bits, scale, axis=0), scale, axis=1)
+    y0, x0 = row + scale, col + scale
+    mask = mask[: max(h - y0, 0), : max(w - x0, 0)]
+    region = img[y0 : y0 + mask.shape[0], x0 : x0 + mask.shape[1]]
+    region[mask] = TEXT
 
 
 def tension_colour(share: float) -> np.ndarray:
@@ -328,12 +370,16 @@ def render_frame(
     height: int = 400,
     span: float | None = None,
     overlay: bool = True,
+    d_ca: float | None = None,
 ) -> np.ndarray:
     """An ``(height, width, 3)`` uint8 top view of one episode state.
 
     ``state`` is ``NativeVecEnv.episode_state(i)``; ``span`` is the width of the view in
     metres along the smaller image side (default 800 m), centred on the barycenter;
-    ``overlay`` draws the line of :func:`overlay_text` at the top left.
+    ``overlay`` draws the line of :func:`overlay_text` at the top left, the scale bar
+    at the bottom left and the legend at the bottom right. ``d_ca`` [m], the reference
+    policy's collision-avoidance range (``state["d_ca"]`` when the state has it), draws
+    the ring ‖p − p_b‖ = d_ca + R_sys the policy reacts within; none without it.
     """
     span = DEFAULT_SPAN if span is None else float(span)
     p_b = np.asarray(state["barycenter"], dtype=float)
@@ -358,6 +404,9 @@ def render_frame(
     for w in wps:
         cv.disk(w, 2.0, PATH)
 
+    d_ca = state.get("d_ca", d_ca)
+    if d_ca is not None:
+        cv.ring(p_b, (float(d_ca) + r_sys) * px_per_m, DCA, 1.0, 0.6)
     for o in obstacles:
         x, y, psi, u, radius = o
         centre = np.array([x, y])
@@ -377,14 +426,108 @@ def render_frame(
     vessels = np.asarray(state["vessels"], dtype=float).reshape(-1, 6)
     _sweep(cv, state, vessels)
     hull = float(state["vessel_radius"])
-    for v in vessels:
-        _vessel(cv, v, hull, px_per_m)
+    for v, colour in zip(vessels, VESSEL_COLOURS, strict=False):
+        _vessel(cv, v, hull, px_per_m, colour)
     cv.disk(p_b, 2.5, BARYCENTER)
 
     cv.border(MODE_COLOURS[min(max(mode, 0), 2)])
     if overlay:
         draw_text(cv.img, overlay_text(state), 5, 5, max(1, min(cv.w, cv.h) // 200))
+        small = max(1, min(cv.w, cv.h) // 300)
+        draw_scale_bar(cv.img, cv.m_per_px, small)
+        entries = legend_entries(
+            len(vessels),
+            len(np.asarray(state.get("cable", ())).reshape(-1, 2)) >= 2,
+            d_ca is not None,
+        )
+        draw_legend(cv.img, entries, small)
     return cv.img
+
+
+def scale_length(extent: float) -> float:
+    """The scale bar's length [m] for a view ``extent`` metres wide: the largest 1, 2 or
+    5 × 10^k metres at most a quarter of it (at least 1 m)."""
+    if not math.isfinite(extent) or extent <= 4.0:
+        return 1.0
+    decade = 10.0 ** math.floor(math.log10(extent / 4.0))
+    return max(m * decade for m in (1.0, 2.0, 5.0) if m * decade <= extent / 4.0)
+
+
+def _metres(length: float) -> str:
+    return f"{length / 1000:g} KM" if length >= 1000 else f"{length:g} M"
+
+
+def draw_scale_bar(img: np.ndarray, m_per_px: float, scale: int) -> None:
+    """A bar of :func:`scale_length` metres at the bottom left, end ticks up, labelled
+    with its length above it, on a dark strip."""
+    h, w = img.shape[:2]
+    length = scale_length(w * m_per_px)
+    px = round(length / m_per_px)
+    label = _metres(length)
+    left, bottom = 6, h - 6
+    top = bottom - 7 * scale - 3 * scale - 2
+    if top < 0 or left + px + 2 > w:
+        return
+    draw_text(img, label, top, left, scale)
+    bar = slice(bottom - scale - 1, bottom)
+    img[top + 7 * scale : bottom, left : left + px + 2 * scale] = TEXT_BACKGROUND
+    img[bar, left + scale : left + scale + px] = SCALE_BAR
+    tick = slice(bottom - 3 * scale - 1, bottom)
+    img[tick, left + scale : left + 2 * scale] = SCALE_BAR
+    img[tick, left + px : left + px + scale] = SCALE_BAR
+
+
+def legend_entries(
+    num_vessels: int, cable: bool, d_ca: bool
+) -> tuple[tuple[str, tuple[int, int, int]], ...]:
+    """The legend's rows, (label, colour): the vessels by name, the sweep (the cable
+    coloured by tension, or the straight span), the obstacles, their inflated circle
+    and the d_ca ring when drawn."""
+    names = tuple(a.upper() for a in _native.AGENTS)[:num_vessels]
+    rows: list[tuple[str, tuple[int, int, int]]] = [
+        (n, c) for n, c in zip(names, VESSEL_COLOURS, strict=False)
+    ]
+    if cable:
+        rows.append(("CABLE T/WLL", tuple(int(v) for v in tension_colour(0.5))))
+    elif num_vessels == 2:
+        rows.append(("SWEEP", SWEEP))
+    rows.append(("OBSTACLE R", OBSTACLE))
+    rows.append(("R+R_SYS", INFLATED))
+    if d_ca:
+        rows.append(("D_CA+R_SYS", DCA))
+    return tuple(rows)
+
+
+def draw_legend(
+    img: np.ndarray,
+    entries: tuple[tuple[str, tuple[int, int, int]], ...],
+    scale: int,
+) -> None:
+    """``entries`` (label, colour) as rows of a colour swatch and its label at the
+    bottom right, on a dark box; left out when the frame is too small for it."""
+    sprite = _legend_sprite(entries, scale)
+    h, w = img.shape[:2]
+    sh, sw = sprite.shape[:2]
+    if sh + 12 > h or sw + 12 > w // 2:
+        return
+    img[h - 6 - sh : h - 6, w - 6 - sw : w - 6] = sprite
+
+
+@functools.lru_cache(maxsize=32)
+def _legend_sprite(
+    entries: tuple[tuple[str, tuple[int, int, int]], ...], scale: int
+) -> np.ndarray:
+    row_h = 7 * scale
+    longest = max((len(label) for label, _ in entries), default=0)
+    width = 5 * scale + 4 * scale * longest + 2 * scale
+    out = np.empty((row_h * len(entries) + 2 * scale, width, 3), dtype=np.uint8)
+    out[:] = TEXT_BACKGROUND
+    for k, (label, colour) in enumerate(entries):
+        top = scale + k * row_h
+        out[top + scale : top + 6 * scale, 2 * scale : 6 * scale] = colour
+        draw_text(out, label, top, 5 * scale, scale)
+    out.setflags(write=False)
+    return out
 
 
 def _sweep(cv: _Canvas, state: Mapping[str, Any], vessels: np.ndarray) -> None:
@@ -400,7 +543,9 @@ def _sweep(cv: _Canvas, state: Mapping[str, Any], vessels: np.ndarray) -> None:
         cv.line(vessels[0, :2], vessels[1, :2], SWEEP, 2)
 
 
-def _vessel(cv: _Canvas, v: np.ndarray, hull: float, px_per_m: float) -> None:
+def _vessel(
+    cv: _Canvas, v: np.ndarray, hull: float, px_per_m: float, colour: Any
+) -> None:
     """A triangle along the heading, at least 10 px long, and the hull circle."""
     x, y, psi = v[:3]
     length = max(2.4 * hull, 10.0 / px_per_m)
@@ -414,5 +559,5 @@ def _vessel(cv: _Canvas, v: np.ndarray, hull: float, px_per_m: float) -> None:
             c - fwd * length * 0.4 - side * length * 0.3,
         ]
     )
-    cv.triangle(pts, VESSEL)
-    cv.ring(c, hull * px_per_m, VESSEL)
+    cv.triangle(pts, colour)
+    cv.ring(c, hull * px_per_m, colour)

@@ -182,32 +182,43 @@ def _manoeuvre_figures(
     }
 
 
+#: The groupings of the per-class figures, as keys of ``summary["colregs"]``.
+GROUPINGS = ("by_situation", "by_sampled_kind", "by_traffic")
+
+
+def class_masks(stats: Mapping[str, np.ndarray], key: str) -> dict[str, np.ndarray]:
+    """The episodes of each class of grouping ``key`` of :data:`GROUPINGS`: the
+    situation of the first encounter (by the evaluator; ``none`` always, the others
+    when present), the encounter kind the sampler drew, the traffic class (when
+    present)."""
+    if key == "by_situation":
+        situation = stats["situation"].astype(int)
+        return {
+            name: situation == code
+            for code, name in enumerate(_native.SITUATIONS)
+            if code == 0 or (situation == code).any()
+        }
+    if key == "by_sampled_kind":
+        return dict(st.sampled_kind_masks(stats))
+    if key == "by_traffic":
+        return {name: sel for name, sel in traffic_masks(stats).items() if sel.any()}
+    raise ValueError(f"class_masks: grouping {key!r} (expected one of {GROUPINGS})")
+
+
 def _colregs(stats: Mapping[str, np.ndarray], beyond_caa: bool) -> dict[str, Any]:
     """COLREGs figures overall, per situation of the first encounter (by the
-    evaluator) and per encounter kind the sampler drew."""
-    situation = stats["situation"].astype(int)
-    every = np.ones(len(situation), dtype=bool)
-    by_situation = {
-        name: class_figures(stats, situation == code, beyond_caa)
-        for code, name in enumerate(_native.SITUATIONS)
-        if code == 0 or (situation == code).any()
-    }
-    by_kind = {
-        name: class_figures(stats, sel, beyond_caa)
-        for name, sel in st.sampled_kind_masks(stats).items()
-    }
-    by_traffic = {
-        name: class_figures(stats, sel, beyond_caa)
-        for name, sel in traffic_masks(stats).items()
-        if sel.any()
-    }
-    return {
+    evaluator), per encounter kind the sampler drew and per traffic class."""
+    every = np.ones(len(stats["situation"]), dtype=bool)
+    out: dict[str, Any] = {
         "all": class_figures(stats, every, beyond_caa),
         "port_turn_violation": st.rate(st.port_turn_violations(stats)),
-        "by_situation": by_situation,
-        "by_sampled_kind": by_kind,
-        "by_traffic": by_traffic,
     }
+    for key in GROUPINGS:
+        out[key] = {
+            name: class_figures(stats, sel, beyond_caa)
+            for name, sel in class_masks(stats, key).items()
+        }
+    return out
 
 
 def paired(first: PolicyRun, other: PolicyRun) -> dict[str, Any]:

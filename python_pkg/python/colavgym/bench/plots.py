@@ -12,7 +12,7 @@ import numpy as np
 
 from colavgym import _native
 from colavgym import stats as st
-from colavgym.bench.figures import clearance
+from colavgym.bench.figures import class_masks, clearance
 from colavgym.bench.runner import PolicyRun
 
 
@@ -68,14 +68,17 @@ def _distributions(
     fig.savefig(path)
 
 
-def _rate_of(v: Mapping[str, Any] | None) -> float | None:
-    return v["rate"] if v else None
+def _rate_of(v: Mapping[str, Any] | None) -> tuple[float | None, Any]:
+    return (v["rate"], v["ci95"]) if v else (None, None)
 
 
-#: The panels of ``per_class.png``: label and the figure of a class.
-CLASS_METRICS: tuple[tuple[str, Callable[[Mapping[str, Any]], Any]], ...] = (
-    ("collision rate", lambda v: v["collision_rate"]),
-    ("COLREGs score", lambda v: v["score"]),
+#: The panels of ``per_class.png``: label and the figure of a class with its 95 %
+#: interval (the tables' Wilson interval, ``None`` for a mean).
+CLASS_METRICS: tuple[
+    tuple[str, Callable[[Mapping[str, Any]], tuple[Any, Any]]], ...
+] = (
+    ("collision rate", lambda v: _rate_of(v["collision"])),
+    ("COLREGs score", lambda v: (v["score"], None)),
     ("evaluator violation rate", lambda v: _rate_of(v["evaluator_violation"])),
 )
 
@@ -106,27 +109,97 @@ def _per_class(
     ]
     present = [g for g in present if g[1]]
     fig = Figure(
-        figsize=(12.0, 4.2 * max(len(present), 1)), dpi=110, layout="constrained"
+        figsize=(15.0, 4.2 * max(len(present), 1)), dpi=110, layout="constrained"
     )
-    grid = fig.subplots(max(len(present), 1), 3, squeeze=False)
+    grid = fig.subplots(max(len(present), 1), 4, squeeze=False)
     width = 0.8 / max(len(runs), 1)
+    by_name = {r.name: r for r in runs}
     for axs, (key, classes, title) in zip(grid, present, strict=False):
         xs = np.arange(len(classes))
-        for ax, (label, get) in zip(axs, CLASS_METRICS, strict=True):
+        for ax, (label, get) in zip(axs, CLASS_METRICS, strict=False):
             for k, (name, s) in enumerate(pols.items()):
-                vals = []
+                vals, lo, hi = [], [], []
                 for c in classes:
                     v = s["colregs"][key].get(c)
-                    y = get(v) if v and v["episodes"] else None
+                    y, ci = get(v) if v and v["episodes"] else (None, None)
                     vals.append(np.nan if y is None else y)
-                ax.bar(xs + (k - (len(runs) - 1) / 2) * width, vals, width, label=name)
+                    lo.append(np.nan if ci is None else y - ci[0])
+                    hi.append(np.nan if ci is None else ci[1] - y)
+                at = xs + (k - (len(runs) - 1) / 2) * width
+                ax.bar(at, vals, width, label=name)
+                if not np.isnan(lo).all():
+                    ax.errorbar(
+                        at,
+                        vals,
+                        yerr=[lo, hi],
+                        fmt="none",
+                        ecolor="k",
+                        elinewidth=0.7,
+                        capsize=1.5,
+                    )
             ax.set_xticks(xs, [c.replace("_", "\n") for c in classes], fontsize=7)
-            ax.set_title(f"{label}\nby {title}", fontsize=9)
+            ax.set_title(f"{label} (95 % interval)\nby {title}", fontsize=9)
             ax.set_ylim(0, 1.05)
             ax.grid(axis="y", alpha=0.3)
+        _outcomes(axs[-1], key, classes, title, by_name, width)
     grid[0][0].legend(fontsize=8)
     fig.suptitle(
         "per class: situation of the first encounter (evaluator) and sampled kind",
         fontsize=10,
     )
     fig.savefig(path)
+
+
+def _outcomes(
+    ax: Any,
+    key: str,
+    classes: Sequence[str],
+    title: str,
+    runs: Mapping[str, PolicyRun],
+    width: float,
+) -> None:
+    """Per class and policy, the shares of success, collision and timeout (stacked, so
+    they sum to 1) with their 95 % Wilson intervals; a policy's bars edged in its
+    colour."""
+    from colavgym.cli.plots import OUTCOME_COLORS, OUTCOMES, outcome_shares
+
+    xs = np.arange(len(classes))
+    for k, run in enumerate(runs.values()):
+        masks = class_masks(run.stats, key)
+        groups = [
+            masks.get(c, np.zeros(len(run.stats["collision"]), bool)) for c in classes
+        ]
+        shares = outcome_shares(run.stats, groups)
+        at = xs + (k - (len(runs) - 1) / 2) * width
+        bottom = np.zeros(len(classes))
+        for j, (name, colour) in enumerate(zip(OUTCOMES, OUTCOME_COLORS, strict=True)):
+            p, lo, hi = shares[:, j, 0], shares[:, j, 1], shares[:, j, 2]
+            ax.bar(
+                at,
+                p,
+                width,
+                bottom=bottom,
+                color=colour,
+                edgecolor=f"C{k}",
+                linewidth=1.2,
+                label=name if k == 0 else None,
+            )
+            ax.errorbar(
+                at + (j - 1) * width / 4,
+                bottom + p,
+                yerr=[p - lo, hi - p],
+                fmt="none",
+                ecolor="k",
+                elinewidth=0.6,
+                capsize=1,
+            )
+            bottom = bottom + np.nan_to_num(p)
+    ax.set_xticks(xs, [c.replace("_", "\n") for c in classes], fontsize=7)
+    ax.set_title(
+        f"outcome: success / collision / timeout (95 % interval)\nby {title}; "
+        "bars edged in the policy's colour",
+        fontsize=9,
+    )
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(axis="y", alpha=0.3)

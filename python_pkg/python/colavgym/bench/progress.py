@@ -9,12 +9,18 @@ from typing import TextIO
 
 class Progress:
     """A plain-text progress bar on ``stream``: redrawn in place on a terminal, a line
-    every 10 % otherwise; silent when ``enabled`` is false."""
+    every 10 % otherwise; silent when ``enabled`` is false. ``unit`` names what is
+    counted (episodes, avoidability checks)."""
 
     def __init__(
-        self, total: int, label: str, stream: TextIO | None = None, enabled: bool = True
+        self,
+        total: int,
+        label: str,
+        stream: TextIO | None = None,
+        enabled: bool = True,
+        unit: str = "episodes",
     ):
-        self.total, self.label, self.done = total, label, 0
+        self.total, self.label, self.done, self.unit = total, label, 0, unit
         self.stream = stream or sys.stderr
         self.enabled = enabled
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
@@ -52,6 +58,6 @@ class Progress:
         elapsed = now - self.t0
         eta = f"{elapsed / frac - elapsed:.0f} s" if frac > 0 else "?"
         return (
-            f"{self.label} [{bar}] {self.done}/{self.total} episodes "
+            f"{self.label} [{bar}] {self.done}/{self.total} {self.unit} "
             f"{100 * frac:3.0f}%  {elapsed:.1f} s, ETA {eta}"
         )

@@ -303,23 +303,42 @@ def _ranges(ids: np.ndarray) -> str:
     return ", ".join(str(int(i)) for i in ids)
 
 
+def avoidability_plan(
+    runs: Sequence[PolicyRun], most: int
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The collided encounters to check per policy (every one of the baseline, the
+    first ``most`` of any other) and all of them, each once, sorted."""
+    chosen = {}
+    for r in runs:
+        hit = np.flatnonzero(r.stats["collision"] > 0)
+        chosen[r.name] = hit if r.name in AVOIDABILITY_ALL else hit[:most]
+    todo = np.unique(
+        np.concatenate(
+            [np.asarray(v, dtype=np.int64) for v in chosen.values()]
+            or [np.zeros(0, np.int64)]
+        )
+    )
+    return chosen, todo
+
+
+class _Silent:
+    def update(self, n: int) -> None:
+        pass
+
+
 def check_avoidability(
     runs: Sequence[PolicyRun],
     factory: EnvFactory,
     suite: Suite,
     seed: int,
     most: int,
+    progress: Counter | None = None,
 ) -> None:
     """Fills ``run.avoidability`` of every run (package docs): every collided encounter
-    of the baseline, the first ``most`` of any other policy; each encounter checked
-    once."""
-    chosen = {}
-    for r in runs:
-        hit = np.flatnonzero(r.stats["collision"] > 0)
-        chosen[r.name] = hit if r.name in AVOIDABILITY_ALL else hit[:most]
-    todo = np.unique(
-        np.concatenate([np.asarray(v, dtype=np.int64) for v in chosen.values()])
-    )
+    of the baseline, the first ``most`` of any other policy (:func:`avoidability_plan`);
+    each encounter checked once, ``progress`` counting the checks as they finish."""
+    chosen, todo = avoidability_plan(runs, most)
+    bar = progress or _Silent()
     results: dict[int, dict[str, Any]] = {}
     for file, ids in _groups(suite, todo) if todo.size else []:
         if not ids.size:
@@ -333,6 +352,7 @@ def check_avoidability(
                 part = ids[lo : lo + chunk]
                 found = env._native.avoidability([seed + int(j) for j in part])
                 results.update(zip((int(j) for j in part), found, strict=True))
+                bar.update(len(part))
         finally:
             env.close()
     for r in runs:

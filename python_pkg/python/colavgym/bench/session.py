@@ -29,6 +29,7 @@ from colavgym.bench.runner import (
     Current,
     EnvMaker,
     PolicyRun,
+    avoidability_plan,
     check_avoidability,
     make_policy,
     run_encounters,
@@ -286,7 +287,18 @@ def run(
         ]
         t_avoid = time.perf_counter()
         if avoidability:
-            check_avoidability(runs, factory, s, seed, avoidability_max)
+            checks = len(avoidability_plan(runs, avoidability_max)[1])
+            bar = Progress(
+                checks,
+                f"{'avoidability':<{width}}",
+                stream,
+                enabled=progress and checks > 0,
+                unit="checks",
+            )
+            try:
+                check_avoidability(runs, factory, s, seed, avoidability_max, bar)
+            finally:
+                bar.close()
         t_avoid = time.perf_counter() - t_avoid
         t_sens = time.perf_counter()
         # The sensitivity re-runs: fresh policies, same encounters, scaled evaluator.

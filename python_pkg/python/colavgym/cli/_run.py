@@ -179,6 +179,8 @@ def _trajectory(native: Any, chunks: list[np.ndarray]) -> Trajectory:
         waypoints=native.waypoints,
         obstacle_radii=native.obstacle_radii,
         d_ca=native.d_ca,
+        vessel_radius=native.vessel_radius,
+        cable_working_load=native.config().get("cable", {}).get("working_load"),
     )
 
 

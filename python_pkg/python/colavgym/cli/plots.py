@@ -21,8 +21,19 @@ from typing import Any
 
 import numpy as np
 
-#: Colours of vessel 1 (Odin), vessel 2 (Frigg), the barycenter and the obstacles.
+from colavgym import _native
+from colavgym import stats as st
+
+#: Colours of Odin (vessel 1, columns ``x1``…), Frigg (vessel 2), the barycenter and
+#: the obstacles.
 COLORS = {"v1": "#1f77b4", "v2": "#ff7f0e", "b": "#222222", "o": "#d62728"}
+#: The vessels' names in every figure (the multi-agent env's agents, ``_native.AGENTS``).
+VESSEL_NAMES = tuple(a.capitalize() for a in _native.AGENTS)
+#: Colours of the outcomes of an episode, in :data:`OUTCOMES` order.
+OUTCOME_COLORS = ("#2ca02c", "#d62728", "#7f7f7f")
+#: The outcomes every episode has exactly one of: reached the goal, collided, neither
+#: (the time limit).
+OUTCOMES = ("success", "collision", "timeout")
 #: One colour per obstacle, the same in every panel (none of them a vessel's).
 OBSTACLE_COLORS = (
     "#d62728",
@@ -93,8 +104,15 @@ class Trajectory:
     num_vessels: int
     waypoints: np.ndarray
     obstacle_radii: list[float] = field(default_factory=list)
-    #: Collision-avoidance range of the reference policy [m], drawn on the distance plot.
+    #: Collision-avoidance range of the reference policy [m], drawn on the distance plot
+    #: and, as the ring d_ca + R_sys around the barycenter, at the closest approach.
     d_ca: float | None = None
+    #: Hull radius [m] (``NativeRun.vessel_radius``): with it the tracks show each
+    #: obstacle's circle inflated by the system radius R_sys at its closest approach.
+    vessel_radius: float | None = None
+    #: The towed cable's working load [N] (``config["cable"]["working_load"]``), the
+    #: 100 % of its tension colours; None: the largest tension of the run.
+    cable_working_load: float | None = None
 
     def __post_init__(self) -> None:
         self._index = {c: i for i, c in enumerate(self.columns)}
@@ -111,6 +129,16 @@ class Trajectory:
     def cable_nodes(self) -> int:
         """Nodes of the towed cable in the rows (``cx1``, ``cy1``, …), 0 without one."""
         return sum(1 for c in self.columns if c.startswith("cx"))
+
+    def system_radius(self) -> np.ndarray | None:
+        """R_sys over time [m] (design spec §1): half the Odin–Frigg distance plus the
+        hull radius, the hull radius for one vessel; None without ``vessel_radius``."""
+        if self.vessel_radius is None:
+            return None
+        if self.num_vessels != 2:
+            return np.full(len(self.rows), float(self.vessel_radius))
+        gap = np.hypot(self.col("x1") - self.col("x2"), self.col("y1") - self.col("y2"))
+        return 0.5 * gap + float(self.vessel_radius)
 
     def obstacle_distance(self, j: int) -> np.ndarray:
         """Barycenter to centre of obstacle ``j`` (from 0) over time [m]."""
@@ -211,11 +239,19 @@ def _draw_tracks(ax: Any, traj: Trajectory, marks: np.ndarray) -> None:
     xb, yb = traj.col("xb"), traj.col("yb")
     two = traj.num_vessels == 2
     ax.plot(
-        traj.col("y1"), traj.col("x1"), color=COLORS["v1"], lw=1.0, label="vessel 1"
+        traj.col("y1"),
+        traj.col("x1"),
+        color=COLORS["v1"],
+        lw=1.0,
+        label=VESSEL_NAMES[0],
     )
     if two:
         ax.plot(
-            traj.col("y2"), traj.col("x2"), color=COLORS["v2"], lw=1.0, label="vessel 2"
+            traj.col("y2"),
+            traj.col("x2"),
+            color=COLORS["v2"],
+            lw=1.0,
+            label=VESSEL_NAMES[1],
         )
         ax.plot(yb, xb, color=COLORS["b"], lw=0.9, label="barycenter")
     mode = traj.col("mode")
@@ -233,6 +269,7 @@ def _draw_tracks(ax: Any, traj: Trajectory, marks: np.ndarray) -> None:
     cmap = colormaps["viridis"]
     tmax = max(float(t[-1]), 1e-9) if len(t) else 1.0
     many = traj.num_obstacles > 1
+    r_sys = traj.system_radius()
     for j in range(traj.num_obstacles):
         oc = obstacle_color(j)
         ox, oy = traj.col(f"ox{j + 1}"), traj.col(f"oy{j + 1}")
@@ -254,34 +291,26 @@ def _draw_tracks(ax: Any, traj: Trajectory, marks: np.ndarray) -> None:
                     fontsize=6.5,
                     color=c,
                 )
-        # The closest approach, barycenter to obstacle centre (named in the legend),
-        # for the obstacles that came near.
-        d = traj.obstacle_distance(j)
-        k = int(np.argmin(d))
-        if d[k] <= 3.0 * (traj.d_ca or 250.0):
-            ax.plot(
-                [yb[k], oy[k]],
-                [xb[k], ox[k]],
-                color=oc,
-                lw=1.0,
-                ls=(0, (2, 1.5)),
-                label=f"closest approach{f' {j + 1}' if many else ''}: "
-                f"{d[k]:.1f} m at {t[k]:.0f} s",
-            )
+        _draw_closest(ax, traj, j, r_sys)
+    _draw_dca_ring(ax, traj, r_sys)
     nodes = traj.cable_nodes
+    if nodes:
+        ends = np.fmax(traj.col("tension1"), traj.col("tension2"))
+        wll = traj.cable_working_load or float(np.nanmax(ends, initial=1.0))
     for i in marks:
         c = cmap(t[i] / tmax)
         if nodes:
-            # The towed cable at the mark, each segment coloured by the larger end
-            # tension's share of 10 kN (the default working load): green to red.
-            share = min(
-                max(traj.col("tension1")[i], traj.col("tension2")[i]) / 1e4, 1.0
-            )
+            # The towed cable at the mark, the polyline of its nodes, coloured by the
+            # larger end tension's share of the working load: green, yellow at half,
+            # red at and above it (the rows hold the end tensions only).
             ax.plot(
                 [traj.col(f"cy{k}")[i] for k in range(1, nodes + 1)],
                 [traj.col(f"cx{k}")[i] for k in range(1, nodes + 1)],
-                color=tension_colour(share),
+                color=tension_colour(float(ends[i]) / wll),
                 lw=1.4,
+                label="cable (colour: end tension / working load)"
+                if i == marks[0]
+                else None,
             )
             ax.plot(traj.col("y2")[i], traj.col("x2")[i], "o", color=c, ms=3.5)
         elif two:
@@ -311,6 +340,68 @@ def _draw_tracks(ax: Any, traj: Trajectory, marks: np.ndarray) -> None:
     )
     ax.grid(True, lw=0.3, alpha=0.6)
     ax.legend(loc="best", fontsize=7, framealpha=0.85)
+
+
+def _draw_closest(ax: Any, traj: Trajectory, j: int, r_sys: np.ndarray | None) -> None:
+    """For obstacle ``j`` if it came near: the closest approach, barycenter to obstacle
+    centre (named in the legend), and there the circle the reference policy keeps the
+    barycenter out of, the obstacle's radius inflated by R_sys (design spec §6)."""
+    from matplotlib.patches import Circle
+
+    many = traj.num_obstacles > 1
+    oc = obstacle_color(j)
+    t, xb, yb = traj.col("t"), traj.col("xb"), traj.col("yb")
+    ox, oy = traj.col(f"ox{j + 1}"), traj.col(f"oy{j + 1}")
+    d = traj.obstacle_distance(j)
+    k = int(np.argmin(d))
+    if d[k] > 3.0 * (traj.d_ca or 250.0):
+        return
+    ax.plot(
+        [yb[k], oy[k]],
+        [xb[k], ox[k]],
+        color=oc,
+        lw=1.0,
+        ls=(0, (2, 1.5)),
+        label=f"closest approach{f' {j + 1}' if many else ''}: "
+        f"{d[k]:.1f} m at {t[k]:.0f} s",
+    )
+    if r_sys is None:
+        return
+    r = traj.obstacle_radii[j]
+    ax.add_patch(
+        Circle(
+            (oy[k], ox[k]),
+            r + r_sys[k],
+            fill=False,
+            ec=oc,
+            lw=0.9,
+            ls="--",
+            label=f"obstacle{f' {j + 1}' if many else ''} radius "
+            f"{r:g} m + R_sys {r_sys[k]:.1f} m",
+        )
+    )
+
+
+def _draw_dca_ring(ax: Any, traj: Trajectory, r_sys: np.ndarray | None) -> None:
+    """The ring d_ca + R_sys round the barycenter (where an obstacle triggers the
+    reference policy) at the closest approach of all obstacles."""
+    from matplotlib.patches import Circle
+
+    if r_sys is None or traj.d_ca is None or not traj.num_obstacles or not len(r_sys):
+        return
+    near = np.min([traj.obstacle_distance(j) for j in range(traj.num_obstacles)], 0)
+    k = int(np.argmin(near))
+    ax.add_patch(
+        Circle(
+            (traj.col("yb")[k], traj.col("xb")[k]),
+            traj.d_ca + r_sys[k],
+            fill=False,
+            ec="#555555",
+            lw=0.8,
+            ls=":",
+            label=f"$d_{{ca}}$ + R_sys round the barycenter at {traj.col('t')[k]:.0f} s",
+        )
+    )
 
 
 def _draw_distance(
@@ -422,17 +513,48 @@ def plot_encounters(
     ax_h.legend(fontsize=7)
     ax_h.grid(True, lw=0.3, alpha=0.6)
     x = np.arange(len(present))
-    succ = [float(np.mean(stats["success"][sit == c])) for c in present]
-    coll = [float(np.mean(stats["collision"][sit == c] > 0)) for c in present]
-    ax_r.bar(x - 0.2, succ, 0.4, label="success", color="#2ca02c")
-    ax_r.bar(x + 0.2, coll, 0.4, label="collision", color="#d62728")
+    shares = outcome_shares(stats, [sit == c for c in present])
+    bottom = np.zeros(len(present))
+    for k, (name, color) in enumerate(zip(OUTCOMES, OUTCOME_COLORS, strict=True)):
+        p, lo, hi = shares[:, k, 0], shares[:, k, 1], shares[:, k, 2]
+        ax_r.bar(x, p, 0.6, bottom=bottom, label=name, color=color)
+        # The 95 % Wilson interval of each share, drawn at the top of its segment.
+        ax_r.errorbar(
+            x + (k - 1) * 0.12,
+            bottom + p,
+            yerr=np.vstack([p - lo, hi - p]),
+            fmt="none",
+            ecolor="k",
+            elinewidth=0.8,
+            capsize=2,
+        )
+        bottom = bottom + p
     ax_r.set_xticks(
         x, [situations[c] for c in present], rotation=30, ha="right", fontsize=8
     )
     ax_r.set_ylim(0.0, 1.0)
-    ax_r.set_ylabel("fraction of episodes")
+    ax_r.set_ylabel("fraction of episodes (95 % Wilson intervals)")
     ax_r.set_title("outcome per situation (independent classifier)", fontsize=9)
     ax_r.legend(fontsize=7)
     ax_r.grid(True, axis="y", lw=0.3, alpha=0.6)
     fig.suptitle(title, fontsize=11)
     fig.savefig(os.fspath(path))
+
+
+def outcome_shares(
+    stats: Mapping[str, np.ndarray], groups: Sequence[np.ndarray]
+) -> np.ndarray:
+    """``(len(groups), 3, 3)``: per group of episodes (a boolean mask each), per outcome
+    of :data:`OUTCOMES` (success, collision, timeout: every episode exactly one, so the
+    shares of a group sum to 1), the share and its 95 % Wilson interval
+    (:func:`colavgym.stats.wilson`, the bench tables' intervals); NaN for an empty
+    group."""
+    collision = np.asarray(stats["collision"]) > 0
+    success = (np.asarray(stats["success"]) > 0) & ~collision
+    timeout = ~success & ~collision
+    out = np.full((len(groups), len(OUTCOMES), 3), np.nan)
+    for g, sel in enumerate(groups):
+        n = int(np.count_nonzero(sel))
+        for k, mask in enumerate((success, collision, timeout)):
+            out[g, k] = st.wilson(int(np.count_nonzero(mask & sel)), n)
+    return out
