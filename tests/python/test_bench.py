@@ -415,6 +415,51 @@ def test_progress_counts_every_avoidability_check() -> None:
     assert sorted(res.runs[0].avoidability) == list(hits)
 
 
+def test_first_avoiding_stage_search_agrees_with_the_full_grid() -> None:
+    """The label-only search (stages of the grid, stopping at the first avoiding one)
+    gives the full check's labels; where no stage avoids it ran the whole grid, so its
+    best clearance and runs are the full check's (one more: the first stage's)."""
+    from colavgym.bench import runner, suites
+
+    small = {
+        "course_offsets_deg": [-60.0, 30.0],
+        "speed_factors": [0.7],
+        "hold_times_s": [60.0, 120.0],
+    }
+    suite = suites.resolve_suite("head_on", None)
+    env = runner.EnvMaker("colavgym/Formation-v0", suite, 2, {})(1, None)
+    seeds = [3, 4, 5, 6]
+    calls: list[int] = []
+
+    class Count:
+        def update(self, n: int) -> None:
+            calls.append(n)
+
+    try:
+        for min_clearance in (0.0, 1e4):  # 1e4 m: no run avoids, every stage runs
+            grid = {**small, "min_clearance_m": min_clearance}
+            full = env._native.avoidability(seeds, grid)
+            calls.clear()
+            first = runner.search_first(env, seeds, Count(), grid)
+            assert len(calls) == len(seeds)
+            for a, b in zip(full, first, strict=True):
+                assert a["avoidable"] == b["avoidable"] and b["search"] == "first"
+                assert a["reference_collided"] == b["reference_collided"]
+                if not b["avoidable"]:
+                    assert b["best_clearance"] == a["best_clearance"]
+                    assert b["tried"] == a["tried"] + 1
+                else:
+                    assert math.isnan(b["best_clearance"]) and b["tried"] <= a["tried"]
+            assert any(r["avoidable"] for r in full) != (min_clearance > 0)
+    finally:
+        env.close()
+
+
+def test_an_unknown_avoidability_search_is_refused_before_running() -> None:
+    with pytest.raises(bench.BenchError, match=r"'fast' \(expected one of full, first"):
+        bench.run(["zero"], suite="head_on", episodes=1, avoidability_search="fast")
+
+
 def test_the_avoidability_bar_is_printed(tmp_path: Path) -> None:
     import io
 

@@ -88,7 +88,15 @@ collision of that encounter (env seed ``S + j``, same suite and config). An enco
 checked once whatever the number of policies that collided in it. The table gives the
 *avoidable collisions* beside the collision rate (count and share of those checked);
 ``episodes.csv`` gets ``avoidable`` (1/0) and ``best_clearance`` [m] (the best
-manoeuvre's), empty where not checked; ``--no-avoidability`` shows ``n/a``.
+manoeuvre's), empty where not checked; ``--no-avoidability`` shows ``n/a``. A progress
+bar counts the checks. ``--avoidability-search first`` needs only the label: it runs the
+grid in stages (the reference run with one manoeuvre, then one stage per start and hold
+time, :func:`~colavgym.bench.runner.label_stages`) and stops at the first with an
+avoiding run — the same ``avoidable`` labels; ``best_clearance`` is empty where it
+stopped, the full grid's where no stage avoids. Measured on two loaded cores, 12
+collided encounters of the random policy (colregs, the reference run avoids each):
+3.6 CPU-s a check with the full grid, 0.043 with ``first``; where nothing avoids it
+costs the full grid and one run more a stage (7 stages).
 
 Sensitivity (``--sensitivity``, default on): below the table, per policy, the evaluator's
 violation rate overall and per sampled kind with its judgement thresholds scaled by each

@@ -15,7 +15,7 @@ from colavgym._argparse import namespace
 from colavgym._interrupt import command_scope, exit_code, printable
 from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.output import OUTPUT_FILES, check_out
-from colavgym.bench.runner import AVOIDABILITY_MAX
+from colavgym.bench.runner import AVOIDABILITY_MAX, AVOIDABILITY_SEARCHES
 from colavgym.bench.sensitivity import SENSITIVITY_EPISODES
 from colavgym.bench.session import MAX_BENCH_CELLS, BenchResult, run
 from colavgym.vector import VECTOR_ENVS
@@ -127,6 +127,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         f"(default {AVOIDABILITY_MAX}; the baseline's are all checked)",
     )
     parser.add_argument(
+        "--avoidability-search",
+        choices=AVOIDABILITY_SEARCHES,
+        default="full",
+        help="full (default): every manoeuvre of the grid, best_clearance the best "
+        "avoiding one's; first: stop at the first stage of the grid with an avoiding "
+        "run (the same avoidable labels, best_clearance empty where it stopped; about "
+        "80x cheaper where the reference policy avoids)",
+    )
+    parser.add_argument(
         "--ray",
         nargs="?",
         const=True,
@@ -176,6 +185,7 @@ def _run(args: argparse.Namespace, out: Path) -> BenchResult:
         sensitivity_episodes=args.sensitivity_episodes if args.sensitivity else 0,
         avoidability=args.avoidability,
         avoidability_max=args.avoidability_max,
+        avoidability_search=args.avoidability_search,
         ray=args.ray,
     )
     result.summary["wall"] = time.perf_counter() - t0

@@ -4,8 +4,10 @@ Policies load as for ``colavgym run`` (:func:`colavgym.policies.load_policy`).""
 
 from __future__ import annotations
 
+import itertools
+import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
@@ -326,6 +328,116 @@ class _Silent:
         pass
 
 
+#: How the avoidability check searches the manoeuvre grid: ``full`` runs the whole grid
+#: (``best_clearance`` is the best avoiding manoeuvre's), ``first`` stops at the first
+#: stage with an avoiding run (:func:`label_stages`; same ``avoidable`` labels,
+#: ``best_clearance`` NaN where it stopped early).
+AVOIDABILITY_SEARCHES = ("full", "first")
+
+
+def label_stages(grid: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The grid ``grid`` (``_native.default_avoidability_grid()`` form) cut into stages
+    for a search that needs only the label: first the reference run with one manoeuvre
+    (a grid is never empty), then one stage per start and hold time (all speeds and
+    course offsets), in grid order. Together the stages run every manoeuvre of the
+    grid (the first twice), so an encounter no stage avoids is one the whole grid does
+    not avoid."""
+    first = {
+        **grid,
+        "starts": grid["starts"][:1],
+        "hold_times_s": grid["hold_times_s"][:1],
+        "speed_factors": grid["speed_factors"][:1],
+        "course_offsets_deg": grid["course_offsets_deg"][:1],
+    }
+    return [first] + [
+        {**grid, "starts": [start], "hold_times_s": [hold]}
+        for start in grid["starts"]
+        for hold in grid["hold_times_s"]
+    ]
+
+
+def search_first(
+    env: ColavVectorEnv,
+    seeds: Sequence[int],
+    bar: Counter,
+    grid: Mapping[str, Any] | None = None,
+) -> list[dict[str, Any]]:
+    """The avoidability of each of ``seeds`` by :func:`label_stages` of ``grid``
+    (default ``_native.default_avoidability_grid()``), stopping at the first avoiding
+    stage: ``avoidable``, ``reference_*`` and ``dca_entry_time`` as the full check's;
+    ``best_clearance`` the full check's where no stage avoids (the largest clearance of
+    any run), NaN where the search stopped; ``tried`` the manoeuvre runs made (the
+    full check's and one when no stage avoids), ``search`` = ``"first"``."""
+    grid = {**_native.default_avoidability_grid(), **(grid or {})}
+    stages = label_stages(grid)
+    threads = max(env.num_threads, 1)
+    per_check = 1 + len(list(_manoeuvres(grid)))
+    out: dict[int, dict[str, Any]] = {}
+    stage_of = dict.fromkeys(seeds, 0)
+    while stage_of:
+        k = min(stage_of.values())
+        stage = stages[k]
+        # About one full check's work per thread per native call (as the full search),
+        # so that Ctrl-C is answered within about a second.
+        chunk = threads * max(per_check // (1 + len(list(_manoeuvres(stage)))), 1)
+        part = [j for j, at in stage_of.items() if at == k][:chunk]
+        for j, r in zip(part, env._native.avoidability(part, stage), strict=True):
+            done = _merge(out, j, r, k)
+            # The d_ca-entry runs of an encounter that starts within d_ca are the
+            # encounter-start runs again: the full check skips them too.
+            nxt = k + 1
+            while (
+                not done
+                and nxt < len(stages)
+                and stages[nxt]["starts"] == ["dca_entry"]
+                and out[j]["dca_entry_time"] == 0.0
+                and "encounter_start" in grid["starts"]
+            ):
+                nxt += 1
+            if done or nxt == len(stages):
+                del stage_of[j]
+                bar.update(1)
+            else:
+                stage_of[j] = nxt
+    return [out[j] for j in seeds]
+
+
+def _manoeuvres(grid: Mapping[str, Any]) -> Iterator[tuple[Any, ...]]:
+    return itertools.product(
+        grid["starts"],
+        grid["hold_times_s"],
+        grid["speed_factors"],
+        grid["course_offsets_deg"],
+    )
+
+
+def _merge(out: dict[int, dict[str, Any]], j: int, r: dict[str, Any], k: int) -> bool:
+    """Folds stage ``k``'s result ``r`` of encounter ``j`` into ``out[j]``; whether it
+    decided the label (the reference run or a manoeuvre of the stage avoids)."""
+    if k == 0:
+        out[j] = {**r, "search": "first"}
+    else:
+        acc = out[j]
+        acc["tried"] += r["tried"]
+        acc["avoided"] += r["avoided"]
+        acc["best_clearance"] = max(acc["best_clearance"], r["best_clearance"])
+        acc["best"] = r["best"]
+    if r["avoidable"]:
+        out[j]["avoidable"] = True
+        out[j]["best_clearance"] = math.nan
+        return True
+    return False
+
+
+def check_search(search: str) -> None:
+    """A BenchError unless ``search`` is one of :data:`AVOIDABILITY_SEARCHES`."""
+    if search not in AVOIDABILITY_SEARCHES:
+        raise BenchError(
+            f"avoidability search {search!r} (expected one of "
+            f"{', '.join(AVOIDABILITY_SEARCHES)})"
+        )
+
+
 def check_avoidability(
     runs: Sequence[PolicyRun],
     factory: EnvFactory,
@@ -333,10 +445,13 @@ def check_avoidability(
     seed: int,
     most: int,
     progress: Counter | None = None,
+    search: str = "full",
 ) -> None:
     """Fills ``run.avoidability`` of every run (package docs): every collided encounter
     of the baseline, the first ``most`` of any other policy (:func:`avoidability_plan`);
-    each encounter checked once, ``progress`` counting the checks as they finish."""
+    each encounter checked once, ``progress`` counting the checks as they finish;
+    ``search`` one of :data:`AVOIDABILITY_SEARCHES`."""
+    check_search(search)
     chosen, todo = avoidability_plan(runs, most)
     bar = progress or _Silent()
     results: dict[int, dict[str, Any]] = {}
@@ -344,10 +459,14 @@ def check_avoidability(
         if not ids.size:
             continue
         env = factory(1, file)
-        # One encounter per thread per native call (about 1 CPU s each), so that
-        # Ctrl-C, seen between calls, is answered within about a second.
-        chunk = max(env.num_threads, 1)
         try:
+            if search == "first":
+                found = search_first(env, [seed + int(j) for j in ids], bar)
+                results.update(zip((int(j) for j in ids), found, strict=True))
+                continue
+            # One encounter per thread per native call (about 1 CPU s each), so that
+            # Ctrl-C, seen between calls, is answered within about a second.
+            chunk = max(env.num_threads, 1)
             for lo in range(0, ids.size, chunk):
                 part = ids[lo : lo + chunk]
                 found = env._native.avoidability([seed + int(j) for j in part])

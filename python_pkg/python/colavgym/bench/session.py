@@ -31,6 +31,7 @@ from colavgym.bench.runner import (
     PolicyRun,
     avoidability_plan,
     check_avoidability,
+    check_search,
     make_policy,
     run_encounters,
 )
@@ -205,6 +206,7 @@ def run(
     sensitivity_episodes: int | None = SENSITIVITY_EPISODES,
     avoidability: bool = True,
     avoidability_max: int = AVOIDABILITY_MAX,
+    avoidability_search: str = "full",
     ray: bool | str | None = None,
 ) -> BenchResult:
     """Runs the bench: every policy on encounters ``0..episodes-1`` of ``suite``
@@ -212,7 +214,9 @@ def run(
     ``config``: EnvConfig overrides of every env. The sensitivity runs cover the first
     ``sensitivity_episodes`` encounters (all of them when ``episodes`` is smaller; none
     when 0 or None). ``avoidability``: check the collided episodes (every one of the
-    baseline, the first ``avoidability_max`` of the other policies). ``ray``: run the
+    baseline, the first ``avoidability_max`` of the other policies);
+    ``avoidability_search``: ``full`` (the whole grid) or ``first`` (stop at the first
+    avoiding stage: same labels, ``best_clearance`` empty where it stopped). ``ray``: run the
     encounters over Ray (:mod:`colavgym.bench.cluster`) — ``True`` on a local Ray
     instance (or the one this process is connected to), a string on the cluster at that
     address. Raises BenchError on bad input (before anything runs), PolicyFailure when a
@@ -231,6 +235,7 @@ def run(
         action_level,
         len(labels),
     )
+    check_search(avoidability_search)
     sens_k = min(episodes, sensitivity_episodes or 0)
     env_id, cls = _env_class(env_id, s, suite)
     threads = num_threads or os.cpu_count() or 1
@@ -296,7 +301,9 @@ def run(
                 unit="checks",
             )
             try:
-                check_avoidability(runs, factory, s, seed, avoidability_max, bar)
+                check_avoidability(
+                    runs, factory, s, seed, avoidability_max, bar, avoidability_search
+                )
             finally:
                 bar.close()
         t_avoid = time.perf_counter() - t_avoid
@@ -347,6 +354,7 @@ def run(
             "enabled": avoidability,
             "all_collisions_of": list(AVOIDABILITY_ALL),
             "max_per_policy": avoidability_max,
+            "search": avoidability_search,
             "wall": t_avoid if avoidability else None,
         },
         "sensitivity": {
