@@ -195,11 +195,7 @@ def _outcomes(
             )
             bottom = bottom + np.nan_to_num(p)
     ax.set_xticks(xs, [c.replace("_", "\n") for c in classes], fontsize=7)
-    ax.set_title(
-        f"outcome: success / collision / timeout (95 % interval)\nby {title}; "
-        "bars edged in the policy's colour",
-        fontsize=9,
-    )
+    ax.set_title(f"outcome (95 % interval; edge: policy)\nby {title}", fontsize=9)
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(axis="y", alpha=0.3)
