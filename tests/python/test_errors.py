@@ -164,7 +164,7 @@ def test_unknown_keyword() -> None:
         ({"dt": float("nan")}, "dt"),
         ({"observed_obstacles": 99}, "observed_obstacles"),
         ({"autoreset_mode": "sometimes"}, "autoreset_mode"),
-        ({"num_threads": 0}, "num_threads"),
+        ({"num_threads": -1}, "num_threads"),  # 0 is "one per core", as in the CLI
         ({"render_mode": "human"}, "render_mode"),
         ({"render_size": (0, 10)}, "render_size"),
     ],

@@ -165,8 +165,11 @@ def test_overlay_states_time_mode_and_closest_distance() -> None:
     plain = render_frame(state, 400, 400, overlay=False)
     differs = np.any(with_text != plain, axis=2)
     rows, cols = np.nonzero(differs)
-    # The text sits in a strip at the top left, inside the mode border, 2 px per glyph pixel.
-    assert rows.min() >= 5 and rows.max() < 5 + 14 and cols.min() >= 5
+    # The text sits in a strip at the top left, inside the mode border, 2 px per glyph
+    # pixel; the scale bar and the legend at the bottom; nothing in between.
+    top = rows < 200
+    assert rows[top].min() >= 5 and rows[top].max() < 5 + 14 and cols[top].min() >= 5
+    assert (rows[~top] >= 300).all()
     assert (with_text[differs] == TEXT).all(axis=1).any()
     no_obstacles = {**state, "obstacles": np.zeros((0, 5))}
     assert overlay_text(no_obstacles).endswith("D_MIN -")

@@ -209,9 +209,12 @@ def test_render_overlay_is_checked_and_drawn_as_in_the_single_env() -> None:
         frames[overlay] = env.render()
     differs = np.any(frames[True] != frames[False], axis=2)
     rows, cols = np.nonzero(differs)
-    # Only the text strip at the top left differs, in the renderer's text colour.
+    # The text strip at the top left differs, in the renderer's text colour, and the
+    # scale bar and legend at the bottom; nothing in between.
     assert rows.size > 0
-    assert rows.min() >= 5 and rows.max() < 5 + 14 and cols.min() >= 5
+    top = rows < frames[True].shape[0] // 2
+    assert rows[top].min() >= 5 and rows[top].max() < 5 + 14 and cols[top].min() >= 5
+    assert (rows[~top] >= 0.75 * frames[True].shape[0]).all()
     assert (frames[True][differs] == TEXT).all(axis=1).any()
 
 
