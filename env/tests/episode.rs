@@ -178,7 +178,7 @@ fn vessels_steered_together_are_an_inter_vessel_collision_and_the_step_stays_fin
     let gamma = ep.guidance_view().point.gamma;
     let starboard = |i: usize| {
         let s = &ep.usvs()[i].state;
-        -gamma.sin() * s.x + gamma.cos() * s.y
+        -colav_env::math::sin(gamma) * s.x + colav_env::math::cos(gamma) * s.y
     };
     // A quarter of the action range: ±45° of the ±180° (`action.max_course_offset`).
     let turn = if starboard(0) > starboard(1) {
