@@ -285,7 +285,8 @@ impl NativeBatch {
     /// half_width, distance, in_range, active]` of the extended vision cones (5.11) the
     /// policy built at its last decision (from the barycenter then, with the α₀ it used;
     /// zero rows before its first decision, `in_range` 0 and zero width for an obstacle
-    /// without a cone); `avoiding` and `policy_path_point`; `time`, `duration`,
+    /// without a cone); `avoiding` and `policy_path_point`; `d_ca` (the policy's
+    /// collision-avoidance range \[m\], from the system circle); `time`, `duration`,
     /// `terminated`, `truncated`.
     fn episode_state<'py>(
         &self,

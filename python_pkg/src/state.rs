@@ -47,6 +47,9 @@ pub fn episode_state<'py>(
     d.set_item("cable", array2(py, &nodes, k, 2)?)?;
     d.set_item("cable_tensions", PyArray1::from_slice(py, &tensions))?;
     d.set_item("cable_working_load", cfg.cable.working_load)?;
+    // The reference policy's collision-avoidance range d_ca [m] (from the system circle):
+    // the renderer draws the ring ‖p − p_b‖ = d_ca + R_sys it reacts within.
+    d.set_item("d_ca", policy.params().d_ca)?;
     let obstacles: Vec<f64> = ep
         .obstacles()
         .iter()

@@ -91,7 +91,8 @@ def test_render_without_mode_warns_and_returns_none() -> None:
 
 
 def _state(**extra: object) -> dict[str, object]:
-    """The episode state of the formation after a few steps of thesis scenario 03."""
+    """The episode state of the formation after a few steps of thesis scenario 03, without
+    the policy's ``d_ca`` (so without the ring) unless ``extra`` gives one."""
     env = gym.make(
         "colavgym/Formation-v0", scenario=THESIS_DIR / "03_give_way.toml", sweep="cable"
     )
@@ -100,6 +101,7 @@ def _state(**extra: object) -> dict[str, object]:
         env.step(env.unwrapped.reference_action())
     state = dict(env.unwrapped.episode_state())
     env.close()
+    state.pop("d_ca")
     state.update(extra)
     return state
 
@@ -187,3 +189,13 @@ def test_obstacle_drawn_with_its_radius_and_inflated_circle() -> None:
     d = np.hypot(inflated[0] - row, inflated[1] - 200.0)
     want = (40.0 + float(state["system_radius"])) / m_per_px
     assert d.size > 50 and np.median(np.abs(d - want)) <= 0.6
+
+
+def test_env_frames_carry_the_policys_d_ca() -> None:
+    import gymnasium as gym
+
+    env = gym.make("colavgym/Formation-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    state = env.unwrapped.episode_state()
+    # The reference policy's default, the thesis' 300 m: the ring the frames draw.
+    assert state["d_ca"] == 300.0
