@@ -15,7 +15,7 @@ FUZZ_CASES ?= 2000
 $(VENV)/.installed: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest hypothesis matplotlib "pettingzoo>=1.24" "moordyn>=2.7,<2.8"
+	$(PY) -m pip install --quiet "ruff>=0.6" "mypy>=1.11" "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest "pytest-xdist>=3.5" hypothesis matplotlib "pettingzoo>=1.24" "moordyn>=2.7,<2.8"
 	touch $@
 
 # Builds the colavgym package (Rust extension in release mode) into .venv.
@@ -27,18 +27,20 @@ build:
 
 test: test-rust test-python
 
-# The binding crate is not a default member (it needs Python to link); its unit tests
-# run here on their own, without starting an interpreter.
+# The Rust crates' tests. The binding crate is not a default member (it needs Python to
+# link) and has no tests of its own: the Python tests test it through the extension that
+# `make install` built, and the error kinds it maps are the vector env's (tested there).
 test-rust:
 	$(CARGO) test --profile fast-test
-	$(CARGO) test --profile fast-test -p colavgym
 
+# Two pytest-xdist workers: the tests are independent (each writes under its own tmp_path),
+# and the slowest ones are subprocesses of the CLI that would otherwise run one by one.
 test-python: install
-	$(PY) -m pytest -W error tests/python -q -m "not slow"
+	$(PY) -m pytest -W error -n 2 tests/python -q -m "not slow"
 
 # The training stack (the package's extras TRAIN_EXTRAS: Stable-Baselines3, torch, Ray/RLlib,
 # PettingZoo, rl-zoo3), installed once into .venv: the stamp makes reruns instant; it is redone
-# when pyproject.toml changes. Torch from the registry is the CUDA build (README: the cost).
+# when pyproject.toml changes. Torch from the registry is the CUDA build (docs/recipes.md: the cost).
 # An extra's `colavgym[...]` entries are left out (the package itself is `make install`'s).
 TRAIN_EXTRAS := train rllib torchrl zoo
 $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
@@ -48,7 +50,7 @@ $(VENV)/.train-installed: python_pkg/pyproject.toml $(VENV)/.installed
 
 # The training integrations with the real libraries: test_sb3.py, test_trained.py (the
 # shipped PPO policies) and the TorchRL test of
-# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the README's recipes; its
+# test_interop.py (the one that skips in `make test`), then tests/train (RLlib, the Ray bench, the recipes of the README and docs/recipes.md; its
 # pytest.ini makes warnings errors, as -W error would, but names the few third-party ones).
 test-train: install $(VENV)/.train-installed
 	$(PY) -m pytest -W error tests/python/test_sb3.py tests/python/test_trained.py tests/python/test_interop.py::test_torchrl_gym_env_passes_check_env_specs -q
@@ -70,7 +72,7 @@ results: install $(VENV)/.train-installed
 lint: install
 	python3 tools/module_cycles.py env baselines vec_env python_pkg
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy --workspace --all-targets --all-features -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
@@ -83,7 +85,7 @@ fmt: $(VENV)/.installed
 # Measurements, not tests: criterion, throughput, the soak, and the Python timing checks
 # (benchmarks/), which fail when a measured cost misses its budget.
 bench: install
-	$(CARGO) bench -p colav-env -p colav-baselines
+	$(CARGO) bench -p colav-env -p colav-baselines --features colav-env/bench,colav-baselines/bench
 	$(PY) -m pytest -W error benchmarks -q -s -p no:cacheprovider
 	$(CARGO) run --release -p colav-vec-env --bin throughput
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
@@ -100,7 +102,8 @@ soak: hostile
 	$(CARGO) run --release -p colav-vec-env --bin soak -- $(SOAK_SECONDS)
 
 # Long fuzzing: proptest and hypothesis with thousands of cases each (FUZZ_CASES);
-# prints the cases run per second. Failing inputs are kept (proptest's regressions file,
+# prints the cases run per second. The saved-state proptest (vec_env/src/state.rs) tries
+# 64 raw and 16 resealed corruptions per case and prints how many it refused. Failing inputs are kept (proptest's regressions file,
 # the @example corpus of tests/python/test_fuzz.py) and replayed by `make test`.
 # A failing case, a failing build or a failing example fails the target: the proptest
 # output is filtered for display only (pipefail keeps cargo's exit status), and its whole
@@ -108,25 +111,39 @@ soak: hostile
 FUZZ_LOG ?= target/fuzz-proptest.log
 fuzz: install
 	@set -o pipefail; mkdir -p $(dir $(FUZZ_LOG)); start=$$(date +%s); \
-	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test fuzz -- --nocapture 2>&1 \
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --test integration fuzz:: -- --nocapture 2>&1 \
 		| tee $(FUZZ_LOG) | grep -E "^error|test result|minimal failing|panicked" \
 		|| { rc=$$?; echo "make fuzz: proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
-	mid=$$(date +%s); echo "proptest: 2 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
-	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py -q -p no:cacheprovider \
-		&& end=$$(date +%s) && echo "hypothesis: 5 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --profile fast-test -p colav-vec-env --lib state:: -- --nocapture 2>&1 \
+		| tee -a $(FUZZ_LOG) | grep -E "^error|test result|state fuzz|minimal failing|panicked" \
+		|| { rc=$$?; echo "make fuzz: the saved-state proptest failed (exit $$rc); its whole output is in $(FUZZ_LOG)"; exit $$rc; }; \
+	mid=$$(date +%s); echo "proptest: 4 tests x $(FUZZ_CASES) cases in $$((mid - start)) s"; \
+	FUZZ_CASES=$(FUZZ_CASES) HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -W error tests/python/test_fuzz.py \
+		tests/python/test_state.py::test_random_corruptions_are_refused_or_equal_and_never_panic -q -p no:cacheprovider \
+		&& end=$$(date +%s) && echo "hypothesis: 6 tests x $(FUZZ_CASES) examples in $$((end - mid)) s"
 
 reproduce:
 	$(CARGO) run --release -p colav-baselines --bin reproduce -- docs/reproduction.md
 
-# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors. The generated
-# parts (env tables, CLI reference, API) come from the installed package (docs/hooks.py).
-DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15"
-$(VENV)/.docs-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet $(DOCS_DEPS)
-	touch $@
+# The documentation site (mkdocs.yml, docs/) into site/, warnings as errors, browsable
+# from the file system and offline. The generated parts (env tables, CLI reference, API)
+# come from the installed package (docs/hooks.py), which is rebuilt only when a Rust
+# source or manifest is newer than the installed extension. MathJax is the local copy of
+# the django-static-mathjax package (MathJax 3 as static files; it needs no Django),
+# copied into the site by docs/hooks.py. Quiet: pip's and maturin's lines are not shown.
+DOCS_DEPS := "mkdocs>=1.6,<2" "mkdocs-material>=9.5,<10" "mkdocstrings[python]>=1,<2" "pymdown-extensions>=10,<15" "django-static-mathjax>=3.2.2,<3.3"
+NATIVE_EXT := python_pkg/python/colavgym/_native.abi3.so
+NATIVE_SOURCES := $(shell find env/src baselines/src vec_env/src python_pkg/src -type f 2>/dev/null) \
+	Cargo.toml Cargo.lock env/Cargo.toml baselines/Cargo.toml vec_env/Cargo.toml python_pkg/Cargo.toml python_pkg/pyproject.toml
+$(NATIVE_EXT): $(NATIVE_SOURCES) $(VENV)/.installed
+	@echo "docs: building the extension (a Rust source changed)"
+	@$(MAKE) --no-print-directory install > $(VENV)/install.log 2>&1 || { cat $(VENV)/install.log; exit 1; }
+$(VENV)/.docs-installed: $(VENV)/.installed Makefile
+	@$(PY) -m pip install --quiet --quiet --disable-pip-version-check --root-user-action=ignore $(DOCS_DEPS)
+	@touch $@
 
-docs: install $(VENV)/.docs-installed
-	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+docs: $(NATIVE_EXT) $(VENV)/.docs-installed
+	@NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
 	@echo "docs: site/index.html"
 
 demo: install

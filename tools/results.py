@@ -110,7 +110,8 @@ def train_argv(
 
 def train_all(args: argparse.Namespace, runs: Path) -> dict[tuple[str, int], Path]:
     """Trains every (variant, seed), ``args.jobs`` runs at a time, each in its own
-    process with its output in ``RUN/train.log``; returns the run folders."""
+    process with its output in ``RUN/output.log`` (its own progress lines also go to
+    ``RUN/train.log``); returns the run folders."""
     todo = [(v, s) for v in VARIANTS for s in args.seeds]
     folders = {(v, s): runs / f"{v}-seed{s}" for v, s in todo}
     running: list[tuple[tuple[str, int], subprocess.Popen[bytes], Any]] = []
@@ -124,11 +125,11 @@ def train_all(args: argparse.Namespace, runs: Path) -> dict[tuple[str, int], Pat
                 continue
             shutil.rmtree(folder, ignore_errors=True)
             folder.mkdir(parents=True)
-            f = open(folder / "train.log", "wb")  # noqa: SIM115
+            f = open(folder / "output.log", "wb")  # noqa: SIM115
             env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
             cmd = train_argv(*key, args, folder)
             running.append((key, subprocess.Popen(cmd, stdout=f, stderr=f, env=env), f))
-            log(f"train {key[0]} seed {key[1]}: started ({folder}/train.log)")
+            log(f"train {key[0]} seed {key[1]}: started ({folder}/output.log)")
         time.sleep(2.0)
         for item in list(running):
             key, proc, f = item
@@ -136,7 +137,7 @@ def train_all(args: argparse.Namespace, runs: Path) -> dict[tuple[str, int], Pat
                 continue
             f.close()
             running.remove(item)
-            text = (folders[key] / "train.log").read_text(errors="replace").strip()
+            text = (folders[key] / "output.log").read_text(errors="replace").strip()
             if proc.returncode != 0:
                 for _k, p, g in running:
                     p.kill()

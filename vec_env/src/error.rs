@@ -70,6 +70,22 @@ pub enum VecEnvError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A buffer sized by the number of envs could not be allocated (checked with
+    /// `try_reserve` before anything is written, so it is an error, not an abort).
+    #[error(
+        "cannot allocate {bytes} bytes for the {what} of {num_envs} envs (out of memory: \
+         expected fewer envs, about {per_env} bytes each for this buffer)"
+    )]
+    Memory {
+        /// Which buffer.
+        what: &'static str,
+        /// Bytes asked for.
+        bytes: usize,
+        /// Number of envs.
+        num_envs: usize,
+        /// Bytes per env of this buffer.
+        per_env: usize,
+    },
     /// The thread pool could not be built.
     #[error("could not build a rayon pool of {0} threads")]
     ThreadPool(usize),
@@ -83,3 +99,59 @@ pub enum VecEnvError {
 
 /// Result alias of colav-vec-env.
 pub type Result<T> = std::result::Result<T, VecEnvError>;
+
+/// What kind of failure an error is: the class a caller sorts it into (the Python
+/// binding raises `ColavError`, `InvalidInputError`, `ConfigError` or `MemoryError` by it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// An internal failure (a panic, a thread pool that would not start).
+    Internal,
+    /// A value passed at run time (actions, seeds, masks, indices, arguments, states).
+    InvalidInput,
+    /// A configuration, scenario or sampler that cannot be used.
+    Config,
+    /// A batch whose buffers do not fit in memory (checked with `try_reserve` before
+    /// anything is allocated in full).
+    Memory,
+}
+
+impl VecEnvError {
+    /// The kind of failure this is.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            VecEnvError::Config(_) => ErrorKind::Config,
+            VecEnvError::ActionLength { .. }
+            | VecEnvError::ActionNotFinite { .. }
+            | VecEnvError::AgentActionNotFinite { .. }
+            | VecEnvError::BatchLength { .. }
+            | VecEnvError::Argument { .. }
+            | VecEnvError::State { .. } => ErrorKind::InvalidInput,
+            VecEnvError::ThreadPool(_) => ErrorKind::Internal,
+            VecEnvError::Memory { .. } => ErrorKind::Memory,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_error_has_its_kind_and_names_where() {
+        let e = VecEnvError::ActionNotFinite {
+            env: 3,
+            component: 1,
+            value: f32::NAN,
+        };
+        assert_eq!(e.kind(), ErrorKind::InvalidInput);
+        let message = e.to_string();
+        assert!(message.contains("env 3") && message.contains("component 1"));
+        assert_eq!(VecEnvError::ThreadPool(4).kind(), ErrorKind::Internal);
+        let e = VecEnvError::Config(colav_env::ConfigError::Invalid {
+            field: "dt".into(),
+            message: "bad".into(),
+            expected: "good".into(),
+        });
+        assert_eq!(e.kind(), ErrorKind::Config);
+    }
+}

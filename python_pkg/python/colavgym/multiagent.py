@@ -1,11 +1,13 @@
 """The formation as two agents: a PettingZoo ``ParallelEnv`` and a native batched form.
 
-- :func:`parallel_env` (PettingZoo's convention) makes a :class:`FormationParallelEnv`:
-  agents ``"odin"`` (vessel 0) and ``"frigg"`` (vessel 1), each acting on its own vessel
-  and observing its own per-vessel observation; the same keyword arguments as
+- [`parallel_env`][colavgym.multiagent.parallel_env] (PettingZoo's convention) makes a
+  [`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv]: agents ``"odin"``
+  (vessel 0) and ``"frigg"`` (vessel 1), each acting on its own vessel and observing its
+  own per-vessel observation; the same keyword arguments as
   ``gymnasium.make("colavgym/Formation-v0", ...)``.
-- :class:`NativeMultiAgentVecEnv`: N formations × 2 agents stepped in one Rust call
-  (the vector env's rayon pool and determinism contract), for MAPPO-style training.
+- [`NativeMultiAgentVecEnv`][colavgym.multiagent.NativeMultiAgentVecEnv]: N formations ×
+  2 agents stepped in one Rust call (the vector env's rayon pool and determinism
+  contract), for MAPPO-style training.
 
 Both run the same Rust code (``colav_vec_env::multi``): the per-vessel observation is
 declared once in ``colav_env::episode::agents`` (``docs/observation.md``, last section)
@@ -51,7 +53,7 @@ AGENT_ACTION_DIM = 2
 AGENT_ACTION_LEVELS = ("vessel", "actuator")
 
 
-#: The render modes of :class:`FormationParallelEnv` (``metadata["render_modes"]``).
+#: The render modes of ``FormationParallelEnv`` (``metadata["render_modes"]``).
 RENDER_MODES = ("rgb_array",)
 
 
@@ -59,7 +61,7 @@ def _open(
     num_envs: int, num_threads: int, autoreset_mode: str, kwargs: Mapping[str, Any]
 ) -> tuple[_native.NativeMultiAgentVecEnv, _options.RenderOptions]:
     """The native batch for the keyword arguments of ``colavgym/Formation-v0``
-    (:class:`colavgym._options.EnvOptions` and the ``EnvConfig`` fields), at the vessel
+    (``colavgym._options.EnvOptions`` and the ``EnvConfig`` fields), at the vessel
     level unless ``action_level`` says otherwise; and the checked render options."""
     options, config, render = _options.split_options(
         kwargs, ENV_NAME, RENDER_MODES, defaults={"action_level": "vessel"}
@@ -93,11 +95,13 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
     ("next_step", "same_step", "disabled") as in the native vector env.
 
     Shapes (N = ``num_envs``, D = ``agent_observation_dim``, agent axis in
-    :data:`AGENTS` order): observations ``(N, 2, D)`` float32, actions ``(N, 2, 2)``,
+    ``AGENTS`` order): observations ``(N, 2, D)`` float32, actions ``(N, 2, 2)``,
     rewards ``(N, 2)`` float32, terminated/truncated ``(N, 2)`` bool (a formation ends
-    as one: both flags of a row are equal), :meth:`state` ``(N, S)`` (the single-agent
-    observation, a centralised critic's global state). Formation ``i`` of a batch reset
-    with ``seed=s`` runs the episodes of a :class:`FormationParallelEnv` reset with
+    as one: both flags of a row are equal),
+    [`state`][colavgym.multiagent.NativeMultiAgentVecEnv.state] ``(N, S)`` (the
+    single-agent observation, a centralised critic's global state). Formation ``i`` of a
+    batch reset with ``seed=s`` runs the episodes of a
+    [`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv] reset with
     ``seed=s + i``, bit-identically for any ``num_threads``.
     """
 
@@ -113,8 +117,17 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         autoreset_mode: str = "next_step",
         **kwargs: Any,
     ) -> None:
-        threads = _options.native_threads(num_threads)
-        self._native, _ = _open(num_envs, threads, autoreset_mode, kwargs)
+        num_envs = _options.check_int("num_envs", num_envs)
+        num_threads = _options.check_int(
+            "num_threads", _options.native_threads(num_threads)
+        )
+        self._init_kwargs = {
+            "num_envs": num_envs,
+            "num_threads": num_threads,
+            "autoreset_mode": autoreset_mode,
+            **kwargs,
+        }
+        self._native, _ = _open(num_envs, num_threads, autoreset_mode, kwargs)
         self._closed = False
         self.num_envs: int = self._native.num_envs
         #: One agent's observation space, ``Box`` of shape ``(D,)`` (both agents').
@@ -127,7 +140,7 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         self.agent_action_space = spaces.Box(
             -1.0, 1.0, (AGENT_ACTION_DIM,), dtype=np.float32
         )
-        #: The space of one formation's :meth:`state` row.
+        #: The space of one formation's ``state`` row.
         self.state_space = spaces.Box(
             self._native.state_low, self._native.state_high, dtype=np.float32
         )
@@ -161,6 +174,8 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
             seed = _options.check_seed(seed)
         if seeds is not None:
             seeds = [_options.check_seed(s, f"seeds[{i}]") for i, s in enumerate(seeds)]
+        if mask is not None:
+            _options.check_reset_mask(mask, self.num_envs, "mask")
         return self._use("reset").reset(seed=seed, seeds=seeds, mask=mask)
 
     def step(
@@ -202,10 +217,29 @@ class NativeMultiAgentVecEnv(_options.NativeViews):
         """Positions, obstacles, path and policy mode of formation ``index`` (plots)."""
         return self._use("episode_state").episode_state(index)
 
+    def get_state(self) -> bytes:
+        """The batch's whole state as bytes (every formation's episode, reference policy,
+        episode sequence, each agent's return so far and the last step's outputs):
+        versioned, checksummed and tied to this batch's set-up. ``set_state`` on a
+        batch made with the same arguments restores it, after which the two continue
+        bit-identically; ``pickle`` and ``copy.deepcopy`` work through these two."""
+        return bytes(self._use("get_state").get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restores a state from ``get_state``. Bytes of another set-up or format, no
+        state at all, or a damaged one raise ``colavgym.InvalidInputError`` naming
+        what is wrong and leave the batch unchanged."""
+        self._use("set_state").set_state(_options.state_bytes(state, ENV_NAME))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickling: rebuilt from the constructor arguments, then ``set_state``."""
+        return (_options._restore, (type(self), self._init_kwargs, self.get_state()))
+
     def close(self) -> None:
-        """Closes the batch: ``reset``, ``step`` and the rest raise ColavError afterwards
-        (closing twice is fine)."""
+        """Closes the batch and releases its native envs and buffers: ``reset``,
+        ``step`` and the rest raise ColavError afterwards (closing twice is fine)."""
         self._closed = True
+        self._native.close()
 
     def _use(self, what: str) -> _native.NativeMultiAgentVecEnv:
         if self._closed:
@@ -219,7 +253,8 @@ class FormationParallelEnv(
     _options.NativeViews, ParallelEnv[str, np.ndarray, np.ndarray]
 ):
     """The formation of ``colavgym/Formation-v0`` as a PettingZoo ``ParallelEnv`` of two
-    agents, ``"odin"`` and ``"frigg"``; make it with :func:`parallel_env`.
+    agents, ``"odin"`` and ``"frigg"``; make it with
+    [`parallel_env`][colavgym.multiagent.parallel_env].
 
     Each agent observes its own per-vessel observation (``observation_space(agent)``:
     own state, the partner in the own body frame, the path errors of the own lane, the K
@@ -227,9 +262,12 @@ class FormationParallelEnv(
     (``action_space(agent)``: ``Box(-1, 1, (2,))``). Rewards are per vessel (own
     collision, own cross-track, halves of the formation and sweep terms, shared
     progress; ``docs/multiagent.md``). Both agents end in the same step; ``agents`` is
-    then empty until ``reset``. :meth:`state` is the single-agent observation of the
-    formation. A one-formation :class:`NativeMultiAgentVecEnv` with autoreset disabled
-    runs underneath, so this env and the batch run the same Rust code.
+    then empty until ``reset``.
+    [`state`][colavgym.multiagent.FormationParallelEnv.state] is the single-agent
+    observation of the formation. A one-formation
+    [`NativeMultiAgentVecEnv`][colavgym.multiagent.NativeMultiAgentVecEnv] with
+    autoreset disabled runs underneath, so this env and the batch run the same Rust
+    code.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (PettingZoo's attribute)
@@ -242,6 +280,7 @@ class FormationParallelEnv(
     def __init__(self, **kwargs: Any) -> None:
         """Keyword arguments: those of ``gymnasium.make("colavgym/Formation-v0", ...)``
         (``action_level`` "vessel" by default, or "actuator")."""
+        self._init_kwargs = dict(kwargs)
         native, render = _open(1, 1, "disabled", kwargs)
         self.render_mode = render.mode
         self.render_size = render.size
@@ -425,7 +464,7 @@ class FormationParallelEnv(
 
     def render(self) -> np.ndarray | None:
         """An ``(H, W, 3)`` uint8 top view in ``rgb_array`` mode (the single env's
-        renderer, :mod:`colavgym.render`)."""
+        renderer, [`colavgym.render`][colavgym.render])."""
         self._check_open("render")
         if self.render_mode is None:
             logger.warn(
@@ -439,15 +478,46 @@ class FormationParallelEnv(
             self._native.episode_state(0), w, h, self.render_span, self.render_overlay
         )
 
+    def get_state(self) -> bytes:
+        """The env's whole state as bytes (the episode, its reference policy, the episode
+        sequence, each agent's return so far): versioned, checksummed and tied to this
+        env's set-up. ``set_state`` on an env made with the same arguments restores
+        it, after which the two continue bit-identically; ``pickle`` (SuperSuit's
+        process-based vector envs) and ``copy.deepcopy`` work through these two and keep
+        the live agents."""
+        self._check_open("get_state")
+        return bytes(self._native.get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restores a state from ``get_state`` (the episode; ``agents`` is set from
+        it: both live unless it has ended). Bytes of another set-up or format, no state
+        at all, or a damaged one raise ``colavgym.InvalidInputError`` naming what is
+        wrong and leave the env unchanged."""
+        self._check_open("set_state")
+        self._native.set_state(_options.state_bytes(state, ENV_NAME))
+        ep = self._native.episode_state(0)
+        self._started = True
+        self.agents = [] if ep["terminated"] or ep["truncated"] else list(AGENTS)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickling: rebuilt from the constructor arguments, then ``set_state``, then
+        whether it was started and its live agents."""
+        attrs = {"_started": self._started, "agents": list(self.agents)}
+        return (
+            _options._restore,
+            (type(self), self._init_kwargs, self.get_state(), attrs),
+        )
+
     def close(self) -> None:
-        """Closes the env: ``reset``, ``step`` and the rest raise ColavError afterwards
-        (closing twice is fine)."""
+        """Closes the env and releases its native env and buffers: ``reset``, ``step``
+        and the rest raise ColavError afterwards (closing twice is fine)."""
         self._closed = True
+        self._native.close()
 
 
 def parallel_env(**kwargs: Any) -> FormationParallelEnv:
     """The formation as a PettingZoo ``ParallelEnv`` of agents ``"odin"`` and
-    ``"frigg"`` (:class:`FormationParallelEnv`), with the keyword arguments of
-    ``gymnasium.make("colavgym/Formation-v0", ...)``; ``action_level`` is ``"vessel"``
-    by default (or ``"actuator"``)."""
+    ``"frigg"`` ([`FormationParallelEnv`][colavgym.multiagent.FormationParallelEnv]),
+    with the keyword arguments of ``gymnasium.make("colavgym/Formation-v0", ...)``;
+    ``action_level`` is ``"vessel"`` by default (or ``"actuator"``)."""
     return FormationParallelEnv(**kwargs)

@@ -9,12 +9,14 @@ returns the actions, an array-like of shape ``(N, A)`` (``A`` the action dimensi
 chosen ``--action-level``), finite, each component in [-1, 1] (the env clips). It is
 called once per agent step and may keep state between calls (use an object with
 ``__call__``). A wrong shape, a non-numeric dtype, a NaN or an infinity, or an exception
-raised by the policy is a :class:`PolicyError` that names the policy.
+raised by the policy is a [`PolicyError`][colavgym.policies.PolicyError] that names the
+policy.
 
 A callable with a parameter named ``reference`` is called as ``fn(obs, reference=R)``,
 ``R`` the reference policy's actions ``(N, A)`` float32 for the same state (a residual
-policy, :class:`colavgym.sb3.ResidualPolicy`). This one protocol holds for both
-``colavgym run`` and ``colavgym bench``: both load policies with :func:`load_policy`.
+policy, [`colavgym.sb3.ResidualPolicy`][colavgym.sb3.ResidualPolicy]). This one protocol
+holds for both ``colavgym run`` and ``colavgym bench``: both load policies with
+[`load_policy`][colavgym.policies.load_policy].
 
 ``--policy`` accepts (in ``run`` and ``bench`` alike)
 
@@ -23,7 +25,7 @@ policy, :class:`colavgym.sb3.ResidualPolicy`). This one protocol holds for both
 - ``zero``: the nominal action, all zeros (at the guidance level: the path's LOS course
   at the desired speed, no avoidance);
 - ``ppo-direct``, ``ppo-residual``: the SB3 PPO agents shipped with the package
-  (:mod:`colavgym.trained`; trained on ``colavgym/Formation-v0`` at the guidance level;
+  (``colavgym.trained``; trained on ``colavgym/Formation-v0`` at the guidance level;
   they need ``pip install 'colavgym[train]'``);
 - ``MODULE:CALLABLE``: ``CALLABLE`` (a dotted attribute path, e.g. ``agent.act``) of the
   module ``MODULE``, imported by name (the current directory is searched first, as with
@@ -129,7 +131,7 @@ def load_policy(
     seed: int = 0,
     reference: Callable[[], np.ndarray] | None = None,
 ) -> Policy:
-    """The policy ``spec`` (one of :data:`BUILTIN` or ``MODULE:CALLABLE``) for actions of
+    """The policy ``spec`` (one of ``BUILTIN`` or ``MODULE:CALLABLE``) for actions of
     ``action_dim`` components.
 
     ``reference()`` returns the env's reference actions ``(N, A)`` for the current state
@@ -181,8 +183,9 @@ def wrap_callable(
     action_dim: int,
     reference: Callable[[], np.ndarray] | None,
 ) -> Policy:
-    """``fn`` as a :class:`Policy` under the protocol of the module docs: called as
-    ``fn(obs, reference=reference())`` when it has a ``reference`` parameter."""
+    """``fn`` as a [`Policy`][colavgym.policies.Policy] under the protocol of the module
+    docs: called as ``fn(obs, reference=reference())`` when it has a ``reference``
+    parameter."""
     if not takes_reference(fn):
         return Policy(name, fn, action_dim)
     if reference is None:
