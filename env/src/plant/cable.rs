@@ -648,7 +648,7 @@ impl CableState {
         self.velocity[0] = a.velocity;
         self.position[n - 1] = b.position;
         self.velocity[n - 1] = b.velocity;
-        self.measure_ends(p);
+        self.measure_ends_with(p, &line);
         // The interior segments' largest tension is that of the step's start (a step
         // late, 0.1 s, for the statistics); the end segments' is the new state's.
         self.max_tension = self.max_tension.max(max_tension);
@@ -657,15 +657,20 @@ impl CableState {
     /// End forces and end tensions of the current state, and the largest tension as the
     /// larger end tension ([`CableState::step`] adds the interior segments').
     fn measure_ends(&mut self, p: &CableParams) {
+        self.measure_ends_with(p, &Line::of(p));
+    }
+
+    /// [`CableState::measure_ends`] with the line's coefficients already evaluated (the
+    /// step's own).
+    fn measure_ends_with(&mut self, p: &CableParams, line: &Line) {
         let n = p.nodes;
-        let line = Line::of(p);
         let (x, v) = (&self.position[..n], &self.velocity[..n]);
         let end = |a: usize, b: usize| {
-            taut(&line, &(x[b] - x[a]), &(v[b] - v[a])).map_or((Vec2::zeros(), 0.0), |t| (t.0, t.3))
+            taut(line, &(x[b] - x[a]), &(v[b] - v[a])).map_or((Vec2::zeros(), 0.0), |t| (t.0, t.3))
         };
         let ((u0, t0), (u1, t1)) = (end(0, 1), end(n - 2, n - 1));
-        let (fa, _, _) = line_load(&line, 0.5, &(x[1] - x[0]), &v[0]);
-        let (fb, _, _) = line_load(&line, 0.5, &(x[n - 1] - x[n - 2]), &v[n - 1]);
+        let (fa, _, _) = line_load(line, 0.5, &(x[1] - x[0]), &v[0]);
+        let (fb, _, _) = line_load(line, 0.5, &(x[n - 1] - x[n - 2]), &v[n - 1]);
         // Node 0 is pulled towards node 1; node N−1 towards node N−2.
         self.end_force = [u0 * t0 + fa, -u1 * t1 + fb];
         self.end_tension = [t0, t1];

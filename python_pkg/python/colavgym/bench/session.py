@@ -15,7 +15,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from colavgym import _native
+from colavgym import _native, _options
 from colavgym import stats as st
 from colavgym.bench import output
 from colavgym.bench.cluster import connect
@@ -238,7 +238,7 @@ def run(
     check_search(avoidability_search)
     sens_k = min(episodes, sensitivity_episodes or 0)
     env_id, cls = _env_class(env_id, s, suite)
-    threads = num_threads or os.cpu_count() or 1
+    threads = _options.native_threads(num_threads)
     kwargs: dict[str, Any] = {"action_level": action_level, **(config or {})}
     if observed_obstacles is not None:
         kwargs["observed_obstacles"] = observed_obstacles

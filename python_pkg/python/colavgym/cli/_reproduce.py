@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from colavgym import _native, bench
+from colavgym import _native, _options, bench
 from colavgym.cli import summary
 from colavgym.cli._output import (
     CliError,
@@ -189,7 +189,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     figures = reproduce(out_dir / "reproduce")
     t_rep = time.perf_counter() - t0
-    threads = args.num_threads or os.cpu_count() or 1
+    threads = _options.native_threads(args.num_threads)
     info(
         f"running {args.episodes} sampled encounters ({args.num_vessels} vessel(s), every "
         f"kind, reference policy, {threads} thread(s))"

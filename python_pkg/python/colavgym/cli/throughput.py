@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from colavgym import _native, _numpy_plant
+from colavgym import _native, _numpy_plant, _options
 from colavgym._argparse import namespace
 from colavgym.cli._output import CliError, check_output, write_text
 from colavgym.vector import VECTOR_ENVS
@@ -327,7 +327,7 @@ def run(
 ) -> dict[str, Any]:
     """Measures every row; returns ``{"rows": [...], "ratios": {...}, ...}``."""
     _check(env_id, native_envs, sync_envs, numpy_envs, num_threads, seconds)
-    threads = num_threads or os.cpu_count() or 1
+    threads = _options.native_threads(num_threads)
     say = log or (lambda _m: None)
     path = find_numpy_plant(numpy_plant) if numpy_envs else None
     dt = float(_native.default_config(VECTOR_ENVS[env_id].num_vessels)["dt"])
