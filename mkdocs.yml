@@ -93,5 +93,6 @@ nav:
       - colavgym.policies: api/policies.md
       - colavgym.bench: api/bench.md
       - colavgym.sb3: api/sb3.md
+      - colavgym.trained: api/trained.md
       - colavgym.render: api/render.md
       - colavgym.multiagent: api/multiagent.md

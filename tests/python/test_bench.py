@@ -352,6 +352,7 @@ def test_collided_episodes_are_checked_for_avoidability(tmp_path: Path) -> None:
         progress=False,
         sensitivity_episodes=0,
         avoidability_max=2,
+        avoidability_search="full",
     )
     zero, base = res.runs
     hits = np.flatnonzero(zero.stats["collision"] > 0)
@@ -453,6 +454,29 @@ def test_first_avoiding_stage_search_agrees_with_the_full_grid() -> None:
             assert any(r["avoidable"] for r in full) != (min_clearance > 0)
     finally:
         env.close()
+
+
+def test_the_default_search_labels_as_the_full_grid_does() -> None:
+    """``bench`` stops at the first avoiding stage by default (the label is what its
+    tables report); the labels are those of the full grid on the same encounters."""
+    kw: dict[str, Any] = dict(
+        suite="head_on",
+        episodes=4,
+        num_envs=4,
+        seed=3,
+        progress=False,
+        sensitivity_episodes=0,
+        avoidability_max=2,
+    )
+    default = bench.run(["zero"], **kw)
+    full = bench.run(["zero"], avoidability_search="full", **kw)
+    assert default.summary["avoidability"]["search"] == "first"
+    assert full.summary["avoidability"]["search"] == "full"
+    (d,), (f,) = default.runs, full.runs
+    assert d.avoidability and sorted(d.avoidability) == sorted(f.avoidability)
+    for j, r in d.avoidability.items():
+        assert r["avoidable"] == f.avoidability[j]["avoidable"]
+        assert r["search"] == "first" and r["tried"] <= f.avoidability[j]["tried"]
 
 
 def test_an_unknown_avoidability_search_is_refused_before_running() -> None:

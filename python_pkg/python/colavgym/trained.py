@@ -8,7 +8,7 @@ their figures and how the shipped seed was chosen):
 - ``ppo-direct`` learns the action itself;
 - ``ppo-residual`` learns a residual on the reference (CAA/NSB) policy,
   ``clip(reference + scale·residual, -1, 1)``, and sees the reference action in its
-  observation (:class:`colavgym.sb3.ResidualPolicy`).
+  observation ([`ResidualPolicy`][colavgym.sb3.ResidualPolicy]).
 
 Each is a file pair in ``colavgym/weights/``: ``NAME.pt`` (the SB3 policy alone,
 ``ActorCriticPolicy.save``: the actor and critic MLPs of two hidden layers of 128 units,
@@ -56,7 +56,7 @@ def load_model(
 ) -> Callable[..., np.ndarray]:
     """The SB3 PPO model at ``model_path`` (a saved model ``.zip``, or a policy saved
     alone, ``.pt``) as a bench policy: ``fn(obs, reference)``
-    for a residual run, ``fn(obs)`` for a direct one (:mod:`colavgym.policies`),
+    for a residual run, ``fn(obs)`` for a direct one ([`colavgym.policies`][colavgym.policies]),
     applied as its run's ``meta`` says (``mode`` ``direct`` or ``residual``, ``scale``,
     ``observe_reference``: the ``policy.json`` of ``examples/train_ppo.py``).
     Deterministic actions. Raises TrainedPolicyError, naming ``name``, when SB3 is not
@@ -131,6 +131,6 @@ def read_meta(name: str) -> dict[str, Any]:
 
 
 def load(name: str) -> Callable[..., np.ndarray]:
-    """The shipped policy ``name`` (:data:`TRAINED`) as :func:`load_model` gives it."""
+    """The shipped policy ``name`` ([`TRAINED`][colavgym.trained.TRAINED]) as [`load_model`][colavgym.trained.load_model] gives it."""
     model, _meta = files(name)
     return load_model(model, read_meta(name), name=name)

@@ -15,7 +15,11 @@ from colavgym._argparse import namespace
 from colavgym._interrupt import command_scope, exit_code, printable
 from colavgym.bench.errors import BenchError, PolicyFailure, RunFailure
 from colavgym.bench.output import OUTPUT_FILES, check_out
-from colavgym.bench.runner import AVOIDABILITY_MAX, AVOIDABILITY_SEARCHES
+from colavgym.bench.runner import (
+    AVOIDABILITY_MAX,
+    AVOIDABILITY_SEARCH,
+    AVOIDABILITY_SEARCHES,
+)
 from colavgym.bench.sensitivity import SENSITIVITY_EPISODES
 from colavgym.bench.session import MAX_BENCH_CELLS, BenchResult, run
 from colavgym.vector import VECTOR_ENVS
@@ -130,11 +134,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument(
         "--avoidability-search",
         choices=AVOIDABILITY_SEARCHES,
-        default="full",
-        help="full (default): every manoeuvre of the grid, best_clearance the best "
-        "avoiding one's; first: stop at the first stage of the grid with an avoiding "
-        "run (the same avoidable labels, best_clearance empty where it stopped; about "
-        "80x cheaper where the reference policy avoids)",
+        default=AVOIDABILITY_SEARCH,
+        help="first: stop at the first stage of the grid with an avoiding run (the "
+        "avoidable label, best_clearance empty where it stopped); full: every manoeuvre "
+        "of the grid, best_clearance the best avoiding one's (the same labels, about 80x "
+        f"the cost where an early stage avoids); default {AVOIDABILITY_SEARCH}",
     )
     parser.add_argument(
         "--ray",

@@ -333,6 +333,9 @@ class _Silent:
 #: stage with an avoiding run (:func:`label_stages`; same ``avoidable`` labels,
 #: ``best_clearance`` NaN where it stopped early).
 AVOIDABILITY_SEARCHES = ("full", "first")
+#: The bench's default search: the label is what the tables report, and ``first`` gives
+#: it for a fraction of the full grid's cost (docs/bench.md has the measurement).
+AVOIDABILITY_SEARCH = "first"
 
 
 def label_stages(grid: Mapping[str, Any]) -> list[dict[str, Any]]:

@@ -26,6 +26,7 @@ from colavgym.bench.progress import Progress
 from colavgym.bench.runner import (
     AVOIDABILITY_ALL,
     AVOIDABILITY_MAX,
+    AVOIDABILITY_SEARCH,
     Current,
     EnvMaker,
     PolicyRun,
@@ -206,7 +207,7 @@ def run(
     sensitivity_episodes: int | None = SENSITIVITY_EPISODES,
     avoidability: bool = True,
     avoidability_max: int = AVOIDABILITY_MAX,
-    avoidability_search: str = "full",
+    avoidability_search: str = AVOIDABILITY_SEARCH,
     ray: bool | str | None = None,
 ) -> BenchResult:
     """Runs the bench: every policy on encounters ``0..episodes-1`` of ``suite``
@@ -215,8 +216,9 @@ def run(
     ``sensitivity_episodes`` encounters (all of them when ``episodes`` is smaller; none
     when 0 or None). ``avoidability``: check the collided episodes (every one of the
     baseline, the first ``avoidability_max`` of the other policies);
-    ``avoidability_search``: ``full`` (the whole grid) or ``first`` (stop at the first
-    avoiding stage: same labels, ``best_clearance`` empty where it stopped). ``ray``: run the
+    ``avoidability_search``: ``first`` (the default: stop at the first avoiding stage,
+    ``best_clearance`` empty where it stopped) or ``full`` (the whole grid: the same
+    labels, and every checked episode's ``best_clearance``). ``ray``: run the
     encounters over Ray (``colavgym.bench.cluster``) — ``True`` on a local Ray
     instance (or the one this process is connected to), a string on the cluster at that
     address. Raises BenchError on bad input (before anything runs), PolicyFailure when a
