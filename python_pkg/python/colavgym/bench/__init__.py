@@ -89,13 +89,16 @@ checked once whatever the number of policies that collided in it. The table give
 *avoidable collisions* beside the collision rate (count and share of those checked);
 ``episodes.csv`` gets ``avoidable`` (1/0) and ``best_clearance`` [m] (the best
 manoeuvre's), empty where not checked; ``--no-avoidability`` shows ``n/a``. A progress
-bar counts the checks. ``--avoidability-search first`` needs only the label: it runs the
-grid in stages (the reference run with one manoeuvre, then one stage per start and hold
-time, ``colavgym.bench.runner.label_stages``) and stops at the first with an
-avoiding run — the same ``avoidable`` labels; ``best_clearance`` is empty where it
-stopped, the full grid's where no stage avoids. Measured on two loaded cores, 12
-collided encounters of the random policy (colregs, the reference run avoids each):
-3.6 CPU-s a check with the full grid, 0.043 with ``first``; where nothing avoids it
+bar counts the checks. The search (``--avoidability-search``) is ``first`` by default: the
+label is all the tables need, so the grid runs in stages (the reference run with one
+manoeuvre, then one stage per start and hold time,
+``colavgym.bench.runner.label_stages``) and stops at the first with an avoiding run;
+``best_clearance`` is empty where it stopped, the full grid's where no stage avoids.
+``full`` runs every manoeuvre of every check (the same labels, and every checked
+episode's ``best_clearance``). Measured on 10 000 colregs encounters of the baseline and
+the random policy (200 checks, 1 thread): the whole bench 870 CPU-s with ``full``
+against 246 with ``first``, the checks about 3.1 CPU-s each against under 0.1, the
+labels and every other column identical (the Benchmarking page). Where nothing avoids, ``first``
 costs the full grid and one run more a stage (7 stages).
 
 Sensitivity (``--sensitivity``, default on): below the table, per policy, the evaluator's

@@ -137,7 +137,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         default=AVOIDABILITY_SEARCH,
         help="first: stop at the first stage of the grid with an avoiding run (the "
         "avoidable label, best_clearance empty where it stopped); full: every manoeuvre "
-        "of the grid, best_clearance the best avoiding one's (the same labels, about 80x "
+        "of the grid, best_clearance the best avoiding one's (the same labels, about 30x "
         f"the cost where an early stage avoids); default {AVOIDABILITY_SEARCH}",
     )
     parser.add_argument(
