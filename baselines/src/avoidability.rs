@@ -422,6 +422,21 @@ pub fn search(
     params: CaaParams,
     grid: &AvoidabilityGrid,
 ) -> Result<Search> {
+    let search = search_while(cfg, spec, rng, params, grid, &|| true)?;
+    Ok(search.expect("a search that is never stopped ends"))
+}
+
+/// [`search`], asking `go_on` before each manoeuvre (about 1/200 of the search each)
+/// whether to continue: `None` when it said no (the caller's stop, e.g. Ctrl-C), the
+/// search otherwise — the same as [`search`]'s.
+pub fn search_while(
+    cfg: &EnvConfig,
+    spec: &ScenarioSpec,
+    rng: EpisodeRng,
+    params: CaaParams,
+    grid: &AvoidabilityGrid,
+    go_on: &dyn Fn() -> bool,
+) -> Result<Option<Search>> {
     grid.validate()?;
     params.validate()?;
     let cfg = EnvConfig {
@@ -446,6 +461,9 @@ pub fn search(
     let has_start = grid.starts.contains(&ManoeuvreStart::EncounterStart);
     let mut runs = Vec::with_capacity(grid.per_start() * grid.starts.len());
     for m in grid.manoeuvres() {
+        if !go_on() {
+            return Ok(None);
+        }
         let from = match m.start {
             ManoeuvreStart::EncounterStart => (&ep0, &pol0),
             ManoeuvreStart::DcaEntry => match &entry {
@@ -466,11 +484,11 @@ pub fn search(
         let run = run_to_end(&cfg, &mut ep, &mut pol, &mut hold);
         runs.push((m, Outcome::of(&run.metrics)));
     }
-    Ok(Search {
+    Ok(Some(Search {
         reference,
         dca_entry_time_s,
         runs,
-    })
+    }))
 }
 
 impl Search {
@@ -511,6 +529,19 @@ pub fn check(
     grid: &AvoidabilityGrid,
 ) -> Result<Avoidability> {
     Ok(search(cfg, spec, rng, params, grid)?.summarise(grid.min_clearance_m))
+}
+
+/// [`check`] through [`search_while`]: `None` when `go_on` stopped it.
+pub fn check_while(
+    cfg: &EnvConfig,
+    spec: &ScenarioSpec,
+    rng: EpisodeRng,
+    params: CaaParams,
+    grid: &AvoidabilityGrid,
+    go_on: &dyn Fn() -> bool,
+) -> Result<Option<Avoidability>> {
+    let search = search_while(cfg, spec, rng, params, grid, go_on)?;
+    Ok(search.map(|s| s.summarise(grid.min_clearance_m)))
 }
 
 #[cfg(test)]

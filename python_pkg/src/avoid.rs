@@ -22,7 +22,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{table, table_to_dict, type_name};
-use crate::errors::{guard, Error};
+use crate::errors::Error;
 
 /// The dict keys of one result, in order.
 pub const KEYS: [&str; 9] = [
@@ -108,9 +108,14 @@ pub fn avoidability<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let seeds = seeds(seeds_obj)?;
     let grid = grid(grid_obj)?;
-    let out = py
-        .detach(|| guard("avoidability", || env.avoidability(&seeds, &grid)))?
-        .map_err(Error::from)?;
+    // The checks ask before each manoeuvre (about 1/200 of an encounter's 1 CPU s)
+    // whether to go on, and stop once a signal is pending (Ctrl-C).
+    let out = crate::interrupt::watched(py, "avoidability", |stop| {
+        let go_on = || !stop.load(std::sync::atomic::Ordering::Relaxed);
+        env.avoidability_while(&seeds, &grid, &go_on)
+    })?
+    .map_err(Error::from)?
+    .ok_or_else(|| Error::internal("the avoidability checks stopped without a signal"))?;
     let rows = seeds
         .iter()
         .zip(&out)

@@ -13,13 +13,14 @@
 use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 
 use colav_env::episode::observation::ObsEntry;
-use colav_vec_env::{BatchEnv, MultiAgentVecEnv, VecEnv, VecEnvError};
+use colav_vec_env::{BatchBuilder, BatchEnv, MultiAgentVecEnv, VecEnv, VecEnvError, View};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use crate::convert::{bool_1d, copy_f32_2d, int_arg, seed_arg};
 use crate::errors::{self, guard, Error};
+use crate::interrupt::{self, Pace, Stopped};
 
 /// The [`VecEnv`] of a `NativeVecEnv`'s batch.
 pub fn single(env: &mut dyn BatchEnv) -> errors::Result<&mut VecEnv> {
@@ -56,8 +57,39 @@ pub struct Core {
     env: Option<Box<dyn BatchEnv>>,
     /// Actions copied from numpy before the GIL is released.
     pub actions: Vec<f32>,
-    /// Set when a panic interrupted a step or reset; cleared by a full reset or `set_state`.
-    pub poisoned: bool,
+    /// Why the batch is inconsistent, when it is: a panic, or a signal, stopped a step or
+    /// reset midway (some envs done, the others not). Every step raises it as a
+    /// `ColavError` until a full reset or `set_state` clears it.
+    pub poisoned: Option<&'static str>,
+    /// The pace of the pieces of a step ([`interrupt::step_pace`], adapted as it goes).
+    step_pace: Pace,
+    /// The pace of the pieces of a reset.
+    reset_pace: Pace,
+}
+
+/// The refusal of a batch that a panic left inconsistent.
+pub const POISONED_BY_PANIC: &str =
+    "an earlier internal error left the batch inconsistent: call reset() (without a mask) first";
+/// The refusal of a batch whose step a signal (Ctrl-C) stopped midway.
+pub const POISONED_BY_STEP_SIGNAL: &str =
+    "the batch was interrupted during step (some envs stepped, the others not): call \
+     reset() (without a mask) or set_state() first";
+/// The refusal of a batch whose reset a signal (Ctrl-C) stopped midway.
+pub const POISONED_BY_RESET_SIGNAL: &str =
+    "the batch was interrupted during reset (some envs reset, the others not): call \
+     reset() (without a mask) or set_state() first";
+
+/// The poison a stop midway leaves: after `done > 0` units some envs have changed and
+/// the others not (`signal`: the poison of a signal; a panic has its own). A failure
+/// before anything changed (a bad argument) leaves the batch as it was.
+fn poison_of(stop: &Stopped, signal: &'static str) -> Option<&'static str> {
+    match stop {
+        Stopped::Interrupted { done, .. } if *done > 0 => Some(signal),
+        Stopped::Failed { done, error } if *done > 0 || error.is_internal() => {
+            Some(POISONED_BY_PANIC)
+        }
+        _ => None,
+    }
 }
 
 impl Core {
@@ -86,24 +118,52 @@ impl Core {
     }
 
     /// One step of every env with `actions` (float32 `(num_envs, action_dim)`, checked
-    /// and copied before anything is stepped; the GIL released around the step). Returns
-    /// the envs whose episode ended in this step, ascending.
+    /// and copied before anything is stepped: [`Core::load_actions`], then
+    /// [`Core::step_loaded`]). Returns the envs whose episode ended in this step,
+    /// ascending.
     pub fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+        self.load_actions(actions)?;
+        self.step_loaded(py, &mut 0.0)?;
+        let has_final = self.env().has_final();
+        Ok((0..has_final.len()).filter(|&i| has_final[i]).collect())
+    }
+
+    /// Copies `actions` (float32 `(num_envs, action_dim)`) into the action buffer and
+    /// checks them (finite) and the batch (not poisoned), before anything is stepped.
+    pub fn load_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
         let (n, a) = (self.env().num_envs(), self.env().action_dim());
         copy_f32_2d(actions, "actions", n, a, &mut self.actions)?;
-        if self.poisoned {
-            return Err(Error::internal(
-                "an earlier internal error left the batch inconsistent: call reset() (without a mask) first",
-            )
-            .into());
+        if let Some(why) = self.poisoned {
+            return Err(Error::internal(why).into());
         }
+        Ok(self
+            .env()
+            .validate_actions(&self.actions)
+            .map_err(Error::from)?)
+    }
+
+    /// One step of every env with the loaded actions ([`Core::load_actions`]), in env
+    /// ranges ([`interrupt::step_pace`]): the GIL released around each, a pending
+    /// signal checked between them. A signal midway raises its handler's exception
+    /// (`KeyboardInterrupt`) and leaves the batch poisoned ([`POISONED_BY_STEP_SIGNAL`]);
+    /// a panic poisons it too. Adds the seconds spent stepping (GIL released) to `spent`.
+    pub fn step_loaded(&mut self, py: Python<'_>, spent: &mut f64) -> PyResult<()> {
+        let n = self.env().num_envs();
+        let mut pace = self.step_pace;
         let (env, acts) = self.env_and_actions();
         let acts = &*acts;
-        let out = py.detach(|| guard("step", || env.step(acts)));
-        let out = out.inspect_err(|_| self.poisoned = true)?;
-        out.map_err(Error::from)?;
-        let has_final = self.env().has_final();
-        Ok((0..n).filter(|&i| has_final[i]).collect())
+        let out = interrupt::in_pieces(py, n, &mut pace, |r| {
+            let t0 = std::time::Instant::now();
+            let res = guard("step", || env.step_range(acts, r));
+            *spent += t0.elapsed().as_secs_f64();
+            res?.map_err(Error::from)
+        });
+        self.step_pace = pace;
+        if let Err(stop) = out {
+            self.poisoned = poison_of(&stop, POISONED_BY_STEP_SIGNAL).or(self.poisoned);
+            return Err(stop.into());
+        }
+        Ok(())
     }
 }
 
@@ -141,30 +201,38 @@ pub struct NativeBatch {
 }
 
 impl NativeBatch {
-    /// Opens the env of class `kind` with `open` (named `<class>()` in a panic's
-    /// message), the GIL released; `layout` is the observation (of an agent) that
-    /// `observation_low` and the rest describe.
-    pub fn open<B: BatchEnv + 'static>(
+    /// Opens the env of class `kind` that `begin` sets up (named `<class>()` in a
+    /// panic's message), the GIL released; its envs are built in pieces, a pending
+    /// signal checked between them ([`interrupt::in_pieces`]: a batch of 10⁶ envs takes
+    /// minutes). `layout` is the observation (of an agent) that `observation_low` and the
+    /// rest describe.
+    pub fn open<V: View>(
         py: Python<'_>,
         kind: Kind,
         layout: Vec<ObsEntry>,
-        open: impl FnOnce() -> Result<B, VecEnvError> + Send,
+        begin: impl FnOnce() -> Result<BatchBuilder<V>, VecEnvError> + Send,
     ) -> PyResult<Self> {
         let what = format!("{}()", kind.class);
-        let env = py.detach(|| guard(&what, open))?.map_err(Error::from)?;
-        // One action row per env, sized by the caller's number of envs: reserved, so
-        // that a batch too large for memory is a MemoryError, not an abort.
-        let len = env.num_envs() * env.action_dim();
+        let mut b = py.detach(|| guard(&what, begin))?.map_err(Error::from)?;
+        // One action row per env, sized by the caller's number of envs: reserved before
+        // the envs are built, so that a batch too large for memory is a MemoryError, not
+        // an abort.
+        let (n, len) = (b.num_envs(), b.num_envs() * b.action_dim());
         let mut actions = Vec::new();
         actions.try_reserve_exact(len).map_err(|_| {
             Error::memory(format!(
-                "cannot allocate {} bytes for the actions of {} envs (out of memory: expected \
-                 fewer envs)",
+                "cannot allocate {} bytes for the actions of {n} envs (out of memory: \
+                 expected fewer envs)",
                 len * std::mem::size_of::<f32>(),
-                env.num_envs()
             ))
         })?;
         actions.resize(len, 0.0);
+        let mut pace = Pace::adaptive(interrupt::RESET_PIECE, 1);
+        interrupt::in_pieces(py, n - b.built(), &mut pace, |r| {
+            guard(&what, || b.add(r.len()))
+        })?;
+        let env = b.finish();
+        let (substeps, threads) = (env.config().substeps(), env.num_threads());
         Ok(Self {
             obs_low: layout.iter().map(|e| e.low).collect(),
             obs_high: layout.iter().map(|e| e.high).collect(),
@@ -172,7 +240,9 @@ impl NativeBatch {
             kind,
             core: Mutex::new(Core {
                 actions,
-                poisoned: false,
+                poisoned: None,
+                step_pace: interrupt::step_pace(substeps, threads),
+                reset_pace: Pace::adaptive(interrupt::RESET_PIECE, 1),
                 env: Some(Box::new(env)),
             }),
         })
@@ -248,17 +318,22 @@ impl NativeBatch {
             Some(m) if !m.is_none() => Some(bool_1d(m, "reset_mask", n)?),
             _ => None,
         };
+        let mut pace = core.reset_pace;
         let env = core.env_mut();
         let full = mask.is_none();
-        let out = py.detach(|| {
+        let out = interrupt::in_pieces(py, n, &mut pace, |r| {
             guard("reset", || {
-                env.reset(seed, seeds.as_deref(), mask.as_deref())
-            })
+                env.reset_range(seed, seeds.as_deref(), mask.as_deref(), r)
+            })?
+            .map_err(Error::from)
         });
-        let out = out.inspect_err(|_| core.poisoned = true)?;
-        out.map_err(Error::from)?;
+        core.reset_pace = pace;
+        if let Err(stop) = out {
+            core.poisoned = poison_of(&stop, POISONED_BY_RESET_SIGNAL).or(core.poisoned);
+            return Err(stop.into());
+        }
         if full {
-            core.poisoned = false;
+            core.poisoned = None;
         }
         array_rows(py, core.env().observations(), n, &self.kind.observation)
     }
@@ -304,6 +379,26 @@ impl NativeBatch {
             .into());
         }
         crate::state::episode_state(py, core.env(), index as usize)
+    }
+
+    /// Tests only: steps and resets in pieces of `envs` envs (None: the size chosen
+    /// from the work, `colavgym` docs "Interrupting"); the results are the same for any
+    /// size.
+    #[pyo3(signature = (envs))]
+    fn _set_piece_envs(&self, py: Python<'_>, envs: Option<usize>) -> PyResult<()> {
+        if envs == Some(0) {
+            return Err(Error::invalid("_set_piece_envs: envs = 0, expected at least 1").into());
+        }
+        let mut core = self.core(py)?;
+        let (substeps, threads) = (core.env().config().substeps(), core.env().num_threads());
+        (core.step_pace, core.reset_pace) = match envs {
+            Some(k) => (Pace::fixed(k), Pace::fixed(k)),
+            None => (
+                interrupt::step_pace(substeps, threads),
+                Pace::adaptive(interrupt::RESET_PIECE, 1),
+            ),
+        };
+        Ok(())
     }
 
     /// The config in use, as a nested dict (every field).
@@ -387,7 +482,7 @@ impl NativeBatch {
             }
         };
         py.detach(|| guard("set_state", restore))??;
-        core.poisoned = false;
+        core.poisoned = None;
         Ok(())
     }
 

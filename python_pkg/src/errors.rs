@@ -72,6 +72,14 @@ impl Error {
     }
 }
 
+impl Error {
+    /// Whether this is a plain `ColavError` (a panic caught by [`guard`], a broken
+    /// invariant), not an error of the caller's input.
+    pub fn is_internal(&self) -> bool {
+        self.kind == Kind::Internal
+    }
+}
+
 impl From<EnvConfigError> for Error {
     fn from(e: EnvConfigError) -> Self {
         Self::config(e.to_string())

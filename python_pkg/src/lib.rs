@@ -32,6 +32,7 @@ mod batch;
 mod cable;
 mod convert;
 mod errors;
+mod interrupt;
 mod multi;
 mod plant;
 mod runner;

@@ -94,7 +94,7 @@ impl NativeMultiAgentVecEnv {
             action: vec![NUM_AGENTS, AGENT_ACTION_DIM],
         };
         let base = NativeBatch::open(py, kind, layout, || {
-            MultiAgentVecEnv::new(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
+            MultiAgentVecEnv::builder(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
         })?;
         let sub = Self {
             state_low: state.iter().map(|e| e.low).collect(),

@@ -111,6 +111,10 @@ pub(crate) fn f64_array(
     Ok((shape, data))
 }
 
+/// Vessel steps (USVs × time steps) of one piece of a plant rollout: about 0.1 s at the
+/// tens of ns a plant and autopilot step costs.
+const PLANT_WORK: usize = 1 << 21;
+
 /// Steps `N` USVs from `states` (`(N, 8)` or `(N, 16)` float64, module docs) with
 /// `commands` (float64: `(T, N, 2)` one per step, or `(N, 2)` held for `steps` steps).
 /// `mode = "jets"`: `[rpm, nozzle]` jet demands [RPM, rad] (the autopilot is bypassed and
@@ -188,14 +192,17 @@ pub fn plant_rollout<'py>(
     let mut usvs: Vec<Usv> = s_data.chunks_exact(cols).map(to_usv).collect();
     let rows = if record { t + 1 } else { 1 };
     let mut out = vec![0.0; rows * n * STATE_LEN];
-    let res = py.detach(|| {
+    if record {
+        for (u, o) in usvs.iter().zip(out.chunks_exact_mut(STATE_LEN)) {
+            write_row(u, o);
+        }
+    }
+    // Time steps in pieces, the first of about PLANT_WORK vessel steps, a pending signal
+    // checked between them (Ctrl-C).
+    let mut pace = crate::interrupt::Pace::adaptive(PLANT_WORK / n, 1);
+    crate::interrupt::in_pieces(py, t, &mut pace, |steps| {
         guard("plant_rollout", || {
-            if record {
-                for (u, o) in usvs.iter().zip(out.chunks_exact_mut(STATE_LEN)) {
-                    write_row(u, o);
-                }
-            }
-            for k in 0..t {
+            for k in steps {
                 let cmds = match held {
                     Some(_) => &c_data[..],
                     None => &c_data[k * n * 2..(k + 1) * n * 2],
@@ -221,14 +228,13 @@ pub fn plant_rollout<'py>(
                     }
                 }
             }
-            if !record {
-                for (u, o) in usvs.iter().zip(out.chunks_exact_mut(STATE_LEN)) {
-                    write_row(u, o);
-                }
-            }
         })
-    });
-    res?;
+    })?;
+    if !record {
+        for (u, o) in usvs.iter().zip(out.chunks_exact_mut(STATE_LEN)) {
+            write_row(u, o);
+        }
+    }
     let flat = PyArray1::from_vec(py, out);
     let arr = if record {
         flat.reshape([rows, n, STATE_LEN])?.into_any()

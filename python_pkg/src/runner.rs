@@ -462,29 +462,30 @@ pub fn reproduction<'py>(
     py: Python<'py>,
     scenario_dir: Option<PathBuf>,
 ) -> PyResult<(String, Vec<Bound<'py, PyDict>>)> {
-    let runs = py
+    let specs = py
         .detach(|| {
-            guard("reproduction", || {
-                let specs = match &scenario_dir {
-                    Some(dir) => ScenarioFile::load_dir(dir)?,
-                    None => repro::thesis_scenarios()?,
-                };
-                let base = EnvConfig::default();
-                let mut out = Vec::with_capacity(specs.len());
-                for (path, spec) in specs {
-                    let (row, rec) = repro::record_row(&base, &spec, true).map_err(|e| {
-                        colav_env::ConfigError::Invalid {
-                            field: path.display().to_string(),
-                            message: e.to_string(),
-                            expected: "a runnable reproduction scenario".into(),
-                        }
-                    })?;
-                    out.push((path, row, rec));
-                }
-                Ok::<_, colav_env::ConfigError>(out)
+            guard("reproduction", || match &scenario_dir {
+                Some(dir) => ScenarioFile::load_dir(dir),
+                None => repro::thesis_scenarios(),
             })
         })?
         .map_err(Error::from)?;
+    let base = EnvConfig::default();
+    let mut runs = Vec::with_capacity(specs.len());
+    // One scenario a piece, a pending signal checked between them (Ctrl-C).
+    let mut pace = crate::interrupt::Pace::fixed(1);
+    crate::interrupt::in_pieces(py, specs.len(), &mut pace, |r| {
+        for (path, spec) in &specs[r] {
+            let (row, rec) = guard("reproduction", || repro::record_row(&base, spec, true))?
+                .map_err(|e| colav_env::ConfigError::Invalid {
+                    field: path.display().to_string(),
+                    message: e.to_string(),
+                    expected: "a runnable reproduction scenario".into(),
+                })?;
+            runs.push((path.clone(), row, rec));
+        }
+        Ok(())
+    })?;
     let rows: Vec<ReproRow> = runs.iter().map(|(_, row, _)| row.clone()).collect();
     let doc = repro::document(&rows);
     let dicts = runs

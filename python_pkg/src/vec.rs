@@ -12,8 +12,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use crate::batch::{single, Kind, NativeBatch};
-use crate::convert::{array2, copy_f32_2d, gather_rows};
-use crate::errors::{guard, Error};
+use crate::convert::{array2, gather_rows};
 use crate::setup::Setup;
 
 /// `num_envs` episodes of colavgym stepped in parallel, with the reference policy.
@@ -67,7 +66,7 @@ impl NativeVecEnv {
             action: vec![action_dim(s.cfg.action_level, s.cfg.num_vessels)],
         };
         let base = NativeBatch::open(py, kind, layout, || {
-            VecEnv::new(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
+            VecEnv::builder(s.cfg, s.source, s.num_envs, s.num_threads, s.mode)
         })?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
@@ -107,32 +106,27 @@ impl NativeVecEnv {
     }
 
     /// Benchmark hook: runs `steps` batched steps of `actions` entirely in Rust (no numpy
-    /// conversion, GIL released) and returns the wall time in seconds. `colavgym bench`
-    /// compares it with `step` to report the binding's overhead.
+    /// conversion, GIL released) and returns the seconds they took. `colavgym bench`
+    /// compares it with `step` to report the binding's overhead. Each step is the one of
+    /// `step` (in env ranges, a pending signal checked between ranges and between steps),
+    /// timed without the checks.
     fn _time_rust_steps(
         slf: PyRef<'_, Self>,
         actions: &Bound<'_, PyAny>,
         steps: u32,
     ) -> PyResult<f64> {
         let py = slf.py();
-        let mut locked = slf.as_super().core(py)?;
-        let core = &mut *locked;
-        let (env, acts) = core.env_and_actions();
-        let env = single(env)?;
-        let (n, a) = (env.num_envs(), env.action_dim());
-        copy_f32_2d(actions, "actions", n, a, acts)?;
-        let acts = &*acts;
-        let res = py.detach(|| {
-            guard("_time_rust_steps", || {
-                let t0 = std::time::Instant::now();
-                for _ in 0..steps {
-                    env.step(acts)?;
-                }
-                Ok::<f64, colav_vec_env::VecEnvError>(t0.elapsed().as_secs_f64())
-            })
-        });
-        let res = res.inspect_err(|_| core.poisoned = true)?;
-        Ok(res.map_err(Error::from)?)
+        let mut core = slf.as_super().core(py)?;
+        single(core.env_mut())?;
+        core.load_actions(actions)?;
+        let mut spent = 0.0;
+        for k in 0..steps {
+            if k > 0 {
+                py.check_signals()?;
+            }
+            core.step_loaded(py, &mut spent)?;
+        }
+        Ok(spent)
     }
 
     /// Avoidability of the encounters of `seeds` (each the first episode of an env

@@ -7,6 +7,7 @@
 
 use std::any::Any;
 use std::marker::PhantomData;
+use std::ops::Range;
 
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
@@ -15,7 +16,7 @@ use colav_env::scenario::sampler::EncounterKind;
 use serde::{Deserialize, Serialize};
 
 use crate::envs::{
-    cut, for_each_chunk, reserve, restart, AutoresetMode, Envs, Shared, Slot, Split,
+    check_range, cut, for_each_chunk, reserve, restart, AutoresetMode, Envs, Shared, Slot, Split,
 };
 use crate::error::{Result, VecEnvError};
 use crate::source::ScenarioSource;
@@ -208,12 +209,19 @@ impl Buffers {
         Ok(())
     }
 
-    /// Observes the envs selected by `mask` (all when `None`) afresh: observations
-    /// written; rewards, flags and returns cleared.
-    fn observe_rows<V: View>(&mut self, envs: &Envs, mask: Option<&[bool]>) {
+    /// Observes the envs of `range` selected by `mask` (all when `None`) afresh:
+    /// observations written; rewards, flags and returns cleared.
+    fn observe_rows<V: View>(&mut self, envs: &Envs, mask: Option<&[bool]>, range: Range<usize>) {
         let cfg = &envs.shared.cfg;
         let mut rows = self.rows(Layout::of::<V>(cfg));
-        for (i, slot) in envs.slots.iter().enumerate() {
+        rows.take_front(range.start);
+        for (i, slot) in envs
+            .slots
+            .iter()
+            .enumerate()
+            .take(range.end)
+            .skip(range.start)
+        {
             let row = rows.take_front(1);
             if mask.is_some_and(|m| !m[i]) {
                 continue;
@@ -278,16 +286,24 @@ fn validate_actions<V: View>(cfg: &EnvConfig, n: usize, actions: &[f32]) -> Resu
     }
 }
 
-/// One agent step of every env of `envs` with `actions` (`num_envs × act_dim`), results
-/// into `buf`, in parallel chunks. Validates the whole batch first: on error nothing is
-/// stepped.
-fn step<V: View>(envs: &mut Envs, buf: &mut Buffers, actions: &[f32]) -> Result<()> {
+/// One agent step of the envs `range` of `envs` with their rows of `actions` (the whole
+/// batch's, `num_envs × act_dim`), results into their rows of `buf`, in parallel chunks.
+/// Validates the whole action batch and the range first: on error nothing is stepped.
+fn step<V: View>(
+    envs: &mut Envs,
+    buf: &mut Buffers,
+    actions: &[f32],
+    range: Range<usize>,
+) -> Result<()> {
     validate_actions::<V>(&envs.shared.cfg, envs.slots.len(), actions)?;
-    let chunk = Chunk {
+    check_range(&range, envs.slots.len())?;
+    let mut all = Chunk {
         slots: &mut envs.slots,
         actions,
         rows: buf.rows(Layout::of::<V>(&envs.shared.cfg)),
     };
+    all.take_front(range.start);
+    let chunk = all.take_front(range.len());
     let shared = &envs.shared;
     for_each_chunk(&envs.pool, chunk, |mut c| {
         for _ in 0..c.len() {
@@ -446,6 +462,7 @@ impl<V: View> Batch<V> {
     /// two vessels at the vessel or actuator level,
     /// [`check_agent_config`](colav_env::episode::agents::check_agent_config)). Env `i`
     /// starts the first episode of seed `i` (as after `reset(Some(0), …)`), observed.
+    /// The same as [`Batch::builder`] with every env added at once.
     pub fn new(
         cfg: EnvConfig,
         source: ScenarioSource,
@@ -453,14 +470,34 @@ impl<V: View> Batch<V> {
         num_threads: usize,
         autoreset: AutoresetMode,
     ) -> Result<Self> {
+        let mut b = Self::builder(cfg, source, num_envs, num_threads, autoreset)?;
+        b.add(num_envs);
+        Ok(b.finish())
+    }
+
+    /// The batch of [`Batch::new`], built in pieces: the arguments are checked and every
+    /// buffer sized by `num_envs` reserved now (an error here, before the long part);
+    /// [`BatchBuilder::add`] then builds the envs a few at a time (the binding answers
+    /// Ctrl-C between pieces of a batch of 10⁶ envs, which takes minutes) and
+    /// [`BatchBuilder::finish`] returns the batch, the same however it was cut.
+    pub fn builder(
+        cfg: EnvConfig,
+        source: ScenarioSource,
+        num_envs: usize,
+        num_threads: usize,
+        autoreset: AutoresetMode,
+    ) -> Result<BatchBuilder<V>> {
         V::check_config(&cfg)?;
-        let envs = Envs::new(cfg, source, num_envs, num_threads, autoreset, V::AGENTS)?;
-        let mut buf = Buffers::new::<V>(&envs.shared.cfg, envs.slots.len())?;
-        buf.observe_rows::<V>(&envs, None);
-        Ok(Self {
-            envs,
-            buf,
-            view: PhantomData,
+        let envs = Envs::begin(cfg, source, num_envs, num_threads, autoreset, V::AGENTS)?;
+        let mut buf = Buffers::new::<V>(&envs.shared.cfg, num_envs)?;
+        buf.observe_rows::<V>(&envs, None, 0..1);
+        Ok(BatchBuilder {
+            batch: Self {
+                envs,
+                buf,
+                view: PhantomData,
+            },
+            num_envs,
         })
     }
 
@@ -475,8 +512,23 @@ impl<V: View> Batch<V> {
         seeds: Option<&[u64]>,
         mask: Option<&[bool]>,
     ) -> Result<()> {
-        self.envs.reset(seed, seeds, mask)?;
-        self.buf.observe_rows::<V>(&self.envs, mask);
+        self.reset_range(seed, seeds, mask, 0..self.num_envs())
+    }
+
+    /// [`Batch::reset`] of the envs of `range` only (env indices; `seeds` and `mask`
+    /// are still the whole batch's, indexed by env), the others untouched: resetting
+    /// consecutive ranges that cover the batch is the same as one `reset`, bit for bit
+    /// (the binding resets a large batch so, to answer Ctrl-C between ranges). A range
+    /// beyond `num_envs` is an error, and nothing is reset.
+    pub fn reset_range(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+        range: Range<usize>,
+    ) -> Result<()> {
+        self.envs.reset(seed, seeds, mask, range.clone())?;
+        self.buf.observe_rows::<V>(&self.envs, mask, range);
         Ok(())
     }
 
@@ -492,7 +544,18 @@ impl<V: View> Batch<V> {
     /// whole batch first ([`Batch::validate_actions`]): on error nothing is stepped.
     /// Results are in the buffers ([`Batch::observations`] etc.).
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
-        step::<V>(&mut self.envs, &mut self.buf, actions)
+        self.step_range(actions, 0..self.num_envs())
+    }
+
+    /// [`Batch::step`] of the envs of `range` only (env indices), with their rows of
+    /// `actions` (still the whole batch, `N × action_dim`, all validated), results into
+    /// their rows of the buffers; the other envs and rows are untouched. Env steps are
+    /// independent, so stepping consecutive ranges that cover the batch is the same as
+    /// one `step`, bit for bit, for any ranges and thread count (the binding steps a
+    /// long batch so, to answer Ctrl-C between ranges). A range beyond `num_envs` is an
+    /// error, and nothing is stepped.
+    pub fn step_range(&mut self, actions: &[f32], range: Range<usize>) -> Result<()> {
+        step::<V>(&mut self.envs, &mut self.buf, actions, range)
     }
 
     /// The reference policy's action for every env's current state, `N × action_dim`
@@ -614,6 +677,47 @@ impl<V: View> Batch<V> {
     }
 }
 
+/// A [`Batch`] being built ([`Batch::builder`]): its set-up checked, its buffers
+/// reserved, its first envs built.
+pub struct BatchBuilder<V: View> {
+    /// The batch so far: `envs.slots` holds the envs built, the buffers are full size.
+    batch: Batch<V>,
+    /// The envs it will have.
+    num_envs: usize,
+}
+
+impl<V: View> BatchBuilder<V> {
+    /// The envs the batch will have.
+    pub fn num_envs(&self) -> usize {
+        self.num_envs
+    }
+
+    /// Action components per env ([`Batch::action_dim`]).
+    pub fn action_dim(&self) -> usize {
+        self.batch.action_dim()
+    }
+
+    /// The envs built so far.
+    pub fn built(&self) -> usize {
+        self.batch.envs.slots.len()
+    }
+
+    /// Builds (and observes) the next `k` envs, or the rest when fewer are left.
+    pub fn add(&mut self, k: usize) {
+        let from = self.built();
+        let to = from + k.min(self.num_envs - from);
+        let b = &mut self.batch;
+        b.envs.add_slots(to - from);
+        b.buf.observe_rows::<V>(&b.envs, None, from..to);
+    }
+
+    /// The batch, with the envs not yet built added.
+    pub fn finish(mut self) -> Batch<V> {
+        self.add(self.num_envs);
+        self.batch
+    }
+}
+
 /// Either batch, [`VecEnv`](crate::VecEnv) or [`MultiAgentVecEnv`](crate::MultiAgentVecEnv),
 /// as a trait object: for code that drives both alike through a `&mut dyn BatchEnv` (the
 /// Python binding's common base class, the throughput benchmark, the allocation test).
@@ -627,10 +731,20 @@ pub trait BatchEnv: Send {
         seeds: Option<&[u64]>,
         mask: Option<&[bool]>,
     ) -> Result<()>;
+    /// [`Batch::reset_range`].
+    fn reset_range(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+        range: Range<usize>,
+    ) -> Result<()>;
     /// [`Batch::validate_actions`].
     fn validate_actions(&self, actions: &[f32]) -> Result<()>;
     /// [`Batch::step`].
     fn step(&mut self, actions: &[f32]) -> Result<()>;
+    /// [`Batch::step_range`].
+    fn step_range(&mut self, actions: &[f32], range: Range<usize>) -> Result<()>;
     /// [`Batch::reference_actions`].
     fn reference_actions(&mut self, out: &mut [f32]) -> Result<()>;
     /// [`Batch::action_dim`].
@@ -676,11 +790,23 @@ impl<V: View> BatchEnv for Batch<V> {
     ) -> Result<()> {
         Batch::reset(self, seed, seeds, mask)
     }
+    fn reset_range(
+        &mut self,
+        seed: Option<u64>,
+        seeds: Option<&[u64]>,
+        mask: Option<&[bool]>,
+        range: Range<usize>,
+    ) -> Result<()> {
+        Batch::reset_range(self, seed, seeds, mask, range)
+    }
     fn validate_actions(&self, actions: &[f32]) -> Result<()> {
         Batch::validate_actions(self, actions)
     }
     fn step(&mut self, actions: &[f32]) -> Result<()> {
         Batch::step(self, actions)
+    }
+    fn step_range(&mut self, actions: &[f32], range: Range<usize>) -> Result<()> {
+        Batch::step_range(self, actions, range)
     }
     fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
         Batch::reference_actions(self, out)

@@ -3,6 +3,8 @@
 //! bookkeeping), seeding and restarts, and the thread pool that runs work over the slots
 //! in chunks.
 
+use std::ops::Range;
+
 use colav_baselines::mode::CaaParams;
 use colav_baselines::policy::CaaNsbPolicy;
 use colav_env::config::EnvConfig;
@@ -66,10 +68,13 @@ pub(crate) struct Envs {
 }
 
 impl Envs {
-    /// `num_envs` episodes of `cfg` with scenarios from `source` on a pool of
-    /// `num_threads` threads (≥ 1), for a view of `agents` agents per env (part of the
-    /// fingerprint); env `i` starts seeded with `i`.
-    pub(crate) fn new(
+    /// The set-up of `num_envs` episodes of `cfg` with scenarios from `source` on a pool
+    /// of `num_threads` threads (≥ 1), for a view of `agents` agents per env (part of the
+    /// fingerprint), with room for every slot reserved and the first slot built
+    /// ([`Envs::add_slots`] builds the others): everything is checked, and every
+    /// allocation sized by `num_envs` reserved, before the long part (building the
+    /// slots) starts.
+    pub(crate) fn begin(
         cfg: EnvConfig,
         source: ScenarioSource,
         num_envs: usize,
@@ -99,15 +104,51 @@ impl Envs {
             .map_err(|_| VecEnvError::ThreadPool(num_threads))?;
         let mut slots = Vec::new();
         reserve(&mut slots, num_envs, num_envs, "episode slots")?;
-        for i in 0..num_envs {
+        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs, agents);
+        let mut envs = Self {
+            shared: Shared {
+                cfg,
+                scenarios,
+                autoreset,
+                fingerprint,
+            },
+            slots,
+            pool,
+        };
+        envs.add_slots(1);
+        // Each env's own heap — its route's waypoints, its scenario buffer, its policy's
+        // trajectory, sized like the first env's — is many small allocations, and one
+        // failing would abort: probe for all of them at once (twice the first env's
+        // bytes, for the allocator's overhead and larger draws), so that a batch whose
+        // per-env allocations cannot fit is an error before any is made.
+        let first = &envs.slots[0];
+        let heap =
+            first.episode.heap_bytes() + first.scenario.heap_bytes() + first.policy.heap_bytes();
+        let mut probe: Vec<u8> = Vec::new();
+        reserve(
+            &mut probe,
+            heap.saturating_mul(2).saturating_mul(num_envs - 1),
+            num_envs,
+            "routes, scenario buffers and policy trajectories",
+        )?;
+        drop(probe);
+        Ok(envs)
+    }
+
+    /// Builds the next `k` slots (within the `num_envs` reserved by [`Envs::begin`]):
+    /// env `i` starts the first episode of seed `i`.
+    pub(crate) fn add_slots(&mut self, k: usize) {
+        let (cfg, scenarios) = (&self.shared.cfg, &self.shared.scenarios);
+        let from = self.slots.len();
+        for i in from..from + k {
             let mut scenario = Scenario::default();
-            let (rng, drawn) = scenarios.draw(&cfg, i as u64, 0, &mut scenario);
+            let (rng, drawn) = scenarios.draw(cfg, i as u64, 0, &mut scenario);
             let params = scenarios
                 .policy_params(drawn)
                 .unwrap_or_else(CaaParams::default);
-            let episode = Episode::new(&cfg, scenarios.start(drawn, &scenario), rng);
-            let policy = CaaNsbPolicy::with_params(params, &cfg, &episode);
-            slots.push(Slot {
+            let episode = Episode::new(cfg, scenarios.start(drawn, &scenario), rng);
+            let policy = CaaNsbPolicy::with_params(params, cfg, &episode);
+            self.slots.push(Slot {
                 episode,
                 policy,
                 scenario,
@@ -117,30 +158,22 @@ impl Envs {
                 needs_reset: false,
             });
         }
-        let fingerprint = fingerprint(&cfg, &scenarios, autoreset, num_envs, agents);
-        Ok(Self {
-            shared: Shared {
-                cfg,
-                scenarios,
-                autoreset,
-                fingerprint,
-            },
-            slots,
-            pool,
-        })
     }
 
-    /// Restarts the envs selected by `mask` (all when `None`). Env `i` gets the seed
-    /// `seeds[i]` when a per-env list is given, else `seed + i` when `seed` is given,
-    /// else it continues its own episode sequence. Checks every argument first: on error
-    /// nothing is reset.
+    /// Restarts the envs of `envs` (a range of env indices) selected by `mask` (all when
+    /// `None`). Env `i` gets the seed `seeds[i]` when a per-env list is given, else
+    /// `seed + i` when `seed` is given, else it continues its own episode sequence (the
+    /// arguments are the whole batch's, indexed by env). Checks every argument first: on
+    /// error nothing is reset.
     pub(crate) fn reset(
         &mut self,
         seed: Option<u64>,
         seeds: Option<&[u64]>,
         mask: Option<&[bool]>,
+        envs: Range<usize>,
     ) -> Result<()> {
         let n = self.slots.len();
+        check_range(&envs, n)?;
         if let Some(s) = seed {
             // Env i gets s + i; wrapping past 2^64 would give the envs of this batch the
             // seeds (and episodes) of a batch seeded near 0.
@@ -157,22 +190,51 @@ impl Envs {
         }
         check_len("seeds", seeds, n)?;
         check_len("reset_mask", mask, n)?;
-        for (i, slot) in self.slots.iter_mut().enumerate() {
-            if mask.is_some_and(|m| !m[i]) {
-                continue;
+        let rows = Restarts {
+            slots: &mut self.slots[envs.clone()],
+            first: envs.start,
+        };
+        let shared = &self.shared;
+        for_each_chunk(&self.pool, rows, |rows| {
+            for (j, slot) in rows.slots.iter_mut().enumerate() {
+                let i = rows.first + j;
+                if mask.is_some_and(|m| !m[i]) {
+                    continue;
+                }
+                if let Some(s) = seeds {
+                    slot.seed = s[i];
+                    slot.episode_index = 0;
+                } else if let Some(s) = seed {
+                    slot.seed = s + i as u64;
+                    slot.episode_index = 0;
+                } else {
+                    slot.episode_index += 1;
+                }
+                restart(shared, slot);
             }
-            if let Some(s) = seeds {
-                slot.seed = s[i];
-                slot.episode_index = 0;
-            } else if let Some(s) = seed {
-                slot.seed = s + i as u64;
-                slot.episode_index = 0;
-            } else {
-                slot.episode_index += 1;
-            }
-            restart(&self.shared, slot);
-        }
+        });
         Ok(())
+    }
+}
+
+/// Consecutive envs' slots from env `first` on: the work of one reset task.
+struct Restarts<'a> {
+    slots: &'a mut [Slot],
+    first: usize,
+}
+
+impl Split for Restarts<'_> {
+    fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    fn take_front(&mut self, k: usize) -> Self {
+        let first = self.first;
+        self.first += k;
+        Restarts {
+            slots: cut(&mut self.slots, k),
+            first,
+        }
     }
 }
 
@@ -230,6 +292,25 @@ pub(crate) fn reserve<T>(
         num_envs,
         per_env: len / num_envs.max(1) * std::mem::size_of::<T>(),
     })
+}
+
+/// The error of a range of env indices that is not within `0..n`.
+pub(crate) fn check_range(envs: &Range<usize>, n: usize) -> Result<()> {
+    if envs.start > envs.end {
+        return Err(VecEnvError::Argument {
+            what: "start of the env range",
+            value: envs.start,
+            expected: "at most the range's end",
+        });
+    }
+    if envs.end > n {
+        return Err(VecEnvError::Argument {
+            what: "end of the env range",
+            value: envs.end,
+            expected: "at most num_envs",
+        });
+    }
+    Ok(())
 }
 
 /// The error of a per-env list of the wrong length.

@@ -47,7 +47,7 @@ mod source;
 pub mod state;
 pub mod stats;
 
-pub use batch::{Batch, BatchEnv, View};
+pub use batch::{Batch, BatchBuilder, BatchEnv, View};
 pub use envs::{AutoresetMode, SERIAL_BELOW};
 pub use error::{ErrorKind, Result, VecEnvError};
 pub use multi::{MultiAgent, MultiAgentVecEnv};

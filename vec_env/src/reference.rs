@@ -32,11 +32,26 @@ impl<V: View> Batch<V> {
         seeds: &[u64],
         grid: &AvoidabilityGrid,
     ) -> Result<Vec<Avoidability>> {
+        let all = self.avoidability_while(seeds, grid, &|| true)?;
+        Ok(all.expect("checks that are never stopped end"))
+    }
+
+    /// [`Batch::avoidability`], each check asking `go_on` before each of its manoeuvres
+    /// whether to continue ([`avoidability::check_while`]; `go_on` is called from the
+    /// pool's threads): `None` when it said no (the binding's answer to Ctrl-C), the
+    /// results of [`Batch::avoidability`] otherwise.
+    pub fn avoidability_while(
+        &self,
+        seeds: &[u64],
+        grid: &AvoidabilityGrid,
+        go_on: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Option<Vec<Avoidability>>> {
         grid.validate()?;
         let cfg = &self.envs.shared.cfg;
         let one = |&seed: &u64| {
             let (spec, rng, params) = self.encounter(seed);
-            avoidability::check(cfg, &spec, rng, params, grid).map_err(VecEnvError::from)
+            avoidability::check_while(cfg, &spec, rng, params, grid, go_on)
+                .map_err(VecEnvError::from)
         };
         let pool = &self.envs.pool;
         if seeds.len() < 2 || pool.current_num_threads() == 1 {

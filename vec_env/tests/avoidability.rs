@@ -102,3 +102,20 @@ fn a_bad_grid_is_a_config_error_naming_the_field() {
         "{err}"
     );
 }
+
+#[test]
+fn a_stopped_avoidability_check_returns_none_and_a_running_one_the_check() {
+    // `go_on` is asked before every manoeuvre: a "no" after k answers stops the checks
+    // (the binding's answer to Ctrl-C); "yes" throughout is `avoidability`.
+    let e = env(ScenarioSource::Sampler(SamplerParams::default()), 2);
+    let seeds = [3u64, 4];
+    let asked = std::sync::atomic::AtomicUsize::new(0);
+    let stop_after_3 = || asked.fetch_add(1, std::sync::atomic::Ordering::Relaxed) < 3;
+    assert!(e
+        .avoidability_while(&seeds, &grid(), &stop_after_3)
+        .unwrap()
+        .is_none());
+    assert!(asked.into_inner() >= 4, "go_on was not asked");
+    let all = e.avoidability_while(&seeds, &grid(), &|| true).unwrap();
+    assert_eq!(all.unwrap(), e.avoidability(&seeds, &grid()).unwrap());
+}

@@ -462,6 +462,105 @@ fn a_batch_equals_any_split_of_it_with_the_same_seeds() {
     }
 }
 
+#[test]
+fn stepping_and_resetting_in_env_ranges_equals_the_whole_batch_at_once() {
+    // The binding steps (and resets) a long batch in consecutive env ranges, answering
+    // Ctrl-C between them: any such cut, on any pool, is the one-call step bit for bit.
+    let n = 45;
+    for mode in MODES {
+        let mut whole = make(n, 2, mode);
+        let mut cuts: Vec<(VecEnv, Vec<usize>)> = [
+            (1, vec![0, 1, 17, 17, 30, n]),
+            (3, vec![0, 16, 32, n]),
+            (2, vec![0, 44, n]),
+        ]
+        .into_iter()
+        .map(|(t, c)| (make(n, t, mode), c))
+        .collect();
+        let mask: Vec<bool> = (0..n).map(|i| i % 3 != 1).collect();
+        whole.reset(Some(808), None, None).unwrap();
+        for (v, c) in &mut cuts {
+            for w in c.windows(2) {
+                v.reset_range(Some(808), None, None, w[0]..w[1]).unwrap();
+            }
+        }
+        let a = whole.action_dim();
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut actions = vec![0.0f32; n * a];
+        let mut ended = 0;
+        for step in 0..250 {
+            random_actions(&mut rng, &mut actions);
+            whole.step(&actions).unwrap();
+            // Disabled mode: the ended envs of the mask are reset every 40 steps.
+            let masked = mode == AutoresetMode::Disabled && step % 40 == 39;
+            if masked {
+                whole.reset(None, None, Some(&mask)).unwrap();
+            }
+            let base = buffers(&whole);
+            for (v, c) in &mut cuts {
+                for w in c.windows(2) {
+                    v.step_range(&actions, w[0]..w[1]).unwrap();
+                }
+                if masked {
+                    for w in c.windows(2) {
+                        v.reset_range(None, None, Some(&mask), w[0]..w[1]).unwrap();
+                    }
+                }
+                assert_same_buffers(
+                    &format!("{mode:?}, step {step}, ranges {c:?}"),
+                    &buffers(v),
+                    &base,
+                );
+            }
+            ended += base.has_final.iter().filter(|&&f| f).count();
+        }
+        assert!(ended >= n, "{mode:?}: only {ended} episodes ended");
+    }
+}
+
+#[test]
+fn a_batch_built_in_pieces_is_the_batch_built_at_once() {
+    // The binding builds a large batch a few envs at a time (answering Ctrl-C between
+    // pieces): its saved state — every episode, policy and buffer — is the one-call
+    // batch's, byte for byte.
+    let n = 23;
+    let src = || ScenarioSource::Sampler(short_sampler());
+    let whole = VecEnv::new(cfg(), src(), n, 1, AutoresetMode::SameStep).unwrap();
+    for pieces in [vec![1, 1, 5], vec![22], vec![]] {
+        let mut b = VecEnv::builder(cfg(), src(), n, 2, AutoresetMode::SameStep).unwrap();
+        assert_eq!((b.num_envs(), b.built()), (n, 1));
+        for k in &pieces {
+            b.add(*k);
+        }
+        assert_eq!(b.built(), (1 + pieces.iter().sum::<usize>()).min(n));
+        let v = b.finish();
+        assert_eq!(v.num_envs(), n);
+        assert!(v.state() == whole.state(), "pieces {pieces:?}");
+    }
+}
+
+#[test]
+fn an_env_range_beyond_the_batch_is_an_error_and_touches_nothing() {
+    let n = 5;
+    let mut v = make(n, 1, AutoresetMode::NextStep);
+    let before = buffers(&v);
+    let actions = vec![0.5f32; n * v.action_dim()];
+    for range in [0..6, 6..7] {
+        let e = v.step_range(&actions, range.clone()).unwrap_err();
+        assert!(
+            e.to_string().contains("end of the env range"),
+            "{range:?}: {e}"
+        );
+        let e = v.reset_range(Some(1), None, None, range).unwrap_err();
+        assert!(e.to_string().contains("end of the env range"), "{e}");
+    }
+    #[allow(clippy::reversed_empty_ranges)]
+    let e = v.step_range(&actions, 3..2).unwrap_err();
+    assert!(e.to_string().contains("start of the env range"), "{e}");
+    assert_eq!(buffers(&v), before);
+    assert_eq!(v.seed(0), 0);
+}
+
 /// Drives a batch and single episodes side by side in `mode`; in disabled mode ended envs
 /// are reset by mask every 40 steps. Returns (episodes ended, steps an ended env stayed
 /// ended).
