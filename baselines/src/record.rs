@@ -168,11 +168,22 @@ impl Recorder {
 
     /// Runs to the end with the reference policy acting (the reproduction runs).
     pub fn run_reference(&mut self) {
+        self.run_reference_while(&|| true);
+    }
+
+    /// [`Recorder::run_reference`], asking `go_on` before each agent step whether to
+    /// continue (the binding's answer to Ctrl-C in a long run); returns whether the
+    /// episode ran to its end.
+    pub fn run_reference_while(&mut self, go_on: &dyn Fn() -> bool) -> bool {
         let mut action = vec![0f32; self.action_dim()];
         while !self.episode.is_done() {
+            if !go_on() {
+                return false;
+            }
             self.reference_action(&mut action);
             self.step(&action);
         }
+        true
     }
 
     /// The reference policy's action for the current state into `out` (length

@@ -219,7 +219,8 @@ pub fn run_with(
     spec: &ScenarioSpec,
     params: CaaParams,
 ) -> colav_env::Result<ReproResult> {
-    Ok(run_recorded(base, spec, params, false, None)?.result())
+    let run = run_recorded(base, spec, params, false, None, &|| true)?;
+    Ok(run.expect("a run that is never stopped ends").result())
 }
 
 /// The run of [`run_with`] as its [`Recorder`], keeping the trajectory rows if `keep_rows`.
@@ -231,15 +232,15 @@ fn run_recorded(
     params: CaaParams,
     keep_rows: bool,
     sweep: Option<SweepModel>,
-) -> colav_env::Result<Recorder> {
+    go_on: &dyn Fn() -> bool,
+) -> colav_env::Result<Option<Recorder>> {
     let mut cfg = spec.config(base)?;
     if let Some(m) = sweep {
         cfg.sweep = m;
         cfg.validate()?;
     }
     let mut rec = Recorder::new(cfg, spec, params, 0)?.keep_rows(keep_rows);
-    rec.run_reference();
-    Ok(rec)
+    Ok(rec.run_reference_while(go_on).then_some(rec))
 }
 
 /// One row of the reproduction table: the scenario run as its file says (the thesis'
@@ -270,15 +271,36 @@ pub fn record_row(
     file: &ScenarioFile,
     keep_rows: bool,
 ) -> colav_env::Result<(ReproRow, Recorder)> {
+    let row = record_row_while(base, file, keep_rows, &|| true)?;
+    Ok(row.expect("runs that are never stopped end"))
+}
+
+/// [`record_row`], its three runs asking `go_on` before each agent step whether to
+/// continue ([`Recorder::run_reference_while`]): `None` when it said no.
+pub fn record_row_while(
+    base: &EnvConfig,
+    file: &ScenarioFile,
+    keep_rows: bool,
+    go_on: &dyn Fn() -> bool,
+) -> colav_env::Result<Option<(ReproRow, Recorder)>> {
     let (spec, params) = (&file.spec, file.policy);
     let chapter = thesis_row(&spec.name).map_or(8, |r| r.chapter);
-    let ours = run_recorded(base, spec, params, keep_rows, None)?;
+    let run = |params, keep, sweep| run_recorded(base, spec, params, keep, sweep, go_on);
+    let Some(ours) = run(params, keep_rows, None)? else {
+        return Ok(None);
+    };
+    let Some(thesis) = run(thesis_rules(chapter, params), false, None)? else {
+        return Ok(None);
+    };
+    let Some(cable) = run(params, false, Some(SweepModel::Cable))? else {
+        return Ok(None);
+    };
     let row = ReproRow {
         ours: ours.result(),
-        thesis: run_with(base, spec, thesis_rules(chapter, params))?,
-        cable: run_recorded(base, spec, params, false, Some(SweepModel::Cable))?.result(),
+        thesis: thesis.result(),
+        cable: cable.result(),
     };
-    Ok((row, ours))
+    Ok(Some((row, ours)))
 }
 
 /// The whole of `docs/reproduction.md` for `rows`: an introduction, the table and one

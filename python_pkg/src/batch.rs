@@ -346,9 +346,18 @@ impl NativeBatch {
         let core = &mut *locked;
         let n = core.env().num_envs();
         let mut out = vec![0f32; n * core.env().action_dim()];
+        let a = core.env().action_dim();
+        let mut pace = Pace::adaptive(interrupt::REFERENCE_PIECE, 1);
         let env = core.env_mut();
-        let res = py.detach(|| guard("reference_actions", || env.reference_actions(&mut out)))?;
-        res.map_err(Error::from)?;
+        let mut rest = &mut out[..];
+        interrupt::in_pieces(py, n, &mut pace, |r| {
+            let rows = std::mem::take(&mut rest).split_at_mut(r.len() * a);
+            rest = rows.1;
+            guard("reference_actions", || {
+                env.reference_actions_range(rows.0, r)
+            })?
+            .map_err(Error::from)
+        })?;
         array_rows(py, &out, n, &self.kind.action)
     }
 

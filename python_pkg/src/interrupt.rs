@@ -42,6 +42,10 @@ pub const AGENT_STEP_WORK: usize = 2;
 /// machine.
 pub const RESET_PIECE: usize = 512;
 
+/// Envs of a piece of the reference actions of a batch: a decision of the reference
+/// policy costs about 2 µs (measured: 0.48 s for 2¹⁸ envs on two busy threads).
+pub const REFERENCE_PIECE: usize = 1 << 15;
+
 /// The pace of a batched step of `substeps` physics steps per agent step on `threads`
 /// threads: pieces of [`STEP_WORK_PER_THREAD`] × `threads` work, smaller when they turn
 /// out slower, but never so few envs that the pool would idle (at least

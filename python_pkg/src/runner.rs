@@ -471,21 +471,29 @@ pub fn reproduction<'py>(
         })?
         .map_err(Error::from)?;
     let base = EnvConfig::default();
-    let mut runs = Vec::with_capacity(specs.len());
-    // One scenario a piece, a pending signal checked between them (Ctrl-C).
-    let mut pace = crate::interrupt::Pace::fixed(1);
-    crate::interrupt::in_pieces(py, specs.len(), &mut pace, |r| {
-        for (path, spec) in &specs[r] {
-            let (row, rec) = guard("reproduction", || repro::record_row(&base, spec, true))?
-                .map_err(|e| colav_env::ConfigError::Invalid {
-                    field: path.display().to_string(),
-                    message: e.to_string(),
-                    expected: "a runnable reproduction scenario".into(),
-                })?;
+    // Each run asks before each agent step whether to go on, and stops once a signal is
+    // pending (Ctrl-C): a scenario of 10⁶ rows runs for many seconds.
+    let runs = crate::interrupt::watched(py, "reproduction", |stop| {
+        let go_on = || !stop.load(std::sync::atomic::Ordering::Relaxed);
+        let mut runs = Vec::with_capacity(specs.len());
+        for (path, spec) in &specs {
+            let Some((row, rec)) =
+                repro::record_row_while(&base, spec, true, &go_on).map_err(|e| {
+                    colav_env::ConfigError::Invalid {
+                        field: path.display().to_string(),
+                        message: e.to_string(),
+                        expected: "a runnable reproduction scenario".into(),
+                    }
+                })?
+            else {
+                return Ok(None);
+            };
             runs.push((path.clone(), row, rec));
         }
-        Ok(())
-    })?;
+        Ok::<_, colav_env::ConfigError>(Some(runs))
+    })?
+    .map_err(Error::from)?
+    .ok_or_else(|| Error::internal("the reproduction stopped without a signal"))?;
     let rows: Vec<ReproRow> = runs.iter().map(|(_, row, _)| row.clone()).collect();
     let doc = repro::document(&rows);
     let dicts = runs

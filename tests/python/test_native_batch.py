@@ -50,6 +50,57 @@ def test_a_batch_too_large_for_memory_is_a_memory_error_not_an_abort():
         assert "cannot allocate" in line and "bytes" in line and "1048576 envs" in line
 
 
+def test_per_env_heap_too_large_for_memory_is_a_memory_error_not_an_abort():
+    # Each env's own small allocations (route, scenario buffer, policy trajectory) are
+    # probed for at once after the slots and buffers: raising the address-space limit
+    # by what each refusal names walks through the slots, the buffers and then the
+    # probe, which refuses by name — nowhere an abort.
+    code = textwrap.dedent(
+        """
+        import re, resource
+        from colavgym import _native
+        _native.NativeVecEnv(2, num_threads=1).close()
+
+        def vm_size():
+            with open("/proc/self/status") as f:
+                line = next(l for l in f if l.startswith("VmSize:"))
+            return int(line.split()[1]) * 1024
+
+        hard = resource.getrlimit(resource.RLIMIT_AS)[1]
+        need = {"slack": 8 << 20}
+        for _ in range(60):
+            resource.setrlimit(resource.RLIMIT_AS, (vm_size() + sum(need.values()), hard))
+            try:
+                _native.NativeVecEnv(2**17, num_threads=1).close()
+                print("built")
+                break
+            except MemoryError as e:
+                m = re.search(r"cannot allocate (\\d+) bytes for the (.+?) of", str(e))
+                print("MemoryError:", m.group(2))
+                if m.group(2).startswith("routes"):
+                    break
+                need["slack"] += (1 << 20) if m.group(2) in need else 0
+                need[m.group(2)] = int(m.group(1))
+            except Exception as e:  # the pool's thread stack did not fit
+                print(type(e).__name__)
+                need["slack"] += 1 << 20
+            finally:
+                resource.setrlimit(resource.RLIMIT_AS, (hard, hard))
+        print("alive")
+        """
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[-1] == "alive", out.stdout
+    assert "MemoryError: episode slots" in lines, out.stdout
+    assert (
+        "MemoryError: routes, scenario buffers and policy trajectories" in lines
+    ), out.stdout
+
+
 @pytest.mark.parametrize("kind", ["single", "vector", "multi", "parallel"])
 def test_close_releases_the_native_batch(kind):
     env = {

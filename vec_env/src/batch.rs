@@ -490,6 +490,7 @@ impl<V: View> Batch<V> {
         V::check_config(&cfg)?;
         let envs = Envs::begin(cfg, source, num_envs, num_threads, autoreset, V::AGENTS)?;
         let mut buf = Buffers::new::<V>(&envs.shared.cfg, num_envs)?;
+        envs.probe_heap(num_envs)?;
         buf.observe_rows::<V>(&envs, None, 0..1);
         Ok(BatchBuilder {
             batch: Self {
@@ -563,18 +564,26 @@ impl<V: View> Batch<V> {
     /// agent's part of the single-agent vessel- or actuator-level action). Envs waiting
     /// for a next-step reset get zeros (their action is ignored).
     pub fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
-        let (n, a) = (self.num_envs(), self.action_dim());
-        if out.len() != n * a {
+        self.reference_actions_range(out, 0..self.num_envs())
+    }
+
+    /// [`Batch::reference_actions`] of the envs of `range` only, into `out` (their rows
+    /// only, `range.len() × action_dim`): the pieces of a long call (the binding's, to
+    /// answer Ctrl-C between them) are the one-call actions.
+    pub fn reference_actions_range(&mut self, out: &mut [f32], range: Range<usize>) -> Result<()> {
+        let a = self.action_dim();
+        check_range(&range, self.num_envs())?;
+        if out.len() != range.len() * a {
             return Err(VecEnvError::ActionLength {
                 got: out.len(),
-                expected: n * a,
-                num_envs: n,
+                expected: range.len() * a,
+                num_envs: range.len(),
                 dim: a,
             });
         }
         let cfg = &self.envs.shared.cfg;
         let rows = Actions {
-            slots: &mut self.envs.slots,
+            slots: &mut self.envs.slots[range],
             out,
             dim: a,
         };
@@ -747,6 +756,8 @@ pub trait BatchEnv: Send {
     fn step_range(&mut self, actions: &[f32], range: Range<usize>) -> Result<()>;
     /// [`Batch::reference_actions`].
     fn reference_actions(&mut self, out: &mut [f32]) -> Result<()>;
+    /// [`Batch::reference_actions_range`].
+    fn reference_actions_range(&mut self, out: &mut [f32], range: Range<usize>) -> Result<()>;
     /// [`Batch::action_dim`].
     fn action_dim(&self) -> usize;
     /// [`Batch::num_envs`].
@@ -810,6 +821,9 @@ impl<V: View> BatchEnv for Batch<V> {
     }
     fn reference_actions(&mut self, out: &mut [f32]) -> Result<()> {
         Batch::reference_actions(self, out)
+    }
+    fn reference_actions_range(&mut self, out: &mut [f32], range: Range<usize>) -> Result<()> {
+        Batch::reference_actions_range(self, out, range)
     }
     fn action_dim(&self) -> usize {
         Batch::action_dim(self)

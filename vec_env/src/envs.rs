@@ -116,23 +116,28 @@ impl Envs {
             pool,
         };
         envs.add_slots(1);
-        // Each env's own heap — its route's waypoints, its scenario buffer, its policy's
-        // trajectory, sized like the first env's — is many small allocations, and one
-        // failing would abort: probe for all of them at once (twice the first env's
-        // bytes, for the allocator's overhead and larger draws), so that a batch whose
-        // per-env allocations cannot fit is an error before any is made.
-        let first = &envs.slots[0];
+        Ok(envs)
+    }
+
+    /// Probes for the heap of the `num_envs - 1` envs not yet built (with `try_reserve`,
+    /// then freed): each env's own heap — its route's waypoints, its scenario buffer, its
+    /// policy's trajectory, sized like the first env's — is many small allocations, and
+    /// one failing would abort. Probed for all at once (twice the first env's bytes, for
+    /// the allocator's overhead and larger draws) after every other buffer sized by
+    /// `num_envs` is reserved, so that a batch whose per-env allocations cannot fit is
+    /// [`VecEnvError::Memory`] before any is made.
+    pub(crate) fn probe_heap(&self, num_envs: usize) -> Result<()> {
+        let first = &self.slots[0];
         let heap =
             first.episode.heap_bytes() + first.scenario.heap_bytes() + first.policy.heap_bytes();
         let mut probe: Vec<u8> = Vec::new();
         reserve(
             &mut probe,
-            heap.saturating_mul(2).saturating_mul(num_envs - 1),
+            heap.saturating_mul(2)
+                .saturating_mul(num_envs.saturating_sub(1)),
             num_envs,
             "routes, scenario buffers and policy trajectories",
-        )?;
-        drop(probe);
-        Ok(envs)
+        )
     }
 
     /// Builds the next `k` slots (within the `num_envs` reserved by [`Envs::begin`]):
