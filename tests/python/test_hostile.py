@@ -430,6 +430,73 @@ def test_hostile_sigterm_during_bench_avoidability(tmp_path: Path) -> None:
     print(f"bench: SIGTERM in the avoidability phase answered in {answered:.2f} s")
 
 
+def _after(seconds: float) -> Callable[[str], bool]:
+    """A ``ready`` of :func:`_process` that holds ``seconds`` after it is first asked:
+    for a phase that prints nothing as it starts (the process starts at once)."""
+    t0: list[float] = []
+
+    def ready(_err: str) -> bool:
+        t0.append(time.monotonic())
+        return t0[-1] - t0[0] >= seconds
+
+    return ready
+
+
+#: A run along a 1000 km path, the obstacle far off it: 90 000 s, 900 001 rows.
+LONG_SCENARIO = SINGLE_SCENARIO.replace("[1000.0, 0.0]", "[1000000.0, 0.0]").replace(
+    "[400.0, 10.0]", "[400.0, 9000.0]"
+).replace("duration = 60.0", "duration = 90000.0")
+
+#: Ctrl-C in each command's longest native phase, in its worst case: (argv, what says
+#: the phase has begun). ``run`` streams its rows from short native steps (its case is
+#: ``test_hostile_a_signal_from_outside_during_run``); ``scenarios`` makes no long call.
+CTRL_C_CASES: dict[str, tuple[list[str], Callable[[str], bool]]] = {
+    # One step = 10 000 physics steps: each native step call is one env's agent step.
+    "run_decision_interval_1000": (
+        ["run", "--scenario", "s.toml", "--policy", "zero", "--out", "t.csv",
+         "--config", "decision_interval = 1000.0"],  # fmt: skip
+        _after(4.0),
+    ),
+    # One scenario of 900 001 rows, run three ways (about a minute).
+    "reproduce_one_long_scenario": (
+        ["reproduce", "--scenarios", ".", "--out", "out"],
+        _after(4.0),
+    ),
+    # The sampled encounters after the reproduction set.
+    "demo_encounters": (
+        ["demo", "--out", "out", "--episodes", "256", "--no-sensitivity"],
+        lambda err: "sampled encounters" in err,
+    ),
+    # Building 2**18 envs (about 30 s), then stepping them.
+    "throughput_2_18_envs": (
+        ["throughput", "--num-envs", str(2**18), "--sync-envs", "0",
+         "--numpy-envs", "0", "--seconds", "1", "--repeat", "1"],  # fmt: skip
+        _after(4.0),
+    ),
+    # The avoidability check: about 1 CPU s an encounter, one per thread a call.
+    "bench_avoidability": (
+        ["bench", "--policy", "random", "--episodes", "64", "--num-envs", "64",
+         "--no-sensitivity", "--no-plots", "--out", "out"],  # fmt: skip
+        lambda err: "64/64 episodes" in err,
+    ),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(CTRL_C_CASES))
+def test_hostile_ctrl_c_in_each_command_exits_130_and_leaves_nothing(
+    tmp_path: Path, case: str
+) -> None:
+    (tmp_path / "s.toml").write_text(LONG_SCENARIO)
+    argv, ready = CTRL_C_CASES[case]
+    code, err, answered = _process(argv, tmp_path, ready, signal.SIGINT)
+    assert code == 130, err
+    assert "interrupted; nothing written" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+    assert answered < 5.0, answered  # a hang bound; the measured figure is printed
+    print(f"{case}: SIGINT answered in {answered:.2f} s")
+
+
 #: Issue 26 items 1 and 2, the binding's part: a corrupted saved state (refused), and
 #: the documented maximum num_envs under a 3 GB address-space limit (a MemoryError).
 BINDING_CASES = {
