@@ -189,8 +189,8 @@ def test_sigterm_in_the_bench_output_phase_removes_the_staging_folder(
 
 
 def test_the_avoidability_check_calls_native_one_encounter_per_thread() -> None:
-    """Ctrl-C is seen between native calls: each avoidability call gets at most one
-    encounter per thread (about 1 CPU s each), not all of them at once."""
+    """Each avoidability call gets at most one encounter per thread (about 1 CPU s
+    each), not all of them at once: the progress bar moves about once a second."""
     calls: list[int] = []
 
     class Native:
@@ -218,22 +218,6 @@ def test_the_avoidability_check_calls_native_one_encounter_per_thread() -> None:
     runner.check_avoidability([run], factory, suite, 0, 200)
     assert calls == [2, 2, 1]
     assert sorted(run.avoidability) == [0, 2, 3, 5, 8]
-
-
-def test_a_long_decision_interval_runs_on_fewer_slots() -> None:
-    suite = bench.resolve_suite("colregs")
-    maker = runner.EnvMaker(
-        "colavgym/Formation-v0", suite, 1, {"decision_interval": 1000.0}
-    )
-    env = runner._interruptible_env(maker, 1000, None)
-    sub = colavgym._native.config_substeps(env.config)
-    assert env.num_envs * sub <= runner.MAX_STEP_WORK < 1000 * sub
-    env.close()
-    plain = runner._interruptible_env(
-        runner.EnvMaker(maker.env_id, suite, 1), 300, None
-    )
-    assert plain.num_envs == 300  # the defaults: unchanged
-    plain.close()
 
 
 # ------------------------------------------------------------- 5. throughput
@@ -443,9 +427,11 @@ def _after(seconds: float) -> Callable[[str], bool]:
 
 
 #: A run along a 1000 km path, the obstacle far off it: 90 000 s, 900 001 rows.
-LONG_SCENARIO = SINGLE_SCENARIO.replace("[1000.0, 0.0]", "[1000000.0, 0.0]").replace(
-    "[400.0, 10.0]", "[400.0, 9000.0]"
-).replace("duration = 60.0", "duration = 90000.0")
+LONG_SCENARIO = (
+    SINGLE_SCENARIO.replace("[1000.0, 0.0]", "[1000000.0, 0.0]")
+    .replace("[400.0, 10.0]", "[400.0, 9000.0]")
+    .replace("duration = 60.0", "duration = 90000.0")
+)
 
 #: Ctrl-C in each command's longest native phase, in its worst case: (argv, what says
 #: the phase has begun). ``run`` streams its rows from short native steps (its case is
@@ -453,8 +439,17 @@ LONG_SCENARIO = SINGLE_SCENARIO.replace("[1000.0, 0.0]", "[1000000.0, 0.0]").rep
 CTRL_C_CASES: dict[str, tuple[list[str], Callable[[str], bool]]] = {
     # One step = 10 000 physics steps: each native step call is one env's agent step.
     "run_decision_interval_1000": (
-        ["run", "--scenario", "s.toml", "--policy", "zero", "--out", "t.csv",
-         "--config", "decision_interval = 1000.0"],  # fmt: skip
+        [
+            "run",
+            "--scenario",
+            "s.toml",
+            "--policy",
+            "zero",
+            "--out",
+            "t.csv",
+            "--config",
+            "decision_interval = 1000.0",
+        ],
         _after(4.0),
     ),
     # One scenario of 900 001 rows, run three ways (about a minute).
@@ -469,14 +464,36 @@ CTRL_C_CASES: dict[str, tuple[list[str], Callable[[str], bool]]] = {
     ),
     # Building 2**18 envs (about 30 s), then stepping them.
     "throughput_2_18_envs": (
-        ["throughput", "--num-envs", str(2**18), "--sync-envs", "0",
-         "--numpy-envs", "0", "--seconds", "1", "--repeat", "1"],  # fmt: skip
+        [
+            "throughput",
+            "--num-envs",
+            str(2**18),
+            "--sync-envs",
+            "0",
+            "--numpy-envs",
+            "0",
+            "--seconds",
+            "1",
+            "--repeat",
+            "1",
+        ],
         _after(4.0),
     ),
     # The avoidability check: about 1 CPU s an encounter, one per thread a call.
     "bench_avoidability": (
-        ["bench", "--policy", "random", "--episodes", "64", "--num-envs", "64",
-         "--no-sensitivity", "--no-plots", "--out", "out"],  # fmt: skip
+        [
+            "bench",
+            "--policy",
+            "random",
+            "--episodes",
+            "64",
+            "--num-envs",
+            "64",
+            "--no-sensitivity",
+            "--no-plots",
+            "--out",
+            "out",
+        ],
         lambda err: "64/64 episodes" in err,
     ),
 }

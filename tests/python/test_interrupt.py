@@ -78,7 +78,9 @@ def test_a_signal_during_a_long_step_interrupts_it_and_poisons_the_batch(kind: s
     assert answered < HANG
     # Some envs stepped, the others not: every step is refused, naming the way out.
     for _ in range(2):
-        with pytest.raises(colavgym.ColavError, match="interrupted during step.*reset"):
+        with pytest.raises(
+            colavgym.ColavError, match=r"interrupted during step.*call reset\(\)"
+        ):
             env.step(actions)
     mask = np.zeros(n, bool)
     mask[0] = True

@@ -17,6 +17,18 @@ from colavgym import _native
 from colavgym.multiagent import NativeMultiAgentVecEnv, parallel_env
 
 
+def _lines_of_a_survivor(code: str) -> list[str]:
+    """The stdout lines of ``code`` run in a fresh interpreter, which must exit 0 with
+    ``alive`` as its last line (no abort on the way)."""
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines and lines[-1] == "alive", out.stdout
+    return lines
+
+
 def test_a_batch_too_large_for_memory_is_a_memory_error_not_an_abort():
     # Under a 3 GB address-space limit the 2**20 episode slots (about 8 GB) cannot be
     # reserved: the constructor says so and the interpreter lives on.
@@ -38,14 +50,9 @@ def test_a_batch_too_large_for_memory_is_a_memory_error_not_an_abort():
         print("alive")
         """
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
-    )
-    assert out.returncode == 0, out.stderr
-    lines = out.stdout.splitlines()
-    assert lines[-1] == "alive", out.stdout
+    lines = _lines_of_a_survivor(code)
     errors = [line for line in lines if line.startswith("MemoryError:")]
-    assert len(errors) == 2, out.stdout
+    assert len(errors) == 2, lines
     for line in errors:
         assert "cannot allocate" in line and "bytes" in line and "1048576 envs" in line
 
@@ -89,16 +96,10 @@ def test_per_env_heap_too_large_for_memory_is_a_memory_error_not_an_abort():
         print("alive")
         """
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
-    )
-    assert out.returncode == 0, out.stderr
-    lines = out.stdout.splitlines()
-    assert lines[-1] == "alive", out.stdout
-    assert "MemoryError: episode slots" in lines, out.stdout
-    assert (
-        "MemoryError: routes, scenario buffers and policy trajectories" in lines
-    ), out.stdout
+    lines = _lines_of_a_survivor(code)
+    assert "MemoryError: episode slots" in lines, lines
+    routes = "MemoryError: routes, scenario buffers and policy trajectories"
+    assert routes in lines, lines
 
 
 @pytest.mark.parametrize("kind", ["single", "vector", "multi", "parallel"])

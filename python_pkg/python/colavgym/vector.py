@@ -222,6 +222,13 @@ class ColavVectorEnv(_options.NativeBacked, gym.vector.VectorEnv):
         Returns observations ``(num_envs, D)`` float32, rewards float32, terminations and
         truncations (bool), and the infos (module docs). Checked before anything steps:
         a wrong shape or dtype or a non-finite action raises InvalidInputError.
+
+        A long step (many envs, a long ``decision_interval``) answers Ctrl-C within
+        about 0.1 s: it runs in env ranges and raises ``KeyboardInterrupt`` between two.
+        Some envs have then stepped and the others not, so every later step raises
+        ColavError ("the batch was interrupted during step") until ``reset()`` (without a
+        mask) or ``set_state()``. The ranges change nothing: the step is the same, bit for
+        bit, however it is cut.
         """
         acts = _options.as_actions(actions, self.action_space.shape)
         with self._use("step") as native:

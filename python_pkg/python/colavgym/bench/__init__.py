@@ -114,12 +114,10 @@ a block whose worker dies is run again (``colavgym.bench.cluster``).
 
 Bounds and signals: a bench holds at most ``colavgym.bench.session.MAX_BENCH_CELLS``
 statistics cells (episodes and sensitivity re-runs × policies × columns, 8 bytes each);
-more is refused before anything runs, with the figure. A native call sees Ctrl-C only
-when it returns, so the bench keeps its calls short: the avoidability checks run one
-encounter per thread per call, and a step of all slots is held to
-``colavgym.bench.runner.MAX_STEP_WORK`` physics steps (fewer slots for a long
-``decision_interval``: the same episodes). SIGTERM is answered as Ctrl-C: exit code
-143 (130), ``interrupted; nothing written``, the staging folder removed.
+more is refused before anything runs, with the figure. Ctrl-C is answered within a
+second, also inside a long native call (a step, an avoidability check: the command line
+page, "Limits and signals"). SIGTERM is answered as Ctrl-C: exit code 143 (130),
+``interrupted; nothing written``, the staging folder removed.
 
 Exit codes: 0 done, 1 a policy failed while running or the run could not finish (a Ray
 block whose workers kept dying), 2 bad input (policy spec, suite, counts, output folder,

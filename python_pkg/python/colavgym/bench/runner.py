@@ -204,7 +204,7 @@ def run_block(
         if ids.size == 0:
             continue
         steps += _run_group(
-            _interruptible_env(env_factory, min(num_envs, ids.size), file),
+            env_factory(min(num_envs, ids.size), file),
             policy,
             current,
             ids,
@@ -214,27 +214,6 @@ def run_block(
             progress,
         )
     return rows, steps
-
-
-#: Most physics steps of all slots together in one native step call (slots × the
-#: physics steps of an agent step, ``decision_interval / dt``): a native call sees
-#: Ctrl-C only when it returns, so a bench with a long ``decision_interval`` runs on
-#: fewer slots (which gives the same episodes, whatever the slots) to answer it within
-#: a second. About 0.3 s a call on two cores; the defaults (10 physics steps an agent
-#: step) are capped only beyond 52 428 slots.
-MAX_STEP_WORK = 2**19
-
-
-def _interruptible_env(factory: EnvFactory, m: int, file: str | None) -> ColavVectorEnv:
-    """A vector env of ``m`` slots on ``file``, or of fewer when one of its steps would
-    exceed :data:`MAX_STEP_WORK`."""
-    env = factory(m, file)
-    substeps = max(int(_native.config_substeps(env.config)), 1)
-    fit = max(MAX_STEP_WORK // substeps, 1)
-    if fit >= m:
-        return env
-    env.close()
-    return factory(fit, file)
 
 
 def _run_group(
@@ -378,7 +357,8 @@ def search_first(
         k = min(stage_of.values())
         stage = stages[k]
         # About one full check's work per thread per native call (as the full search),
-        # so that Ctrl-C is answered within about a second.
+        # so that the progress bar moves about once a second (the native call itself
+        # answers Ctrl-C between manoeuvres).
         chunk = threads * max(per_check // (1 + len(list(_manoeuvres(stage)))), 1)
         part = [j for j, at in stage_of.items() if at == k][:chunk]
         for j, r in zip(part, env._native.avoidability(part, stage), strict=True):
@@ -464,8 +444,9 @@ def check_avoidability(
                 found = search_first(env, [seed + int(j) for j in ids], bar)
                 results.update(zip((int(j) for j in ids), found, strict=True))
                 continue
-            # One encounter per thread per native call (about 1 CPU s each), so that
-            # Ctrl-C, seen between calls, is answered within about a second.
+            # One encounter per thread per native call (about 1 CPU s each), so that the
+            # progress bar moves about once a second (the native call itself answers
+            # Ctrl-C between manoeuvres).
             chunk = max(env.num_threads, 1)
             for lo in range(0, ids.size, chunk):
                 part = ids[lo : lo + chunk]
