@@ -390,9 +390,8 @@ impl NativeBatch {
         crate::state::episode_state(py, core.env(), index as usize)
     }
 
-    /// Tests only: steps and resets in pieces of `envs` envs (None: the size chosen
-    /// from the work, `colavgym` docs "Interrupting"); the results are the same for any
-    /// size.
+    /// Tests only: steps and resets in pieces of `envs` envs (None: paced by the work,
+    /// `interrupt::step_pace`); the results are the same for any size.
     #[pyo3(signature = (envs))]
     fn _set_piece_envs(&self, py: Python<'_>, envs: Option<usize>) -> PyResult<()> {
         if envs == Some(0) {
