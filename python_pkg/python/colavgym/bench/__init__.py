@@ -98,8 +98,8 @@ manoeuvre, then one stage per start and hold time,
 episode's ``best_clearance``). Measured on 10 000 colregs encounters of the baseline and
 the random policy (200 checks, 1 thread): the whole bench 870 CPU-s with ``full``
 against 246 with ``first``, the checks about 3.1 CPU-s each against under 0.1, the
-labels and every other column identical (the Benchmarking page). Where nothing avoids, ``first``
-costs the full grid and one run more a stage (7 stages).
+labels and every other column identical (the Benchmarking page). Where nothing avoids,
+``first`` costs the full grid and one run more a stage (7 stages).
 
 Sensitivity (``--sensitivity``, default on): below the table, per policy, the evaluator's
 violation rate overall and per sampled kind with its judgement thresholds scaled by each
