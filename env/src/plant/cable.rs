@@ -387,6 +387,47 @@ struct Segment {
 }
 
 impl Segment {
+    /// A slack segment: no force, no Jacobians.
+    const SLACK: Self = Self {
+        u: Vec2::new(0.0, 0.0),
+        tension: 0.0,
+        k: Mat2::new(0.0, 0.0, 0.0, 0.0),
+        c: Mat2::new(0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// Whether the segment was taut in the state it was linearised about.
+    #[inline]
+    fn is_taut(&self) -> bool {
+        self.u != Vec2::zeros()
+    }
+
+    /// The linearisation of a segment slack at the step's start that the step leaves
+    /// taut: the taut force u·(EA·ε + c·ε̇) of the start state (compressive in its elastic
+    /// part, ε < 0) with its axial stiffness EA/l·uuᵀ and damping c/l·uuᵀ, so that the
+    /// force at the end of the step is, to first order in the step's motion along u, the
+    /// taut one EA·ε₁ + c·ε̇₁. No geometric stiffness: a taut segment's is T/len·(I − uuᵀ)
+    /// with its (positive) tension; the start state's elastic force is compressive, and
+    /// its T/len < 0 would make the system indefinite. Slack (no force) when degenerate.
+    #[inline]
+    fn snapped(line: &Line, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
+        let d = rb - ra;
+        let d2 = d.norm_squared();
+        if d2.is_nan() || d2 <= 1e-18 {
+            return Self::SLACK;
+        }
+        let len = d2.sqrt();
+        let u = d / len;
+        let strain = len * line.inv_l - 1.0;
+        let strain_rate = u.dot(&(vb - va)) * line.inv_l;
+        let uu = u * u.transpose();
+        Self {
+            u,
+            tension: line.ea * strain + line.c_int * strain_rate,
+            k: uu * line.ea_l,
+            c: uu * line.c_l,
+        }
+    }
+
     #[inline]
     fn of(line: &Line, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
         let Some((u, inv_len, elastic, tension)) = taut(line, &(rb - ra), &(vb - va)) else {
@@ -488,6 +529,145 @@ fn inv2(m: &Mat2) -> Mat2 {
     Mat2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) * inv_det
 }
 
+/// The tension [N] along u at the end of a step of the linearisation whose axial part is
+/// `(u, T)`, when the segment's vector changes by `dd` \[m\] and its relative velocity
+/// by `ddv` [m/s] over the step: T + EA/l·u·Δd + c/l·u·Δḋ (the geometric stiffness acts
+/// across u).
+#[inline]
+fn end_tension(line: &Line, (u, t): &(Vec2, f64), dd: &Vec2, ddv: &Vec2) -> f64 {
+    t + u.dot(&(dd * line.ea_l + ddv * line.c_l))
+}
+
+/// The most re-solves one step makes to bring its set of taut segments to consistency
+/// ([`CableState::step`]): a step in which several segments snap taut and slack again can
+/// need more than one, and past this count the step keeps its last solve.
+pub const MAX_SET_RESOLVES: usize = 4;
+
+/// One linearly implicit Euler solve of the interior nodes (module doc) with the segments
+/// `seg(s)` (s = 0..n−1, asked once each, in order): builds the block-tridiagonal rows
+/// over the interior nodes and eliminates them in one forward pass (block Thomas), then
+/// back-substitutes into `dv` [m/s], each node's change of velocity; `dv[0]` and
+/// `dv[n − 1]` are the ends' prescribed changes.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn solve(
+    line: &Line,
+    x: &[Vec2],
+    v: &[Vec2],
+    a: &CableEnd,
+    b: &CableEnd,
+    h: f64,
+    dv: &mut [Vec2; MAX_CABLE_NODES],
+    mut seg: impl FnMut(usize) -> Segment,
+) {
+    let n = x.len();
+    let h2 = h * h;
+    // Ends: prescribed; their change of velocity enters the interior rows.
+    let dv_a = a.velocity - v[0];
+    let dv_b = b.velocity - v[n - 1];
+    // Row i couples node i to i+1 through −(h·C + h²·K) of segment i; only the
+    // eliminated `cp`, `dp` are kept.
+    let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
+    let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
+    let mut left = seg(0);
+    let mut ah_left = left.c * h + left.k * h2;
+    let mut prev_off = Mat2::zeros();
+    for i in 1..n - 1 {
+        let right = seg(i);
+        let (m, mut f, jd) = node_load(line, x, v, i);
+        f += right.u * right.tension - left.u * left.tension;
+        let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
+        let mut r = f * h + kv * h2;
+        let ah_right = right.c * h + right.k * h2;
+        // An end's true displacement enters its neighbour's row: the tow point is where
+        // the hull put it, not where h·v_end would have taken it.
+        if i == 1 {
+            r += (left.c * dv_a + left.k * (a.position - x[0] - v[0] * h)) * h;
+        }
+        if i == n - 2 {
+            r += (right.c * dv_b + right.k * (b.position - x[n - 1] - v[n - 1] * h)) * h;
+        }
+        let mut diag = m - jd * h + ah_left + ah_right;
+        if i > 1 {
+            diag -= prev_off * cp[i - 1];
+            r -= prev_off * dp[i - 1];
+        }
+        let off = -ah_right;
+        let inv = inv2(&diag);
+        cp[i] = inv * off;
+        dp[i] = inv * r;
+        prev_off = off;
+        left = right;
+        ah_left = ah_right;
+    }
+    dv[0] = dv_a;
+    dv[n - 1] = dv_b;
+    dv[n - 2] = dp[n - 2];
+    for i in (1..n - 2).rev() {
+        dv[i] = dp[i] - cp[i] * dv[i + 1];
+    }
+}
+
+/// Brings the step's set of taut segments `in_set` up to date with the solve `dv` [m/s]
+/// from the start state `x`, `v` with the ends moving to `ends` over `h` \[s\]: a
+/// segment taut at the start (`taut_at_start`) stays while its linearised end-of-step
+/// tension ([`Segment::end_tension`]) does not push; one slack at the start is in while
+/// its end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`],
+/// whose u and T it writes into `axial`) pulls. Returns whether the set changed. Costs a
+/// few products a segment when nothing snaps.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn update_set(
+    line: &Line,
+    x: &[Vec2],
+    v: &[Vec2],
+    ends: (&CableEnd, &CableEnd),
+    h: f64,
+    dv: &[Vec2; MAX_CABLE_NODES],
+    taut_at_start: &[bool],
+    axial: &mut [(Vec2, f64); MAX_CABLE_NODES - 1],
+    in_set: &mut [bool; MAX_CABLE_NODES - 1],
+) -> bool {
+    let n = x.len();
+    // A node's displacement over the step: the ends' prescribed one, the interior's
+    // h·(v + Δv) of backward Euler.
+    let disp = |i: usize| {
+        if i == 0 {
+            ends.0.position - x[0]
+        } else if i == n - 1 {
+            ends.1.position - x[n - 1]
+        } else {
+            (v[i] + dv[i]) * h
+        }
+    };
+    let mut changed = false;
+    let mut dx_a = disp(0);
+    for (s, &taut) in taut_at_start.iter().enumerate() {
+        let dx_b = disp(s + 1);
+        let (dd, ddv) = (dx_b - dx_a, dv[s + 1] - dv[s]);
+        dx_a = dx_b;
+        let want = if taut {
+            end_tension(line, &axial[s], &dd, &ddv) >= 0.0
+        } else {
+            let d1 = x[s + 1] - x[s] + dd;
+            if d1.norm_squared() * line.inv_l * line.inv_l > 1.0 {
+                if !in_set[s] {
+                    let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+                    axial[s] = (sg.u, sg.tension);
+                }
+                end_tension(line, &axial[s], &dd, &ddv) > 0.0
+            } else {
+                false
+            }
+        };
+        if want != in_set[s] {
+            in_set[s] = want;
+            changed = true;
+        }
+    }
+    changed
+}
+
 impl CableState {
     /// The cable laid between `a` and `b` \[m\] on a circular arc of its unstretched length
     /// bulging towards `astern` (a unit vector), every node moving at `velocity` [m/s];
@@ -583,65 +763,57 @@ impl CableState {
     }
 
     /// One step of `h` \[s\] with the ends moved to `a` (Odin's tow point) and `b`
-    /// (Frigg's): linearly implicit Euler on the interior nodes (module doc), then the
-    /// end forces and tensions of the new state. Allocation-free; finite in, finite out
-    /// unless the tensions leave the sound range ([`CableState::is_sound`]).
+    /// (Frigg's): linearly implicit Euler on the interior nodes (module doc) over the
+    /// step's set of taut segments, then the end forces and tensions of the new state.
+    /// Allocation-free; finite in, finite out unless the tensions leave the sound range
+    /// ([`CableState::is_sound`]).
+    ///
+    /// **The taut set.** The first solve takes the segments taut at the step's start.
+    /// A segment slack at the start whose end of step is taut (its length past l, and the
+    /// linearised tension pulling) joins the set with the taut force linearised about the
+    /// start ([`Segment::snapped`]), so the step sees its stiffness; a segment in the set
+    /// whose linearised end-of-step tension would push leaves it (a rope takes no
+    /// compression). The system is solved again with the new set, until the set is
+    /// consistent with its own solve or after [`MAX_SET_RESOLVES`] re-solves; the step
+    /// keeps the last solve. A step on which no segment changes side — nearly all —
+    /// solves once.
     pub fn step(&mut self, p: &CableParams, a: &CableEnd, b: &CableEnd, h: f64) {
         let n = p.nodes;
         let line = Line::of(p);
-        let h2 = h * h;
-        // Ends: prescribed; their change of velocity enters the interior rows.
-        let dv_a = a.velocity - self.velocity[0];
-        let dv_b = b.velocity - self.velocity[n - 1];
         let x = &self.position[..n];
         let v = &self.velocity[..n];
-        // Rows of the block-tridiagonal system over the interior nodes 1..n−1, built and
-        // eliminated in one forward pass (block Thomas): row i couples node i to i+1
-        // through −(h·C + h²·K) of segment i; only the eliminated `cp`, `dp` are kept.
-        let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
-        let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
-        let mut left = Segment::of(&line, &x[0], &x[1], &v[0], &v[1]);
-        let mut ah_left = left.c * h + left.k * h2;
-        let mut max_tension = left.tension;
-        let mut prev_off = Mat2::zeros();
-        for i in 1..n - 1 {
-            let right = Segment::of(&line, &x[i], &x[i + 1], &v[i], &v[i + 1]);
-            max_tension = max_tension.max(right.tension);
-            let (m, mut f, jd) = node_load(&line, x, v, i);
-            f += right.u * right.tension - left.u * left.tension;
-            let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
-            let mut r = f * h + kv * h2;
-            let ah_right = right.c * h + right.k * h2;
-            // An end's true displacement enters its neighbour's row: the tow point is
-            // where the hull put it, not where h·v_end would have taken it.
-            if i == 1 {
-                r += (left.c * dv_a + left.k * (a.position - x[0] - v[0] * h)) * h;
+        // The set, and the axial part (u, T) of each member's linearisation: its own
+        // while taut at the start, the snapped one once a slack segment joins.
+        let mut in_set = [false; MAX_CABLE_NODES - 1];
+        let mut taut_at_start = [false; MAX_CABLE_NODES - 1];
+        let mut axial = [(Vec2::zeros(), 0.0); MAX_CABLE_NODES - 1];
+        let mut max_tension = 0.0f64;
+        let mut dv = [Vec2::zeros(); MAX_CABLE_NODES];
+        solve(&line, x, v, a, b, h, &mut dv, |s| {
+            let sg = Segment::of(&line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+            taut_at_start[s] = sg.is_taut();
+            in_set[s] = taut_at_start[s];
+            axial[s] = (sg.u, sg.tension);
+            max_tension = max_tension.max(sg.tension);
+            sg
+        });
+        for _ in 0..MAX_SET_RESOLVES {
+            let taut = &taut_at_start[..n - 1];
+            if !update_set(&line, x, v, (a, b), h, &dv, taut, &mut axial, &mut in_set) {
+                break;
             }
-            if i == n - 2 {
-                r += (right.c * dv_b + right.k * (b.position - x[n - 1] - v[n - 1] * h)) * h;
-            }
-            let mut diag = m - jd * h + ah_left + ah_right;
-            if i > 1 {
-                diag -= prev_off * cp[i - 1];
-                r -= prev_off * dp[i - 1];
-            }
-            let off = -ah_right;
-            let inv = inv2(&diag);
-            cp[i] = inv * off;
-            dp[i] = inv * r;
-            prev_off = off;
-            left = right;
-            ah_left = ah_right;
+            solve(&line, x, v, a, b, h, &mut dv, |s| {
+                if !in_set[s] {
+                    Segment::SLACK
+                } else if taut_at_start[s] {
+                    Segment::of(&line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+                } else {
+                    Segment::snapped(&line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+                }
+            });
         }
-        let mut dv_next = Vec2::zeros();
-        for i in (1..n - 1).rev() {
-            let dv = if i == n - 2 {
-                dp[i]
-            } else {
-                dp[i] - cp[i] * dv_next
-            };
-            dv_next = dv;
-            self.velocity[i] += dv;
+        for i in 1..n - 1 {
+            self.velocity[i] += dv[i];
             self.position[i] += self.velocity[i] * h;
         }
         self.position[0] = a.position;
@@ -1007,6 +1179,63 @@ mod tests {
         assert!(st.end_force[0].y > 0.0 && st.end_force[1].y < 0.0);
         // Every node moves with the hulls.
         assert!(st.velocity[..p.nodes].iter().all(|u| (u - v).norm() < 1e-6));
+    }
+
+    /// The largest segment tension [N] over a slack cable pulled taut: laid straight along
+    /// y with its ends `0.9·L` apart (every segment slack by a tenth), at rest, the ends
+    /// pulled apart at `speed` [m/s] each until the chord is L·(1 + `strain`), then held
+    /// for 5 s; steps of `h` \[s\]. Every segment's tension at every step's end.
+    fn snap_peak(p: &CableParams, speed: f64, strain: f64, h: f64) -> f64 {
+        let (d0, d1) = (0.9 * p.length, p.length * (1.0 + strain));
+        let pull = (d1 - d0) / (2.0 * speed);
+        let steps = ((pull + 5.0) / h).round() as usize;
+        let end = |sign: f64, t: f64, moving: bool| CableEnd {
+            position: Vec2::new(0.0, sign * (0.5 * d0 + speed * t.min(pull))),
+            velocity: Vec2::new(0.0, if moving { sign * speed } else { 0.0 }),
+        };
+        let mut st = CableState::laid(
+            p,
+            &end(-1.0, 0.0, false).position,
+            &end(1.0, 0.0, false).position,
+            &Vec2::new(-1.0, 0.0),
+            &Vec2::zeros(),
+        );
+        for i in 0..p.nodes {
+            st.position[i] = Vec2::new(0.0, -0.5 * d0 + d0 * i as f64 / (p.nodes - 1) as f64);
+        }
+        let mut peak = 0.0f64;
+        for k in 1..=steps {
+            let t = k as f64 * h;
+            // A row's velocity is the one it arrived with: the pull's until it ends.
+            let moving = t < pull + 0.5 * h;
+            st.step(p, &end(-1.0, t, moving), &end(1.0, t, moving), h);
+            assert!(st.is_sound(p), "step {k}");
+            for s in 0..p.nodes - 1 {
+                peak = peak.max(st.segment_tension(p, s));
+            }
+        }
+        peak
+    }
+
+    /// A slack line snapped taut does not read a tension spike of the scheme's making:
+    /// pulled at 1 m/s a side to 0.5 % strain, its largest tension is at most the
+    /// quasi-static EA·ε reached plus the impact tension v·√(EA·μ) of a line jerked at
+    /// the relative speed v = 2 m/s of its ends (the axial wave's), and it is the same at
+    /// the env's 0.1 s step as at 0.01 s within 25 %. Without the taut set the step that
+    /// snaps a segment did not see its stiffness, and the next read EA·v·h/l.
+    #[test]
+    fn a_slack_line_snapped_taut_reads_no_spike() {
+        let p = CableParams::default();
+        let (speed, strain) = (1.0, 0.005);
+        let quasi_static = p.ea * strain;
+        let impact = 2.0 * speed * (p.ea * p.mass_per_length).sqrt();
+        let coarse = snap_peak(&p, speed, strain, 0.1);
+        let fine = snap_peak(&p, speed, strain, 0.01);
+        for peak in [coarse, fine] {
+            assert!(peak <= quasi_static + impact, "{peak} N");
+            assert!(peak >= quasi_static * 0.9, "{peak} N");
+        }
+        assert!(coarse / fine < 1.25 && fine / coarse < 1.25, "{coarse} vs {fine}");
     }
 
     /// Node counts outside 3..=64, non-positive length, EA, diameter and mass, and
