@@ -28,7 +28,10 @@
 //! damps the axial "ringing" no sensor would resolve at 10 Hz); it leaves equilibria —
 //! the steady tow, the steady turn — where the force balance puts them, which is what the
 //! MoorDyn cross-check compares. The end nodes are kinematic: they are the tow points
-//! after the hulls' step.
+//! after the hulls' step. A segment enters the linearisation taut or slack; the step
+//! keeps a set of taut segments consistent with its own solve ([`CableState::step`]), so
+//! a segment that snaps taut within a step is stepped with its stiffness instead of
+//! overshooting into a one-step tension spike (`docs/design/cable.md`).
 //!
 //! **Coupling.** The hulls step first with the tow force of the previous step (the
 //! tension a load cell at the tow point would read), then the cable steps with its ends
@@ -611,7 +614,7 @@ fn solve(
 /// Brings the step's set of taut segments `in_set` up to date with the solve `dv` [m/s]
 /// from the start state `x`, `v` with the ends moving to `ends` over `h` \[s\]: a
 /// segment taut at the start (`taut_at_start`) stays while its linearised end-of-step
-/// tension ([`Segment::end_tension`]) does not push; one slack at the start is in while
+/// tension ([`end_tension`]) does not push; one slack at the start is in while
 /// its end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`],
 /// whose u and T it writes into `axial`) pulls. Returns whether the set changed. Costs a
 /// few products a segment when nothing snaps.
