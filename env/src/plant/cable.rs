@@ -511,7 +511,7 @@ fn tangent(x: &[Vec2], i: usize) -> Vec2 {
 /// node takes its line length l about its tangent r_{i+1} − r_{i−1}; the body node, where
 /// the line kinks, takes each half-segment about its own segment (as MoorDyn's point
 /// joining two lines does), plus the body's mass and drag.
-#[inline]
+#[inline(always)]
 fn node_load(line: &Line, x: &[Vec2], v: &[Vec2], i: usize) -> (Mat2, Vec2, Mat2) {
     let m_line = Mat2::identity() * line.m_line;
     if line.body != Some(i) {
@@ -552,7 +552,7 @@ pub const MAX_SET_RESOLVES: usize = 4;
 /// back-substitutes into `dv` [m/s], each node's change of velocity; `dv[0]` and
 /// `dv[n − 1]` are the ends' prescribed changes.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn solve(
     line: &Line,
     x: &[Vec2],
@@ -569,9 +569,10 @@ fn solve(
     let dv_a = a.velocity - v[0];
     let dv_b = b.velocity - v[n - 1];
     // Row i couples node i to i+1 through −(h·C + h²·K) of segment i; only the
-    // eliminated `cp`, `dp` are kept.
+    // eliminated `cp`, `dp` are kept, `dp` in `dv`, where the back-substitution
+    // overwrites it.
     let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
-    let mut dp = [Vec2::zeros(); MAX_CABLE_NODES];
+    let dp = dv;
     let mut left = seg(0);
     let mut ah_left = left.c * h + left.k * h2;
     let mut prev_off = Mat2::zeros();
@@ -603,21 +604,22 @@ fn solve(
         left = right;
         ah_left = ah_right;
     }
-    dv[0] = dv_a;
-    dv[n - 1] = dv_b;
-    dv[n - 2] = dp[n - 2];
     for i in (1..n - 2).rev() {
-        dv[i] = dp[i] - cp[i] * dv[i + 1];
+        dp[i] -= cp[i] * dp[i + 1];
     }
+    dp[0] = dv_a;
+    dp[n - 1] = dv_b;
 }
 
 /// Brings the step's set of taut segments `in_set` up to date with the solve `dv` [m/s]
 /// from the start state `x`, `v` with the ends moving to `ends` over `h` \[s\]: a
 /// segment taut at the start (`taut_at_start`) stays while its linearised end-of-step
-/// tension ([`end_tension`]) does not push; one slack at the start is in while
-/// its end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`],
-/// whose u and T it writes into `axial`) pulls. Returns whether the set changed. Costs a
-/// few products a segment when nothing snaps.
+/// tension ([`end_tension`]) does not push; one slack at the start joins when its
+/// end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`],
+/// whose u and T it writes into `axial`) pulls, and stays while that linearisation
+/// pulls (a segment that joins alone keeps the sign of its linearised tension: it adds
+/// only a spring and damper along u to a symmetric positive definite system). Returns
+/// whether the set changed. Costs a few products a segment when nothing snaps.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn update_set(
@@ -651,13 +653,15 @@ fn update_set(
         dx_a = dx_b;
         let want = if taut {
             end_tension(line, &axial[s], &dd, &ddv) >= 0.0
+        } else if in_set[s] {
+            // Joined: stays while it pulls (its end length may fall a little short of l
+            // while its damping still pulls; requiring both would cycle).
+            end_tension(line, &axial[s], &dd, &ddv) > 0.0
         } else {
             let d1 = x[s + 1] - x[s] + dd;
             if d1.norm_squared() * line.inv_l * line.inv_l > 1.0 {
-                if !in_set[s] {
-                    let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
-                    axial[s] = (sg.u, sg.tension);
-                }
+                let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+                axial[s] = (sg.u, sg.tension);
                 end_tension(line, &axial[s], &dd, &ddv) > 0.0
             } else {
                 false
@@ -669,6 +673,40 @@ fn update_set(
         }
     }
     changed
+}
+
+/// The re-solves of a step whose set changed after its first solve ([`CableState::step`]):
+/// solves with the set, brings it up to date with that solve ([`update_set`]), and again
+/// while it changes, at most [`MAX_SET_RESOLVES`] times; `dv` is left with the last
+/// solve. Out of line: nearly every step needs none.
+#[allow(clippy::too_many_arguments)]
+#[cold]
+#[inline(never)]
+fn resolve_set(
+    line: &Line,
+    x: &[Vec2],
+    v: &[Vec2],
+    ends: (&CableEnd, &CableEnd),
+    h: f64,
+    taut_at_start: &[bool],
+    axial: &mut [(Vec2, f64); MAX_CABLE_NODES - 1],
+    in_set: &mut [bool; MAX_CABLE_NODES - 1],
+    dv: &mut [Vec2; MAX_CABLE_NODES],
+) {
+    for k in 0..MAX_SET_RESOLVES {
+        if k > 0 && !update_set(line, x, v, ends, h, dv, taut_at_start, axial, in_set) {
+            break;
+        }
+        solve(line, x, v, ends.0, ends.1, h, dv, |s| {
+            if !in_set[s] {
+                Segment::SLACK
+            } else if taut_at_start[s] {
+                Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+            } else {
+                Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+            }
+        });
+    }
 }
 
 impl CableState {
@@ -800,20 +838,9 @@ impl CableState {
             max_tension = max_tension.max(sg.tension);
             sg
         });
-        for _ in 0..MAX_SET_RESOLVES {
-            let taut = &taut_at_start[..n - 1];
-            if !update_set(&line, x, v, (a, b), h, &dv, taut, &mut axial, &mut in_set) {
-                break;
-            }
-            solve(&line, x, v, a, b, h, &mut dv, |s| {
-                if !in_set[s] {
-                    Segment::SLACK
-                } else if taut_at_start[s] {
-                    Segment::of(&line, &x[s], &x[s + 1], &v[s], &v[s + 1])
-                } else {
-                    Segment::snapped(&line, &x[s], &x[s + 1], &v[s], &v[s + 1])
-                }
-            });
+        let taut = &taut_at_start[..n - 1];
+        if update_set(&line, x, v, (a, b), h, &dv, taut, &mut axial, &mut in_set) {
+            resolve_set(&line, x, v, (a, b), h, taut, &mut axial, &mut in_set, &mut dv);
         }
         for i in 1..n - 1 {
             self.velocity[i] += dv[i];
