@@ -398,19 +398,14 @@ impl Segment {
         c: Mat2::new(0.0, 0.0, 0.0, 0.0),
     };
 
-    /// Whether the segment was taut in the state it was linearised about.
-    #[inline]
-    fn is_taut(&self) -> bool {
-        self.u != Vec2::zeros()
-    }
-
     /// The linearisation of a segment slack at the step's start that the step leaves
     /// taut: the taut force u·(EA·ε + c·ε̇) of the start state (compressive in its elastic
     /// part, ε < 0) with its axial stiffness EA/l·uuᵀ and damping c/l·uuᵀ, so that the
     /// force at the end of the step is, to first order in the step's motion along u, the
     /// taut one EA·ε₁ + c·ε̇₁. No geometric stiffness: a taut segment's is T/len·(I − uuᵀ)
     /// with its (positive) tension; the start state's elastic force is compressive, and
-    /// its T/len < 0 would make the system indefinite. Slack (no force) when degenerate.
+    /// its T/len < 0 would make the system indefinite (the next step, starting taut, has
+    /// it). Slack (no force) when degenerate.
     #[inline]
     fn snapped(line: &Line, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
         let d = rb - ra;
@@ -546,11 +541,24 @@ fn end_tension(line: &Line, (u, t): &(Vec2, f64), dd: &Vec2, ddv: &Vec2) -> f64 
 /// need more than one, and past this count the step keeps its last solve.
 pub const MAX_SET_RESOLVES: usize = 4;
 
+/// The segments a solve takes ([`solve`]).
+enum Taken<'a> {
+    /// Those taut at the step's start, each with its own linearisation, whose axial part
+    /// (u, T) the solve records (u = 0: slack).
+    AtStart(&'a mut [(Vec2, f64); MAX_CABLE_NODES - 1]),
+    /// A set (`in_set`): a member taut at the start (`taut_at_start`) with its own
+    /// linearisation, one slack at the start with the snapped one ([`Segment::snapped`]).
+    Set {
+        in_set: &'a [bool; MAX_CABLE_NODES - 1],
+        taut_at_start: &'a [bool; MAX_CABLE_NODES - 1],
+    },
+}
+
 /// One linearly implicit Euler solve of the interior nodes (module doc) with the segments
-/// `seg(s)` (s = 0..n−1, asked once each, in order): builds the block-tridiagonal rows
-/// over the interior nodes and eliminates them in one forward pass (block Thomas), then
-/// back-substitutes into `dv` [m/s], each node's change of velocity; `dv[0]` and
-/// `dv[n − 1]` are the ends' prescribed changes.
+/// `taken`: builds the block-tridiagonal rows over the interior nodes and eliminates them
+/// in one forward pass (block Thomas), then back-substitutes into `dv` [m/s], each node's
+/// change of velocity; `dv[0]` and `dv[n − 1]` are the ends' prescribed changes. Returns
+/// the largest tension \[N\] of the segments taken.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn solve(
@@ -561,10 +569,32 @@ fn solve(
     b: &CableEnd,
     h: f64,
     dv: &mut [Vec2; MAX_CABLE_NODES],
-    mut seg: impl FnMut(usize) -> Segment,
-) {
+    mut taken: Taken,
+) -> f64 {
     let n = x.len();
     let h2 = h * h;
+    let mut seg = |s: usize| {
+        let of = || Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+        match &mut taken {
+            Taken::AtStart(axial) => {
+                let sg = of();
+                axial[s] = (sg.u, sg.tension);
+                sg
+            }
+            Taken::Set {
+                in_set,
+                taut_at_start,
+            } => {
+                if !in_set[s] {
+                    Segment::SLACK
+                } else if taut_at_start[s] {
+                    of()
+                } else {
+                    Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+                }
+            }
+        }
+    };
     // Ends: prescribed; their change of velocity enters the interior rows.
     let dv_a = a.velocity - v[0];
     let dv_b = b.velocity - v[n - 1];
@@ -575,9 +605,11 @@ fn solve(
     let dp = dv;
     let mut left = seg(0);
     let mut ah_left = left.c * h + left.k * h2;
+    let mut max_tension = left.tension;
     let mut prev_off = Mat2::zeros();
     for i in 1..n - 1 {
         let right = seg(i);
+        max_tension = max_tension.max(right.tension);
         let (m, mut f, jd) = node_load(line, x, v, i);
         f += right.u * right.tension - left.u * left.tension;
         let kv = left.k * (v[i - 1] - v[i]) + right.k * (v[i + 1] - v[i]);
@@ -609,30 +641,32 @@ fn solve(
     }
     dp[0] = dv_a;
     dp[n - 1] = dv_b;
+    max_tension
 }
 
-/// Brings the step's set of taut segments `in_set` up to date with the solve `dv` [m/s]
-/// from the start state `x`, `v` with the ends moving to `ends` over `h` \[s\]: a
-/// segment taut at the start (`taut_at_start`) stays while its linearised end-of-step
-/// tension ([`end_tension`]) does not push; one slack at the start joins when its
-/// end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`],
-/// whose u and T it writes into `axial`) pulls, and stays while that linearisation
-/// pulls (a segment that joins alone keeps the sign of its linearised tension: it adds
-/// only a spring and damper along u to a symmetric positive definite system). Returns
-/// whether the set changed. Costs a few products a segment when nothing snaps.
+/// Whether segment `s` belongs in the step's set after a solve `dv` [m/s] from the start
+/// state `x`, `v` with the ends moving to `ends` over `h` \[s\]: one taut at the start
+/// (`taut`) while its own linearisation `own` (u, T) does not push at the end of the step
+/// ([`end_tension`]); one slack at the start that has joined (`joined`: its snapped
+/// linearisation) while that pulls; one slack at the start that has not when its
+/// end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`])
+/// pulls — then with that linearisation, to keep. A segment that joins alone keeps the
+/// sign of its linearised tension (it adds only a spring and damper along u to a
+/// symmetric positive definite system), so it stays.
 #[allow(clippy::too_many_arguments)]
-#[inline]
-fn update_set(
+#[inline(always)]
+fn belongs(
     line: &Line,
     x: &[Vec2],
     v: &[Vec2],
     ends: (&CableEnd, &CableEnd),
     h: f64,
     dv: &[Vec2; MAX_CABLE_NODES],
-    taut_at_start: &[bool],
-    axial: &mut [(Vec2, f64); MAX_CABLE_NODES - 1],
-    in_set: &mut [bool; MAX_CABLE_NODES - 1],
-) -> bool {
+    s: usize,
+    taut: bool,
+    own: &(Vec2, f64),
+    joined: Option<&(Vec2, f64)>,
+) -> (bool, Option<(Vec2, f64)>) {
     let n = x.len();
     // A node's displacement over the step: the ends' prescribed one, the interior's
     // h·(v + Δv) of backward Euler.
@@ -645,41 +679,28 @@ fn update_set(
             (v[i] + dv[i]) * h
         }
     };
-    let mut changed = false;
-    let mut dx_a = disp(0);
-    for (s, &taut) in taut_at_start.iter().enumerate() {
-        let dx_b = disp(s + 1);
-        let (dd, ddv) = (dx_b - dx_a, dv[s + 1] - dv[s]);
-        dx_a = dx_b;
-        let want = if taut {
-            end_tension(line, &axial[s], &dd, &ddv) >= 0.0
-        } else if in_set[s] {
-            // Joined: stays while it pulls (its end length may fall a little short of l
-            // while its damping still pulls; requiring both would cycle).
-            end_tension(line, &axial[s], &dd, &ddv) > 0.0
-        } else {
-            let d1 = x[s + 1] - x[s] + dd;
-            if d1.norm_squared() * line.inv_l * line.inv_l > 1.0 {
-                let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
-                axial[s] = (sg.u, sg.tension);
-                end_tension(line, &axial[s], &dd, &ddv) > 0.0
-            } else {
-                false
-            }
-        };
-        if want != in_set[s] {
-            in_set[s] = want;
-            changed = true;
-        }
+    let (dd, ddv) = (disp(s + 1) - disp(s), dv[s + 1] - dv[s]);
+    if taut {
+        return (end_tension(line, own, &dd, &ddv) >= 0.0, None);
     }
-    changed
+    if let Some(lin) = joined {
+        return (end_tension(line, lin, &dd, &ddv) > 0.0, None);
+    }
+    let d1 = x[s + 1] - x[s] + dd;
+    if d1.norm_squared() * line.inv_l * line.inv_l <= 1.0 {
+        return (false, None);
+    }
+    let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+    let lin = (sg.u, sg.tension);
+    (end_tension(line, &lin, &dd, &ddv) > 0.0, Some(lin))
 }
 
-/// The re-solves of a step whose set changed after its first solve ([`CableState::step`]):
-/// solves with the set, brings it up to date with that solve ([`update_set`]), and again
-/// while it changes, at most [`MAX_SET_RESOLVES`] times; `dv` is left with the last
-/// solve. Out of line: nearly every step needs none.
-#[allow(clippy::too_many_arguments)]
+/// The re-solves of a step whose first solve left a segment out of place in the set of
+/// those taut at the start ([`CableState::step`]): the set brought up to date with the
+/// last solve ([`belongs`]), solved again, and again while it changes, at most
+/// [`MAX_SET_RESOLVES`] times; `dv` is left with the last solve. `own` is each segment's
+/// axial part (u, T) at the start (u = 0: slack). Out of line: nearly every step needs
+/// none.
 #[cold]
 #[inline(never)]
 fn resolve_set(
@@ -688,24 +709,46 @@ fn resolve_set(
     v: &[Vec2],
     ends: (&CableEnd, &CableEnd),
     h: f64,
-    taut_at_start: &[bool],
-    axial: &mut [(Vec2, f64); MAX_CABLE_NODES - 1],
-    in_set: &mut [bool; MAX_CABLE_NODES - 1],
+    own: &[(Vec2, f64); MAX_CABLE_NODES - 1],
     dv: &mut [Vec2; MAX_CABLE_NODES],
 ) {
-    for k in 0..MAX_SET_RESOLVES {
-        if k > 0 && !update_set(line, x, v, ends, h, dv, taut_at_start, axial, in_set) {
+    let segments = x.len() - 1;
+    let mut taut_at_start = [false; MAX_CABLE_NODES - 1];
+    for (t, o) in taut_at_start.iter_mut().zip(&own[..segments]) {
+        *t = o.0 != Vec2::zeros();
+    }
+    let mut in_set = taut_at_start;
+    let mut snapped = [(Vec2::zeros(), 0.0); MAX_CABLE_NODES - 1];
+    for _ in 0..MAX_SET_RESOLVES {
+        let mut changed = false;
+        for s in 0..segments {
+            let joined = (in_set[s] && !taut_at_start[s]).then_some(&snapped[s]);
+            let (want, lin) = belongs(
+                line,
+                x,
+                v,
+                ends,
+                h,
+                dv,
+                s,
+                taut_at_start[s],
+                &own[s],
+                joined,
+            );
+            if let Some(lin) = lin {
+                snapped[s] = lin;
+            }
+            changed |= want != in_set[s];
+            in_set[s] = want;
+        }
+        if !changed {
             break;
         }
-        solve(line, x, v, ends.0, ends.1, h, dv, |s| {
-            if !in_set[s] {
-                Segment::SLACK
-            } else if taut_at_start[s] {
-                Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
-            } else {
-                Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
-            }
-        });
+        let taken = Taken::Set {
+            in_set: &in_set,
+            taut_at_start: &taut_at_start,
+        };
+        solve(line, x, v, ends.0, ends.1, h, dv, taken);
     }
 }
 
@@ -823,28 +866,24 @@ impl CableState {
         let line = Line::of(p);
         let x = &self.position[..n];
         let v = &self.velocity[..n];
-        // The set, and the axial part (u, T) of each member's linearisation: its own
-        // while taut at the start, the snapped one once a slack segment joins.
-        let mut in_set = [false; MAX_CABLE_NODES - 1];
-        let mut taut_at_start = [false; MAX_CABLE_NODES - 1];
-        let mut axial = [(Vec2::zeros(), 0.0); MAX_CABLE_NODES - 1];
-        let mut max_tension = 0.0f64;
+        // Each segment's axial part (u, T) at the start (u = 0: slack), for the check.
+        let mut own = [(Vec2::zeros(), 0.0); MAX_CABLE_NODES - 1];
         let mut dv = [Vec2::zeros(); MAX_CABLE_NODES];
-        solve(&line, x, v, a, b, h, &mut dv, |s| {
-            let sg = Segment::of(&line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
-            taut_at_start[s] = sg.is_taut();
-            in_set[s] = taut_at_start[s];
-            axial[s] = (sg.u, sg.tension);
-            max_tension = max_tension.max(sg.tension);
-            sg
+        let max_tension = solve(&line, x, v, a, b, h, &mut dv, Taken::AtStart(&mut own));
+        // The set after the first solve: a segment out of place re-solves.
+        let out_of_place = (0..n - 1).any(|s| {
+            let taut = own[s].0 != Vec2::zeros();
+            belongs(&line, x, v, (a, b), h, &dv, s, taut, &own[s], None).0 != taut
         });
-        let taut = &taut_at_start[..n - 1];
-        if update_set(&line, x, v, (a, b), h, &dv, taut, &mut axial, &mut in_set) {
-            resolve_set(&line, x, v, (a, b), h, taut, &mut axial, &mut in_set, &mut dv);
+        if out_of_place {
+            resolve_set(&line, x, v, (a, b), h, &own, &mut dv);
         }
-        for i in 1..n - 1 {
-            self.velocity[i] += dv[i];
-            self.position[i] += self.velocity[i] * h;
+        let interior = self.position[1..n - 1]
+            .iter_mut()
+            .zip(&mut self.velocity[1..n - 1]);
+        for ((x, v), dv) in interior.zip(&dv[1..n - 1]) {
+            *v += dv;
+            *x += *v * h;
         }
         self.position[0] = a.position;
         self.velocity[0] = a.velocity;
@@ -1265,7 +1304,10 @@ mod tests {
             assert!(peak <= quasi_static + impact, "{peak} N");
             assert!(peak >= quasi_static * 0.9, "{peak} N");
         }
-        assert!(coarse / fine < 1.25 && fine / coarse < 1.25, "{coarse} vs {fine}");
+        assert!(
+            coarse / fine < 1.25 && fine / coarse < 1.25,
+            "{coarse} vs {fine}"
+        );
     }
 
     /// Node counts outside 3..=64, non-positive length, EA, diameter and mass, and
