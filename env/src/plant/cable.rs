@@ -426,7 +426,7 @@ impl Segment {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn of(line: &Line, ra: &Vec2, rb: &Vec2, va: &Vec2, vb: &Vec2) -> Self {
         let Some((u, inv_len, elastic, tension)) = taut(line, &(rb - ra), &(vb - va)) else {
             return Self {
@@ -554,6 +554,30 @@ enum Taken<'a> {
     },
 }
 
+/// Segment `s` (nodes s, s + 1 of `x`, `v`) as `taken` takes it.
+#[inline(always)]
+fn take(line: &Line, x: &[Vec2], v: &[Vec2], s: usize, taken: &mut Taken) -> Segment {
+    match taken {
+        Taken::AtStart(axial) => {
+            let sg = Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
+            axial[s] = (sg.u, sg.tension);
+            sg
+        }
+        Taken::Set {
+            in_set,
+            taut_at_start,
+        } => {
+            if !in_set[s] {
+                Segment::SLACK
+            } else if taut_at_start[s] {
+                Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+            } else {
+                Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
+            }
+        }
+    }
+}
+
 /// One linearly implicit Euler solve of the interior nodes (module doc) with the segments
 /// `taken`: builds the block-tridiagonal rows over the interior nodes and eliminates them
 /// in one forward pass (block Thomas), then back-substitutes into `dv` [m/s], each node's
@@ -573,28 +597,6 @@ fn solve(
 ) -> f64 {
     let n = x.len();
     let h2 = h * h;
-    let mut seg = |s: usize| {
-        let of = || Segment::of(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
-        match &mut taken {
-            Taken::AtStart(axial) => {
-                let sg = of();
-                axial[s] = (sg.u, sg.tension);
-                sg
-            }
-            Taken::Set {
-                in_set,
-                taut_at_start,
-            } => {
-                if !in_set[s] {
-                    Segment::SLACK
-                } else if taut_at_start[s] {
-                    of()
-                } else {
-                    Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1])
-                }
-            }
-        }
-    };
     // Ends: prescribed; their change of velocity enters the interior rows.
     let dv_a = a.velocity - v[0];
     let dv_b = b.velocity - v[n - 1];
@@ -603,12 +605,12 @@ fn solve(
     // overwrites it.
     let mut cp = [Mat2::zeros(); MAX_CABLE_NODES];
     let dp = dv;
-    let mut left = seg(0);
+    let mut left = take(line, x, v, 0, &mut taken);
     let mut ah_left = left.c * h + left.k * h2;
     let mut max_tension = left.tension;
     let mut prev_off = Mat2::zeros();
     for i in 1..n - 1 {
-        let right = seg(i);
+        let right = take(line, x, v, i, &mut taken);
         max_tension = max_tension.max(right.tension);
         let (m, mut f, jd) = node_load(line, x, v, i);
         f += right.u * right.tension - left.u * left.tension;
@@ -644,47 +646,51 @@ fn solve(
     max_tension
 }
 
-/// Whether segment `s` belongs in the step's set after a solve `dv` [m/s] from the start
-/// state `x`, `v` with the ends moving to `ends` over `h` \[s\]: one taut at the start
-/// (`taut`) while its own linearisation `own` (u, T) does not push at the end of the step
-/// ([`end_tension`]); one slack at the start that has joined (`joined`: its snapped
-/// linearisation) while that pulls; one slack at the start that has not when its
-/// end-of-step length exceeds l and its snapped linearisation ([`Segment::snapped`])
-/// pulls — then with that linearisation, to keep. A segment that joins alone keeps the
-/// sign of its linearised tension (it adds only a spring and damper along u to a
-/// symmetric positive definite system), so it stays.
+/// Node `i`'s displacement \[m\] over a step of `h` \[s\] from `x`, `v` with the solve
+/// `dv` [m/s], for i ≥ 1: the end's prescribed one to `last`'s position for i = n − 1,
+/// the interior's h·(v + Δv) of backward Euler otherwise.
+#[inline(always)]
+fn displacement(
+    x: &[Vec2],
+    v: &[Vec2],
+    last: &CableEnd,
+    h: f64,
+    dv: &[Vec2; MAX_CABLE_NODES],
+    i: usize,
+) -> Vec2 {
+    if i == x.len() - 1 {
+        last.position - x[i]
+    } else {
+        (v[i] + dv[i]) * h
+    }
+}
+
+/// Whether segment `s` of the start state `x`, `v` belongs in the step's set after a
+/// solve that changed its vector by `dd` \[m\] and its relative velocity by `ddv` [m/s]:
+/// one taut at the start (`taut`) while its own linearisation `own` (u, T) does not push
+/// at the end of the step ([`end_tension`]); one slack at the start that has joined
+/// (`joined`: its snapped linearisation) while that pulls; one slack at the start that
+/// has not when its end-of-step length exceeds l and its snapped linearisation
+/// ([`Segment::snapped`]) pulls — then with that linearisation, to keep. A segment that
+/// joins alone keeps the sign of its linearised tension (it adds only a spring and
+/// damper along u to a symmetric positive definite system), so it stays.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn belongs(
     line: &Line,
     x: &[Vec2],
     v: &[Vec2],
-    ends: (&CableEnd, &CableEnd),
-    h: f64,
-    dv: &[Vec2; MAX_CABLE_NODES],
     s: usize,
+    (dd, ddv): (&Vec2, &Vec2),
     taut: bool,
     own: &(Vec2, f64),
     joined: Option<&(Vec2, f64)>,
 ) -> (bool, Option<(Vec2, f64)>) {
-    let n = x.len();
-    // A node's displacement over the step: the ends' prescribed one, the interior's
-    // h·(v + Δv) of backward Euler.
-    let disp = |i: usize| {
-        if i == 0 {
-            ends.0.position - x[0]
-        } else if i == n - 1 {
-            ends.1.position - x[n - 1]
-        } else {
-            (v[i] + dv[i]) * h
-        }
-    };
-    let (dd, ddv) = (disp(s + 1) - disp(s), dv[s + 1] - dv[s]);
     if taut {
-        return (end_tension(line, own, &dd, &ddv) >= 0.0, None);
+        return (end_tension(line, own, dd, ddv) >= 0.0, None);
     }
     if let Some(lin) = joined {
-        return (end_tension(line, lin, &dd, &ddv) > 0.0, None);
+        return (end_tension(line, lin, dd, ddv) > 0.0, None);
     }
     let d1 = x[s + 1] - x[s] + dd;
     if d1.norm_squared() * line.inv_l * line.inv_l <= 1.0 {
@@ -692,7 +698,7 @@ fn belongs(
     }
     let sg = Segment::snapped(line, &x[s], &x[s + 1], &v[s], &v[s + 1]);
     let lin = (sg.u, sg.tension);
-    (end_tension(line, &lin, &dd, &ddv) > 0.0, Some(lin))
+    (end_tension(line, &lin, dd, ddv) > 0.0, Some(lin))
 }
 
 /// The re-solves of a step whose first solve left a segment out of place in the set of
@@ -721,20 +727,14 @@ fn resolve_set(
     let mut snapped = [(Vec2::zeros(), 0.0); MAX_CABLE_NODES - 1];
     for _ in 0..MAX_SET_RESOLVES {
         let mut changed = false;
+        let mut dx_a = ends.0.position - x[0];
         for s in 0..segments {
+            let dx_b = displacement(x, v, ends.1, h, dv, s + 1);
+            let motion = (&(dx_b - dx_a), &(dv[s + 1] - dv[s]));
+            dx_a = dx_b;
             let joined = (in_set[s] && !taut_at_start[s]).then_some(&snapped[s]);
-            let (want, lin) = belongs(
-                line,
-                x,
-                v,
-                ends,
-                h,
-                dv,
-                s,
-                taut_at_start[s],
-                &own[s],
-                joined,
-            );
+            let taut = taut_at_start[s];
+            let (want, lin) = belongs(line, x, v, s, motion, taut, &own[s], joined);
             if let Some(lin) = lin {
                 snapped[s] = lin;
             }
@@ -871,19 +871,22 @@ impl CableState {
         let mut dv = [Vec2::zeros(); MAX_CABLE_NODES];
         let max_tension = solve(&line, x, v, a, b, h, &mut dv, Taken::AtStart(&mut own));
         // The set after the first solve: a segment out of place re-solves.
-        let out_of_place = (0..n - 1).any(|s| {
+        let mut out_of_place = false;
+        let mut dx_a = a.position - x[0];
+        for s in 0..n - 1 {
+            let dx_b = displacement(x, v, b, h, &dv, s + 1);
+            let motion = (&(dx_b - dx_a), &(dv[s + 1] - dv[s]));
+            dx_a = dx_b;
             let taut = own[s].0 != Vec2::zeros();
-            belongs(&line, x, v, (a, b), h, &dv, s, taut, &own[s], None).0 != taut
-        });
+            out_of_place |= belongs(&line, x, v, s, motion, taut, &own[s], None).0 != taut;
+        }
         if out_of_place {
             resolve_set(&line, x, v, (a, b), h, &own, &mut dv);
         }
-        let interior = self.position[1..n - 1]
-            .iter_mut()
-            .zip(&mut self.velocity[1..n - 1]);
-        for ((x, v), dv) in interior.zip(&dv[1..n - 1]) {
-            *v += dv;
-            *x += *v * h;
+        #[allow(clippy::needless_range_loop)]
+        for i in 1..n - 1 {
+            self.velocity[i] += dv[i];
+            self.position[i] += self.velocity[i] * h;
         }
         self.position[0] = a.position;
         self.velocity[0] = a.velocity;
