@@ -855,7 +855,7 @@ impl CableState {
     /// **The taut set.** The first solve takes the segments taut at the step's start.
     /// A segment slack at the start whose end of step is taut (its length past l, and the
     /// linearised tension pulling) joins the set with the taut force linearised about the
-    /// start ([`Segment::snapped`]), so the step sees its stiffness; a segment in the set
+    /// start (`Segment::snapped`), so the step sees its stiffness; a segment in the set
     /// whose linearised end-of-step tension would push leaves it (a rope takes no
     /// compression). The system is solved again with the new set, until the set is
     /// consistent with its own solve or after [`MAX_SET_RESOLVES`] re-solves; the step
