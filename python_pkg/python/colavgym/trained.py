@@ -131,6 +131,6 @@ def read_meta(name: str) -> dict[str, Any]:
 
 
 def load(name: str) -> Callable[..., np.ndarray]:
-    """The shipped policy ``name`` ([`TRAINED`][colavgym.trained.TRAINED]) as [`load_model`][colavgym.trained.load_model] gives it."""
+    """The shipped policy ``name`` (`TRAINED`) as [`load_model`][colavgym.trained.load_model] gives it."""
     model, _meta = files(name)
     return load_model(model, read_meta(name), name=name)
